@@ -1,0 +1,1 @@
+//! Kinematics: chains, the mobile base and the whole-body model.

@@ -1,0 +1,9 @@
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod kinematics;
+pub mod spatial;
+pub mod stack;
+
+pub use error::{Error, Result};

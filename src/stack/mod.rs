@@ -1,0 +1,1 @@
+//! The priority stack and its lexicographic solver.
