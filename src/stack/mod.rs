@@ -1,1 +1,23 @@
-//! The priority stack and its lexicographic solver.
+//! The priority stack and its lexicographic solver (DESIGN §2).
+//!
+//! Every row, of a task or of a constraint, has one form, `lo ≤ a·q̇ ≤ hi`
+//! (an equality when `lo == hi`, an open side as `±∞`). Its violation at q̇
+//! is the raw residual `v = max(lo − a·q̇, 0, a·q̇ − hi)`. A [`Stack`] solves
+//! its levels in priority order: level k minimises `‖v_k‖²` while every
+//! earlier row stays within its optimal residual (widened by a small
+//! tolerance δ, see [`SolveOptions::delta`]); then, among all these
+//! lexicographic optima, it returns the q̇ minimising `Σ wᵢ q̇ᵢ²`. The
+//! answer is unique, so two correct implementations agree number for
+//! number.
+
+mod cascade;
+mod problem;
+mod rows;
+mod solution;
+#[allow(clippy::module_inception)]
+mod stack;
+
+pub use problem::{Problem, ProblemLevel, Row};
+pub use rows::{RowRef, Rows};
+pub use solution::{LevelReport, LevelStatus, Solution, SolveOptions};
+pub use stack::{Constraint, Handle, LevelId, Stack, Task, TaskRows};

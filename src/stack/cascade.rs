@@ -1,0 +1,378 @@
+//! The lexicographic cascade: one Clarabel QP per level (DESIGN §2).
+//!
+//! Level k, with variables `x = [q̇; w]` (one slack per row that has a finite
+//! side):
+//!
+//! ```text
+//! minimise    ½‖w‖²
+//! subject to  lo ≤ a·q̇ − w ≤ hi                      (this level's rows)
+//!             min(lo, r*) − δ' ≤ a·q̇ ≤ max(hi, r*) + δ'  (every earlier row)
+//! ```
+//!
+//! with `r*` the earlier row's value at its own level's optimum and
+//! `δ' = δ·(1 + |r*|)`. Equality rows go to Clarabel's zero cone, inequality
+//! sides and the earlier (widened) rows to the nonnegative cone. A last QP,
+//! `min Σ wᵢ q̇ᵢ²` subject to every level's widened rows, makes the answer
+//! unique.
+//!
+//! Shortcuts that do not change the answer:
+//! - a level that the current q̇ already satisfies needs no QP (its optimal
+//!   violation is zero, and its widened rows do not depend on `r*`);
+//! - once the rows pinned by earlier levels (equalities and violated
+//!   inequalities, whose optimal values are unique) span every direction,
+//!   q̇ is fixed: later levels are only evaluated, never solved.
+
+use std::time::Instant;
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT, SupportedConeT::*,
+};
+
+use super::rows::{Rows, violation};
+use super::solution::{LevelReport, LevelStatus, Solution, SolveOptions};
+
+/// One level handed to the solver: a name for the report and its rows.
+pub(crate) struct LevelInput<'a> {
+    pub name: &'a str,
+    pub rows: &'a Rows,
+}
+
+/// A violation below this (relative to the bound) counts as satisfied when
+/// deciding whether a level needs a QP.
+const SATISFIED_TOL: f64 = 1e-10;
+/// A violation above this (relative) marks an inequality row as pinned.
+const PINNED_TOL: f64 = 1e-9;
+
+/// Solves the stack `levels` over `n` variables. Rows must have been
+/// validated; the answer is always finite.
+pub(crate) fn solve_levels(
+    n: usize,
+    weights: &[f64],
+    levels: &[LevelInput<'_>],
+    opts: &SolveOptions,
+) -> Solution {
+    let start = Instant::now();
+    let mut qdot = vec![0.0; n];
+    let mut bands = Rows::new(n);
+    let mut pinned = RankTracker::new(n);
+    let mut reports: Vec<LevelReport> = Vec::with_capacity(levels.len());
+    let mut stopped = false;
+    let mut any_qp = false;
+
+    for level in levels {
+        let t0 = Instant::now();
+        let mut report = LevelReport {
+            name: level.name.to_string(),
+            rows: level.rows.len(),
+            slack_norm: 0.0,
+            status: LevelStatus::NotReached,
+            iterations: 0,
+            time_us: 0.0,
+        };
+        let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
+        if stopped || out_of_time {
+            stopped = true;
+            reports.push(report);
+            continue;
+        }
+        let satisfied = level.rows.iter().all(|r| {
+            let v = r.violation(&qdot);
+            v <= SATISFIED_TOL * (1.0 + r.lo.abs().min(r.hi.abs()))
+        });
+        if pinned.is_full() || satisfied {
+            report.status = LevelStatus::Solved;
+        } else {
+            let outcome = solve_level_qp(n, level.rows, &bands, opts);
+            report.iterations = outcome.iterations;
+            report.status = outcome.status;
+            match outcome.qdot {
+                Some(x) if outcome.status.is_solved() => {
+                    qdot = x;
+                    any_qp = true;
+                }
+                _ => stopped = true,
+            }
+        }
+        if report.status.is_solved() {
+            fix_level(level.rows, &qdot, opts.delta, &mut bands, &mut pinned);
+        }
+        report.time_us = t0.elapsed().as_secs_f64() * 1e6;
+        reports.push(report);
+    }
+
+    let mut complete = !stopped;
+    if any_qp && !pinned.is_full() {
+        let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
+        match (!out_of_time)
+            .then(|| solve_min_norm_qp(n, weights, &bands, opts))
+            .flatten()
+        {
+            Some(x) => qdot = x,
+            None => complete = false,
+        }
+    }
+    if qdot.iter().any(|v| !v.is_finite()) {
+        qdot.iter_mut().for_each(|v| *v = 0.0);
+        complete = false;
+    }
+    for (report, level) in reports.iter_mut().zip(levels) {
+        report.slack_norm = level.rows.violation_norm(&qdot);
+    }
+    Solution {
+        qdot,
+        levels: reports,
+        time_us: start.elapsed().as_secs_f64() * 1e6,
+        complete,
+    }
+}
+
+/// Adds the level's rows, widened around their values at `qdot`, to the
+/// hard rows of every later level, and records the rows it pins.
+fn fix_level(rows: &Rows, qdot: &[f64], delta: f64, bands: &mut Rows, pinned: &mut RankTracker) {
+    for row in rows.iter() {
+        if row.lo == f64::NEG_INFINITY && row.hi == f64::INFINITY {
+            continue;
+        }
+        let r = row.dot(qdot);
+        let tol = delta * (1.0 + r.abs());
+        bands.push_with(row.lo.min(r) - tol, row.hi.max(r) + tol, |a| {
+            a.copy_from_slice(row.a)
+        });
+        if row.is_equality() || violation(r, row.lo, row.hi) > PINNED_TOL * (1.0 + r.abs()) {
+            pinned.add(row.a);
+        }
+    }
+}
+
+struct QpOutcome {
+    qdot: Option<Vec<f64>>,
+    status: LevelStatus,
+    iterations: u32,
+}
+
+/// Builds and solves the QP of one level.
+fn solve_level_qp(n: usize, rows: &Rows, bands: &Rows, opts: &SolveOptions) -> QpOutcome {
+    // Slack index per level row (rows with both sides open get none).
+    let mut slack_of = vec![usize::MAX; rows.len()];
+    let mut n_slack = 0;
+    for (i, r) in rows.iter().enumerate() {
+        if r.lo > f64::NEG_INFINITY || r.hi < f64::INFINITY {
+            slack_of[i] = n + n_slack;
+            n_slack += 1;
+        }
+    }
+    let nvar = n + n_slack;
+    let mut a = Triplets::default();
+    let mut b = Vec::new();
+    // Zero cone: equality rows, a·q̇ − w = b.
+    for (i, r) in rows.iter().enumerate() {
+        if r.is_equality() {
+            a.push_row(b.len(), r.a, 1.0);
+            a.push(b.len(), slack_of[i], -1.0);
+            b.push(r.lo);
+        }
+    }
+    let n_eq = b.len();
+    // Nonnegative cone: inequality sides, then the earlier levels' rows.
+    for (i, r) in rows.iter().enumerate() {
+        if r.is_equality() {
+            continue;
+        }
+        if r.hi < f64::INFINITY {
+            a.push_row(b.len(), r.a, 1.0);
+            a.push(b.len(), slack_of[i], -1.0);
+            b.push(r.hi);
+        }
+        if r.lo > f64::NEG_INFINITY {
+            a.push_row(b.len(), r.a, -1.0);
+            a.push(b.len(), slack_of[i], 1.0);
+            b.push(-r.lo);
+        }
+    }
+    push_bands(&mut a, &mut b, bands);
+    let cones = [ZeroConeT(n_eq), NonnegativeConeT(b.len() - n_eq)];
+    let p = diagonal_csc(nvar, |j| if j >= n { 1.0 } else { 0.0 });
+    let outcome = run_clarabel(&p, &vec![0.0; nvar], a.into_csc(b.len(), nvar), &b, &cones, opts);
+    QpOutcome {
+        qdot: outcome.x.map(|mut x| {
+            x.truncate(n);
+            x
+        }),
+        status: outcome.status,
+        iterations: outcome.iterations,
+    }
+}
+
+/// `min Σ wᵢ q̇ᵢ²` over the widened rows of every solved level.
+fn solve_min_norm_qp(n: usize, weights: &[f64], bands: &Rows, opts: &SolveOptions) -> Option<Vec<f64>> {
+    let mut a = Triplets::default();
+    let mut b = Vec::new();
+    push_bands(&mut a, &mut b, bands);
+    let cones = [NonnegativeConeT(b.len())];
+    let p = diagonal_csc(n, |j| 2.0 * weights[j]);
+    let outcome = run_clarabel(&p, &vec![0.0; n], a.into_csc(b.len(), n), &b, &cones, opts);
+    outcome.x.filter(|_| outcome.status.is_solved())
+}
+
+fn push_bands(a: &mut Triplets, b: &mut Vec<f64>, bands: &Rows) {
+    for r in bands.iter() {
+        if r.hi < f64::INFINITY {
+            a.push_row(b.len(), r.a, 1.0);
+            b.push(r.hi);
+        }
+        if r.lo > f64::NEG_INFINITY {
+            a.push_row(b.len(), r.a, -1.0);
+            b.push(-r.lo);
+        }
+    }
+}
+
+struct ClarabelOutcome {
+    x: Option<Vec<f64>>,
+    status: LevelStatus,
+    iterations: u32,
+}
+
+fn run_clarabel(
+    p: &CscMatrix<f64>,
+    q: &[f64],
+    a: CscMatrix<f64>,
+    b: &[f64],
+    cones: &[SupportedConeT<f64>],
+    opts: &SolveOptions,
+) -> ClarabelOutcome {
+    let failed = ClarabelOutcome {
+        x: None,
+        status: LevelStatus::Failed,
+        iterations: 0,
+    };
+    let mut settings = DefaultSettings::<f64> {
+        verbose: false,
+        max_iter: opts.max_iterations,
+        ..Default::default()
+    };
+    if let Some(deadline) = opts.deadline {
+        let left = deadline.saturating_duration_since(Instant::now()).as_secs_f64();
+        if left <= 0.0 {
+            return ClarabelOutcome {
+                status: LevelStatus::NotReached,
+                ..failed
+            };
+        }
+        settings.time_limit = left;
+    }
+    let Ok(mut solver) = DefaultSolver::new(p, q, &a, b, cones, settings) else {
+        return failed;
+    };
+    solver.solve();
+    let sol = &solver.solution;
+    let status = match sol.status {
+        SolverStatus::Solved => LevelStatus::Solved,
+        SolverStatus::AlmostSolved => LevelStatus::AlmostSolved,
+        SolverStatus::MaxTime => LevelStatus::NotReached,
+        _ => LevelStatus::Failed,
+    };
+    let finite = sol.x.iter().all(|v| v.is_finite());
+    ClarabelOutcome {
+        x: (status.is_solved() && finite).then(|| sol.x.clone()),
+        status: if finite { status } else { LevelStatus::Failed },
+        iterations: sol.iterations,
+    }
+}
+
+/// Sparse entries of a constraint matrix, collected row by row.
+#[derive(Default)]
+struct Triplets {
+    i: Vec<usize>,
+    j: Vec<usize>,
+    v: Vec<f64>,
+}
+
+impl Triplets {
+    fn push(&mut self, i: usize, j: usize, v: f64) {
+        self.i.push(i);
+        self.j.push(j);
+        self.v.push(v);
+    }
+    fn push_row(&mut self, i: usize, a: &[f64], scale: f64) {
+        for (j, &v) in a.iter().enumerate() {
+            if v != 0.0 {
+                self.push(i, j, scale * v);
+            }
+        }
+    }
+    fn into_csc(self, m: usize, n: usize) -> CscMatrix<f64> {
+        CscMatrix::new_from_triplets(m, n, self.i, self.j, self.v)
+    }
+}
+
+/// An upper-triangular CSC diagonal matrix (zeros left out).
+fn diagonal_csc(n: usize, d: impl Fn(usize) -> f64) -> CscMatrix<f64> {
+    let mut colptr = vec![0];
+    let mut rowval = Vec::new();
+    let mut nzval = Vec::new();
+    for j in 0..n {
+        let v = d(j);
+        if v != 0.0 {
+            rowval.push(j);
+            nzval.push(v);
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(n, n, colptr, rowval, nzval)
+}
+
+/// Tracks the rank of a growing set of row vectors (modified Gram–Schmidt
+/// with one re-orthogonalisation pass).
+pub(crate) struct RankTracker {
+    n: usize,
+    basis: Vec<Vec<f64>>,
+}
+
+impl RankTracker {
+    pub(crate) fn new(n: usize) -> Self {
+        RankTracker { n, basis: Vec::new() }
+    }
+    pub(crate) fn is_full(&self) -> bool {
+        self.basis.len() >= self.n
+    }
+    pub(crate) fn add(&mut self, a: &[f64]) {
+        if self.is_full() {
+            return;
+        }
+        let norm = a.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm == 0.0 || !norm.is_finite() {
+            return;
+        }
+        let mut v: Vec<f64> = a.iter().map(|x| x / norm).collect();
+        for _ in 0..2 {
+            for e in &self.basis {
+                let d: f64 = e.iter().zip(&v).map(|(x, y)| x * y).sum();
+                v.iter_mut().zip(e).for_each(|(x, y)| *x -= d * y);
+            }
+        }
+        let rest = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if rest > 1e-9 {
+            v.iter_mut().for_each(|x| *x /= rest);
+            self.basis.push(v);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rank_tracker_counts_independent_rows() {
+        let mut t = RankTracker::new(3);
+        t.add(&[1.0, 0.0, 0.0]);
+        t.add(&[2.0, 0.0, 0.0]);
+        t.add(&[1.0, 1.0, 0.0]);
+        assert!(!t.is_full());
+        t.add(&[0.0, 0.0, 0.0]);
+        t.add(&[1.0, 1.0, 1e-3]);
+        assert!(t.is_full());
+    }
+}

@@ -1,0 +1,245 @@
+//! The serialisable problem: a stack of plain rows, as dumped from a control
+//! cycle and replayed by the `solve_stack` example.
+//!
+//! JSON form (`lo`/`hi` may be `null` for an open side, `weights` may be
+//! omitted):
+//!
+//! ```text
+//! {"n": 3,
+//!  "weights": [1.0, 1.0, 2.0],
+//!  "levels": [
+//!    {"name": "limits", "rows": [{"a": [1, 0, 0], "lo": -1.0, "hi": 1.0}]},
+//!    {"name": "task",   "rows": [{"a": [1, 1, 0], "lo": 2.0, "hi": 2.0}]}]}
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+use super::cascade::{LevelInput, solve_levels};
+use super::rows::Rows;
+use super::solution::{Solution, SolveOptions};
+use crate::error::{Error, Result};
+
+/// A whole stack of plain rows, highest priority first.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Problem {
+    /// Number of variables (joint velocities).
+    pub n: usize,
+    /// Positive weight per variable for the final minimal-norm step
+    /// `min Σ wᵢ q̇ᵢ²`; `None` means all ones.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<Vec<f64>>,
+    /// The levels, highest priority first.
+    pub levels: Vec<ProblemLevel>,
+}
+
+/// One level of a [`Problem`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProblemLevel {
+    /// Name used in reports and errors.
+    pub name: String,
+    /// The rows `lo ≤ a·q̇ ≤ hi`.
+    pub rows: Vec<Row>,
+}
+
+/// One row `lo ≤ a·q̇ ≤ hi`; an open side is `None` (`null` in JSON).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Row {
+    /// Coefficients, length `n`.
+    pub a: Vec<f64>,
+    /// Lower bound; `None` for `−∞`.
+    pub lo: Option<f64>,
+    /// Upper bound; `None` for `+∞`.
+    pub hi: Option<f64>,
+}
+
+impl Row {
+    /// A row from bounds that use `±∞` for open sides.
+    pub fn new(a: Vec<f64>, lo: f64, hi: f64) -> Self {
+        Row {
+            a,
+            lo: (lo != f64::NEG_INFINITY).then_some(lo),
+            hi: (hi != f64::INFINITY).then_some(hi),
+        }
+    }
+    fn bounds(&self) -> (f64, f64) {
+        (
+            self.lo.unwrap_or(f64::NEG_INFINITY),
+            self.hi.unwrap_or(f64::INFINITY),
+        )
+    }
+}
+
+impl Problem {
+    /// Parses a problem from JSON text and validates it.
+    ///
+    /// # Errors
+    /// [`Error::Json`] for malformed JSON or a missing field; the errors of
+    /// [`Problem::validate`].
+    pub fn from_json(text: &str) -> Result<Problem> {
+        let p: Problem = serde_json::from_str(text)?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// Reads and validates a problem from a JSON file.
+    ///
+    /// # Errors
+    /// [`Error::Io`] if the file cannot be read; otherwise as
+    /// [`Problem::from_json`].
+    pub fn from_file(path: impl AsRef<std::path::Path>) -> Result<Problem> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Problem::from_json(&text)
+    }
+
+    /// The problem as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a problem of plain numbers always serialises")
+    }
+
+    /// Checks dimensions, weights and every row.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `n == 0` or a bad weight,
+    /// [`Error::DimensionMismatch`] for a weight vector of the wrong length,
+    /// [`Error::InvalidRow`] naming the level and row of a bad row.
+    pub fn validate(&self) -> Result<()> {
+        if self.n == 0 {
+            return Err(Error::InvalidParameter {
+                name: "n".into(),
+                reason: "must be at least 1".into(),
+            });
+        }
+        if let Some(w) = &self.weights {
+            validate_weights(w, self.n)?;
+        }
+        for level in &self.levels {
+            for (i, row) in level.rows.iter().enumerate() {
+                if row.a.len() != self.n {
+                    return Err(Error::InvalidRow {
+                        level: level.name.clone(),
+                        row: i,
+                        reason: format!("has {} coefficients, expected n = {}", row.a.len(), self.n),
+                    });
+                }
+            }
+            self.level_rows(level).validate(&level.name)?;
+        }
+        Ok(())
+    }
+
+    fn level_rows(&self, level: &ProblemLevel) -> Rows {
+        let mut rows = Rows::new(self.n);
+        for row in &level.rows {
+            let (lo, hi) = row.bounds();
+            rows.push_with(lo, hi, |a| {
+                let k = a.len().min(row.a.len());
+                a[..k].copy_from_slice(&row.a[..k]);
+            });
+        }
+        rows
+    }
+
+    /// Solves the problem (DESIGN §2 semantics).
+    ///
+    /// # Errors
+    /// As [`Problem::validate`].
+    pub fn solve(&self, options: &SolveOptions) -> Result<Solution> {
+        self.validate()?;
+        let rows: Vec<Rows> = self.levels.iter().map(|l| self.level_rows(l)).collect();
+        let inputs: Vec<LevelInput<'_>> = self
+            .levels
+            .iter()
+            .zip(&rows)
+            .map(|(l, r)| LevelInput {
+                name: &l.name,
+                rows: r,
+            })
+            .collect();
+        let ones;
+        let weights = match &self.weights {
+            Some(w) => w.as_slice(),
+            None => {
+                ones = vec![1.0; self.n];
+                &ones
+            }
+        };
+        Ok(solve_levels(self.n, weights, &inputs, options))
+    }
+}
+
+/// Checks that `w` has length `n` and only finite positive entries.
+pub(crate) fn validate_weights(w: &[f64], n: usize) -> Result<()> {
+    if w.len() != n {
+        return Err(Error::DimensionMismatch {
+            what: "weights".into(),
+            expected: n,
+            got: w.len(),
+        });
+    }
+    if let Some(i) = w.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
+        return Err(Error::InvalidParameter {
+            name: format!("weights[{i}]"),
+            reason: format!("must be finite and positive, got {}", w[i]),
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const EXAMPLE: &str = r#"{"n": 3,
+     "weights": [1.0, 1.0, 2.0],
+     "levels": [
+       {"name": "limits", "rows": [{"a": [1, 0, 0], "lo": -1.0, "hi": 1.0}]},
+       {"name": "task",   "rows": [{"a": [1, 1, 0], "lo": 2.0, "hi": 2.0}]}]}"#;
+
+    #[test]
+    fn the_documented_example_parses_and_round_trips() {
+        let p = Problem::from_json(EXAMPLE).unwrap();
+        assert_eq!(p.n, 3);
+        assert_eq!(p.levels[1].rows[0].lo, Some(2.0));
+        let again = Problem::from_json(&p.to_json()).unwrap();
+        assert_eq!(p, again);
+    }
+
+    #[test]
+    fn null_bounds_are_open_sides() {
+        let p = Problem::from_json(r#"{"n":1,"levels":[{"name":"l","rows":[{"a":[1],"lo":null,"hi":2}]}]}"#)
+            .unwrap();
+        assert_eq!(p.levels[0].rows[0].bounds(), (f64::NEG_INFINITY, 2.0));
+    }
+
+    #[test]
+    fn bad_problems_are_errors_naming_level_and_row() {
+        let wrong_len = r#"{"n":2,"levels":[{"name":"task","rows":[{"a":[1,0],"lo":0,"hi":0},{"a":[1],"lo":0,"hi":0}]}]}"#;
+        let e = Problem::from_json(wrong_len).unwrap_err().to_string();
+        assert!(e.contains("level `task`, row 1"), "{e}");
+        let lo_gt_hi = r#"{"n":1,"levels":[{"name":"t","rows":[{"a":[1],"lo":3,"hi":2}]}]}"#;
+        assert!(
+            Problem::from_json(lo_gt_hi)
+                .unwrap_err()
+                .to_string()
+                .contains("exceeds")
+        );
+        let neg_weight = r#"{"n":1,"weights":[-1],"levels":[]}"#;
+        assert!(
+            Problem::from_json(neg_weight)
+                .unwrap_err()
+                .to_string()
+                .contains("weights[0]")
+        );
+        let huge = r#"{"n":1,"levels":[{"name":"t","rows":[{"a":[1e999],"lo":0,"hi":0}]}]}"#;
+        assert!(Problem::from_json(huge).is_err());
+        assert!(Problem::from_json("{").is_err());
+        assert!(Problem::from_json(r#"{"n":0,"levels":[]}"#).is_err());
+    }
+}

@@ -1,0 +1,264 @@
+//! The one row form, `lo ≤ a·q̇ ≤ hi`, and dense storage for a level's rows.
+
+use crate::error::{Error, Result};
+
+/// Dense storage for the rows `lo ≤ a·q̇ ≤ hi` of one level.
+///
+/// An equality has `lo == hi`; an open side is `lo = −∞` or `hi = +∞`. The
+/// coefficient vectors `a` are stored row-major, each of length `n`, so a
+/// buffer can be cleared and refilled every control cycle without
+/// allocating once it has grown to its working size.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Rows {
+    n: usize,
+    a: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+/// One row of a [`Rows`] buffer, borrowed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RowRef<'a> {
+    /// Coefficients, length `n`.
+    pub a: &'a [f64],
+    /// Lower bound (`−∞` for an open side).
+    pub lo: f64,
+    /// Upper bound (`+∞` for an open side).
+    pub hi: f64,
+}
+
+impl RowRef<'_> {
+    /// `a·x`.
+    pub fn dot(&self, x: &[f64]) -> f64 {
+        dot(self.a, x)
+    }
+    /// The violation `max(lo − a·x, 0, a·x − hi)` at `x`.
+    pub fn violation(&self, x: &[f64]) -> f64 {
+        violation(self.dot(x), self.lo, self.hi)
+    }
+    /// True if `lo == hi`.
+    pub fn is_equality(&self) -> bool {
+        self.lo == self.hi
+    }
+}
+
+/// The violation `max(lo − r, 0, r − hi)` of the value `r`.
+pub(crate) fn violation(r: f64, lo: f64, hi: f64) -> f64 {
+    (lo - r).max(r - hi).max(0.0)
+}
+
+pub(crate) fn dot(a: &[f64], x: &[f64]) -> f64 {
+    a.iter().zip(x).map(|(a, x)| a * x).sum()
+}
+
+impl Rows {
+    /// An empty buffer for rows over `n` variables.
+    pub fn new(n: usize) -> Self {
+        Rows {
+            n,
+            ..Default::default()
+        }
+    }
+
+    /// Number of variables each row spans.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.lo.len()
+    }
+
+    /// True if there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.lo.is_empty()
+    }
+
+    /// Removes every row, keeping the allocation.
+    pub fn clear(&mut self) {
+        self.a.clear();
+        self.lo.clear();
+        self.hi.clear();
+    }
+
+    /// Appends `lo ≤ a·q̇ ≤ hi`. The bounds are checked when the stack is
+    /// solved ([`Rows::validate`]); only the length is checked here.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] if `a.len() != n`.
+    pub fn push(&mut self, a: &[f64], lo: f64, hi: f64) -> Result<()> {
+        if a.len() != self.n {
+            return Err(Error::DimensionMismatch {
+                what: "row coefficients".into(),
+                expected: self.n,
+                got: a.len(),
+            });
+        }
+        self.a.extend_from_slice(a);
+        self.lo.push(lo);
+        self.hi.push(hi);
+        Ok(())
+    }
+
+    /// Appends the equality `a·q̇ = b`.
+    ///
+    /// # Errors
+    /// As [`Rows::push`].
+    pub fn push_equality(&mut self, a: &[f64], b: f64) -> Result<()> {
+        self.push(a, b, b)
+    }
+
+    /// Appends a row whose coefficients are written by `fill` into a zeroed
+    /// slice of length `n` (handy for sparse rows, no temporary vector).
+    pub fn push_with(&mut self, lo: f64, hi: f64, fill: impl FnOnce(&mut [f64])) {
+        let start = self.a.len();
+        self.a.resize(start + self.n, 0.0);
+        fill(&mut self.a[start..]);
+        self.lo.push(lo);
+        self.hi.push(hi);
+    }
+
+    /// Appends every row of `other`.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] if the two buffers span different `n`.
+    pub fn extend_from(&mut self, other: &Rows) -> Result<()> {
+        if other.n != self.n {
+            return Err(Error::DimensionMismatch {
+                what: "rows appended to a level".into(),
+                expected: self.n,
+                got: other.n,
+            });
+        }
+        self.a.extend_from_slice(&other.a);
+        self.lo.extend_from_slice(&other.lo);
+        self.hi.extend_from_slice(&other.hi);
+        Ok(())
+    }
+
+    /// Row `i`.
+    ///
+    /// # Panics
+    /// If `i >= len()`.
+    pub fn row(&self, i: usize) -> RowRef<'_> {
+        RowRef {
+            a: &self.a[i * self.n..(i + 1) * self.n],
+            lo: self.lo[i],
+            hi: self.hi[i],
+        }
+    }
+
+    /// Iterates over the rows.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = RowRef<'_>> + '_ {
+        (0..self.len()).map(|i| self.row(i))
+    }
+
+    /// The coefficient matrix, row-major (`len() × n`).
+    pub fn coefficients(&self) -> &[f64] {
+        &self.a
+    }
+
+    /// Lower bounds.
+    pub fn lower(&self) -> &[f64] {
+        &self.lo
+    }
+
+    /// Upper bounds.
+    pub fn upper(&self) -> &[f64] {
+        &self.hi
+    }
+
+    /// `‖v(x)‖₂`, the norm of the rows' violations at `x`.
+    pub fn violation_norm(&self, x: &[f64]) -> f64 {
+        self.iter().map(|r| r.violation(x).powi(2)).sum::<f64>().sqrt()
+    }
+
+    /// Checks every row: finite coefficients, `lo ≤ hi`, no NaN bound, and
+    /// infinities only as open sides (`lo = −∞`, `hi = +∞`).
+    ///
+    /// # Errors
+    /// [`Error::InvalidRow`] naming `level` and the first bad row.
+    pub fn validate(&self, level: &str) -> Result<()> {
+        self.validate_range(0, level, None)
+    }
+
+    /// Validates rows `first..` and names `entry` (the task or constraint
+    /// that wrote them) in the error.
+    pub(crate) fn validate_range(&self, first: usize, level: &str, entry: Option<&str>) -> Result<()> {
+        for i in first..self.len() {
+            if let Some(mut reason) = row_problem(&self.row(i)) {
+                if let Some(entry) = entry {
+                    reason.push_str(&format!(" (from `{entry}`)"));
+                }
+                return Err(Error::InvalidRow {
+                    level: level.to_string(),
+                    row: i,
+                    reason,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What is wrong with a row, if anything.
+fn row_problem(r: &RowRef<'_>) -> Option<String> {
+    if let Some(j) = r.a.iter().position(|v| !v.is_finite()) {
+        return Some(format!("coefficient {j} is {}", r.a[j]));
+    }
+    if r.lo.is_nan() || r.hi.is_nan() {
+        return Some("a bound is NaN".into());
+    }
+    if r.lo == f64::INFINITY {
+        return Some("lower bound is +inf".into());
+    }
+    if r.hi == f64::NEG_INFINITY {
+        return Some("upper bound is -inf".into());
+    }
+    if r.lo > r.hi {
+        return Some(format!("lower bound {} exceeds upper bound {}", r.lo, r.hi));
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn violation_is_the_raw_residual() {
+        let mut rows = Rows::new(2);
+        rows.push(&[1.0, 0.0], -1.0, 1.0).unwrap();
+        rows.push_equality(&[0.0, 2.0], 1.0).unwrap();
+        let x = [3.0, 0.0];
+        assert_eq!(rows.row(0).violation(&x), 2.0);
+        assert_eq!(rows.row(1).violation(&x), 1.0);
+        assert!((rows.violation_norm(&x) - 5f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn validation_names_the_row() {
+        let mut rows = Rows::new(1);
+        rows.push(&[1.0], -1.0, 1.0).unwrap();
+        rows.push(&[1.0], 2.0, 1.0).unwrap();
+        let e = rows.validate("limits").unwrap_err().to_string();
+        assert!(e.contains("level `limits`, row 1"), "{e}");
+        let mut rows = Rows::new(1);
+        rows.push(&[f64::NAN], 0.0, 0.0).unwrap();
+        assert!(rows.validate("l").is_err());
+        let mut rows = Rows::new(1);
+        rows.push(&[1.0], f64::INFINITY, f64::INFINITY).unwrap();
+        assert!(rows.validate("l").is_err());
+        let mut rows = Rows::new(1);
+        rows.push(&[1.0], f64::NEG_INFINITY, f64::INFINITY).unwrap();
+        assert!(rows.validate("l").is_ok());
+    }
+
+    #[test]
+    fn wrong_length_is_an_error() {
+        let mut rows = Rows::new(3);
+        assert!(rows.push(&[1.0, 2.0], 0.0, 0.0).is_err());
+        assert!(rows.is_empty());
+    }
+}

@@ -1,0 +1,116 @@
+//! What a solve is asked for ([`SolveOptions`]) and what it reports
+//! ([`Solution`], [`LevelReport`], [`LevelStatus`]).
+
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+
+/// Options of one solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolveOptions {
+    /// Levels are solved in order until this instant; the rest are reported
+    /// [`LevelStatus::NotReached`]. Default: `None` (no deadline).
+    pub deadline: Option<Instant>,
+    /// Relative tolerance δ of the fixed earlier levels: a row whose value
+    /// was `r*` at its level's optimum is kept within
+    /// `[min(lo, r*) − δ(1 + |r*|), max(hi, r*) + δ(1 + |r*|)]` by every later
+    /// level. It keeps the fixed problem numerically feasible for the
+    /// interior-point solver. Default: `1e-7`.
+    pub delta: f64,
+    /// Interior-point iteration limit per level. Default: `200`.
+    pub max_iterations: u32,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            deadline: None,
+            delta: 1e-7,
+            max_iterations: 200,
+        }
+    }
+}
+
+impl SolveOptions {
+    /// Default options with a deadline `budget` from now (e.g. the 8 ms
+    /// control period).
+    pub fn within(budget: Duration) -> Self {
+        SolveOptions {
+            deadline: Some(Instant::now() + budget),
+            ..Default::default()
+        }
+    }
+    /// These options with the deadline `at`.
+    pub fn with_deadline(mut self, at: Instant) -> Self {
+        self.deadline = Some(at);
+        self
+    }
+}
+
+/// How a level ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LevelStatus {
+    /// Solved to full accuracy (or needed no solve: already satisfied, or
+    /// every direction fixed by earlier levels).
+    Solved,
+    /// Solved to reduced accuracy; its answer was kept.
+    AlmostSolved,
+    /// Not solved because the deadline had passed (or a level above it
+    /// failed); the returned q̇ does not take it into account.
+    NotReached,
+    /// The solver failed on this level; the returned q̇ is the answer of the
+    /// levels above it.
+    Failed,
+}
+
+impl LevelStatus {
+    /// True for [`Solved`](LevelStatus::Solved) and
+    /// [`AlmostSolved`](LevelStatus::AlmostSolved).
+    pub fn is_solved(self) -> bool {
+        matches!(self, LevelStatus::Solved | LevelStatus::AlmostSolved)
+    }
+}
+
+/// The report of one level.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LevelReport {
+    /// The level's name.
+    pub name: String,
+    /// Number of rows the level held in this solve.
+    pub rows: usize,
+    /// `‖v(q̇)‖₂`: the norm of this level's row violations at the returned
+    /// q̇ (raw residuals, in the rows' own units).
+    pub slack_norm: f64,
+    /// How the level ended.
+    pub status: LevelStatus,
+    /// Solver iterations spent on this level (0 if no QP was needed).
+    pub iterations: u32,
+    /// Wall time spent on this level `[µs]`.
+    pub time_us: f64,
+}
+
+/// The answer of a solve.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Solution {
+    /// The joint velocities q̇ (finite in every case).
+    pub qdot: Vec<f64>,
+    /// One report per level, highest priority first.
+    pub levels: Vec<LevelReport>,
+    /// Wall time of the whole solve `[µs]`.
+    pub time_us: f64,
+    /// True if every level was solved and q̇ is the minimal-norm
+    /// lexicographic optimum (the unique answer of DESIGN §2).
+    pub complete: bool,
+}
+
+impl Solution {
+    /// True if every level was solved or almost solved.
+    pub fn all_solved(&self) -> bool {
+        self.levels.iter().all(|l| l.status.is_solved())
+    }
+    /// The report of the level named `name`, if any.
+    pub fn level(&self, name: &str) -> Option<&LevelReport> {
+        self.levels.iter().find(|l| l.name == name)
+    }
+}

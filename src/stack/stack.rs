@@ -1,0 +1,458 @@
+//! [`Stack`]: levels of tasks, constraints and plain rows, in priority order.
+
+use std::any::Any;
+use std::marker::PhantomData;
+
+use super::cascade::{LevelInput, solve_levels};
+use super::problem::{Problem, ProblemLevel, Row, validate_weights};
+use super::rows::Rows;
+use super::solution::{Solution, SolveOptions};
+use crate::error::{Error, Result};
+
+/// Something that fills equality rows `a·q̇ = b` from a per-cycle context
+/// `C` (for a robot, its configuration).
+///
+/// A task knows its Jacobian `J` and its error `e` (desired minus actual,
+/// in the task's own units), and optionally a feed-forward rate `ẋ_d`;
+/// the gain `K` belongs to where the task is placed in the stack. Each of
+/// its rows becomes `J_i·q̇ = ẋ_d,i + K·e_i`.
+pub trait Task<C>: Any {
+    /// Number of rows this task fills for `ctx`.
+    fn dim(&self, ctx: &C) -> usize;
+    /// Writes the task's rows into `out` (`dim` rows of `n` coefficients,
+    /// all zero on entry).
+    ///
+    /// # Errors
+    /// Whatever the task finds wrong with `ctx` (e.g. a non-finite target).
+    fn evaluate(&self, ctx: &C, out: &mut TaskRows<'_>) -> Result<()>;
+}
+
+/// Something that fills inequality rows `lo ≤ a·q̇ ≤ hi` from a per-cycle
+/// context `C`. It may keep state across cycles (filters, counters).
+pub trait Constraint<C>: Any {
+    /// Appends this constraint's rows for `ctx` to `out`.
+    ///
+    /// # Errors
+    /// Whatever the constraint finds wrong with `ctx`.
+    fn fill(&mut self, ctx: &C, out: &mut Rows) -> Result<()>;
+}
+
+/// The buffers a [`Task`] writes: its Jacobian (row-major, `dim × n`), its
+/// error `e` and its feed-forward rate (both of length `dim`).
+pub struct TaskRows<'a> {
+    n: usize,
+    /// Jacobian, row-major `dim × n`.
+    pub jacobian: &'a mut [f64],
+    /// Error `e` (desired − actual), one per row.
+    pub error: &'a mut [f64],
+    /// Feed-forward rate `ẋ_d`, one per row (zero if unused).
+    pub feedforward: &'a mut [f64],
+}
+
+impl TaskRows<'_> {
+    /// Number of variables.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+    /// Number of rows.
+    pub fn dim(&self) -> usize {
+        self.error.len()
+    }
+    /// The coefficients of row `i`.
+    ///
+    /// # Panics
+    /// If `i >= dim()`.
+    pub fn jacobian_row(&mut self, i: usize) -> &mut [f64] {
+        &mut self.jacobian[i * self.n..(i + 1) * self.n]
+    }
+}
+
+/// Identifies a level of a [`Stack`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct LevelId(usize);
+
+/// Identifies an entry (task, constraint or rows) of a [`Stack`] and
+/// remembers its type, so [`Stack::get_mut`] needs no downcast by the user.
+#[derive(Debug)]
+pub struct Handle<T> {
+    level: usize,
+    index: usize,
+    _type: PhantomData<fn() -> T>,
+}
+
+impl<T> Clone for Handle<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for Handle<T> {}
+
+enum Item<C> {
+    Task { task: Box<dyn Task<C>>, gain: f64 },
+    Constraint(Box<dyn Constraint<C>>),
+    Rows(Rows),
+}
+
+struct Entry<C> {
+    name: String,
+    enabled: bool,
+    item: Item<C>,
+}
+
+/// A named level: its entries and the buffer their rows are assembled into.
+struct Level<C> {
+    name: String,
+    entries: Vec<Entry<C>>,
+    rows: Rows,
+}
+
+/// An ordered list of levels, highest priority first, each holding tasks,
+/// constraints and plain rows over `n` variables.
+///
+/// ```
+/// use taskstack::stack::{Rows, SolveOptions, Stack};
+///
+/// let mut stack: Stack<()> = Stack::new(2)?;
+/// let limits = stack.add_level("limits");
+/// let mut boxed = Rows::new(2);
+/// boxed.push(&[1.0, 0.0], -1.0, 1.0)?;
+/// stack.add_rows(limits, "box", boxed)?;
+/// let task = stack.add_level("task");
+/// let mut goal = Rows::new(2);
+/// goal.push_equality(&[1.0, 1.0], 3.0)?;
+/// stack.add_rows(task, "sum", goal)?;
+///
+/// let solution = stack.solve(&(), &SolveOptions::default())?;
+/// assert!((solution.qdot[0] - 1.0).abs() < 1e-5); // the box wins
+/// assert!((solution.qdot[1] - 2.0).abs() < 1e-5);
+/// # Ok::<(), taskstack::Error>(())
+/// ```
+pub struct Stack<C> {
+    n: usize,
+    weights: Vec<f64>,
+    levels: Vec<Level<C>>,
+    scratch: TaskScratch,
+}
+
+#[derive(Default)]
+struct TaskScratch {
+    jacobian: Vec<f64>,
+    error: Vec<f64>,
+    feedforward: Vec<f64>,
+}
+
+impl<C: 'static> Stack<C> {
+    /// An empty stack over `n ≥ 1` variables, with unit weights.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] if `n == 0`.
+    pub fn new(n: usize) -> Result<Self> {
+        if n == 0 {
+            return Err(Error::InvalidParameter {
+                name: "n".into(),
+                reason: "must be at least 1".into(),
+            });
+        }
+        Ok(Stack {
+            n,
+            weights: vec![1.0; n],
+            levels: Vec::new(),
+            scratch: TaskScratch::default(),
+        })
+    }
+
+    /// Number of variables.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Sets the weights of the final minimal-norm step `min Σ wᵢ q̇ᵢ²`.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] or [`Error::InvalidParameter`] unless
+    /// `weights` has length `n` and finite positive entries.
+    pub fn set_weights(&mut self, weights: &[f64]) -> Result<()> {
+        validate_weights(weights, self.n)?;
+        self.weights.copy_from_slice(weights);
+        Ok(())
+    }
+
+    /// Appends a level below all existing ones.
+    pub fn add_level(&mut self, name: impl Into<String>) -> LevelId {
+        self.levels.push(Level {
+            name: name.into(),
+            entries: Vec::new(),
+            rows: Rows::new(self.n),
+        });
+        LevelId(self.levels.len() - 1)
+    }
+
+    /// Names of the levels, highest priority first.
+    pub fn level_names(&self) -> impl Iterator<Item = &str> + '_ {
+        self.levels.iter().map(|l| l.name.as_str())
+    }
+
+    /// Places `task` in `level` with feedback gain `gain` `[1/s]`: its rows
+    /// are `J·q̇ = ẋ_d + gain·e`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite gain or an
+    /// unknown level.
+    pub fn add_task<T: Task<C>>(
+        &mut self,
+        level: LevelId,
+        name: impl Into<String>,
+        task: T,
+        gain: f64,
+    ) -> Result<Handle<T>> {
+        check_gain(gain)?;
+        self.push(
+            level,
+            name.into(),
+            Item::Task {
+                task: Box::new(task),
+                gain,
+            },
+        )
+    }
+
+    /// Places `constraint` in `level`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for an unknown level.
+    pub fn add_constraint<T: Constraint<C>>(
+        &mut self,
+        level: LevelId,
+        name: impl Into<String>,
+        constraint: T,
+    ) -> Result<Handle<T>> {
+        self.push(level, name.into(), Item::Constraint(Box::new(constraint)))
+    }
+
+    /// Places fixed rows in `level` (replace them with [`Stack::rows_mut`]).
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] if `rows` spans another `n`;
+    /// [`Error::InvalidParameter`] for an unknown level.
+    pub fn add_rows(&mut self, level: LevelId, name: impl Into<String>, rows: Rows) -> Result<Handle<Rows>> {
+        if rows.n() != self.n {
+            return Err(Error::DimensionMismatch {
+                what: "rows added to a stack".into(),
+                expected: self.n,
+                got: rows.n(),
+            });
+        }
+        self.push(level, name.into(), Item::Rows(rows))
+    }
+
+    fn push<T>(&mut self, level: LevelId, name: String, item: Item<C>) -> Result<Handle<T>> {
+        let count = self.levels.len();
+        let lvl = self
+            .levels
+            .get_mut(level.0)
+            .ok_or_else(|| Error::InvalidParameter {
+                name: "level".into(),
+                reason: format!("level {} does not exist (the stack has {count})", level.0),
+            })?;
+        lvl.entries.push(Entry {
+            name,
+            enabled: true,
+            item,
+        });
+        Ok(Handle {
+            level: level.0,
+            index: lvl.entries.len() - 1,
+            _type: PhantomData,
+        })
+    }
+
+    fn entry_mut<T>(&mut self, h: Handle<T>) -> &mut Entry<C> {
+        &mut self.levels[h.level].entries[h.index]
+    }
+
+    /// Switches an entry on or off; an entry that is off adds no rows.
+    pub fn set_enabled<T>(&mut self, h: Handle<T>, enabled: bool) {
+        self.entry_mut(h).enabled = enabled;
+    }
+
+    /// True if the entry is on.
+    pub fn is_enabled<T>(&self, h: Handle<T>) -> bool {
+        self.levels[h.level].entries[h.index].enabled
+    }
+
+    /// The task or constraint behind `h`, to change its target or settings
+    /// between cycles.
+    ///
+    /// # Panics
+    /// If `h` is a [`Handle<Rows>`]; use [`Stack::rows_mut`] for those.
+    pub fn get_mut<T: 'static>(&mut self, h: Handle<T>) -> &mut T {
+        let any: &mut dyn Any = match &mut self.entry_mut(h).item {
+            Item::Task { task, .. } => task.as_mut(),
+            Item::Constraint(c) => c.as_mut(),
+            Item::Rows(r) => r,
+        };
+        any.downcast_mut::<T>()
+            .expect("a handle always names an entry of its own type")
+    }
+
+    /// The task or constraint behind `h`.
+    pub fn get<T: 'static>(&self, h: Handle<T>) -> &T {
+        let any: &dyn Any = match &self.levels[h.level].entries[h.index].item {
+            Item::Task { task, .. } => task.as_ref(),
+            Item::Constraint(c) => c.as_ref(),
+            Item::Rows(r) => r,
+        };
+        any.downcast_ref::<T>()
+            .expect("a handle always names an entry of its own type")
+    }
+
+    /// The fixed rows behind `h`.
+    pub fn rows_mut(&mut self, h: Handle<Rows>) -> &mut Rows {
+        self.get_mut(h)
+    }
+
+    /// Sets the gain `[1/s]` of the task behind `h`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite gain, or if
+    /// `h` is not a task.
+    pub fn set_gain<T: Task<C>>(&mut self, h: Handle<T>, new_gain: f64) -> Result<()> {
+        check_gain(new_gain)?;
+        match &mut self.entry_mut(h).item {
+            Item::Task { gain, .. } => {
+                *gain = new_gain;
+                Ok(())
+            }
+            _ => Err(Error::InvalidParameter {
+                name: "handle".into(),
+                reason: "not a task".into(),
+            }),
+        }
+    }
+
+    /// Fills every level's rows from its enabled entries for `ctx`.
+    ///
+    /// # Errors
+    /// An entry's own error, or [`Error::InvalidRow`] naming the level, the
+    /// row and the entry that wrote it.
+    pub fn assemble(&mut self, ctx: &C) -> Result<()> {
+        let n = self.n;
+        for level in &mut self.levels {
+            level.rows.clear();
+            for entry in &mut level.entries {
+                if !entry.enabled {
+                    continue;
+                }
+                let first = level.rows.len();
+                match &mut entry.item {
+                    Item::Task { task, gain } => {
+                        fill_task(task.as_ref(), *gain, ctx, n, &mut self.scratch, &mut level.rows)?
+                    }
+                    Item::Constraint(c) => c.fill(ctx, &mut level.rows)?,
+                    Item::Rows(r) => level.rows.extend_from(r)?,
+                }
+                if level.rows.n() != n {
+                    return Err(Error::DimensionMismatch {
+                        what: format!("rows of `{}`", entry.name),
+                        expected: n,
+                        got: level.rows.n(),
+                    });
+                }
+                level.rows.validate_range(first, &level.name, Some(&entry.name))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Assembles the rows for `ctx` and solves the stack (DESIGN §2).
+    ///
+    /// # Errors
+    /// As [`Stack::assemble`]. A level that cannot be solved is not an
+    /// error: it is reported in the [`Solution`].
+    pub fn solve(&mut self, ctx: &C, options: &SolveOptions) -> Result<Solution> {
+        self.assemble(ctx)?;
+        let inputs: Vec<LevelInput<'_>> = self
+            .levels
+            .iter()
+            .map(|l| LevelInput {
+                name: &l.name,
+                rows: &l.rows,
+            })
+            .collect();
+        Ok(solve_levels(self.n, &self.weights, &inputs, options))
+    }
+
+    /// Assembles the rows for `ctx` into a serialisable [`Problem`], to dump
+    /// a control cycle and replay it (`solve_stack` example).
+    ///
+    /// # Errors
+    /// As [`Stack::assemble`].
+    pub fn problem(&mut self, ctx: &C) -> Result<Problem> {
+        self.assemble(ctx)?;
+        Ok(Problem {
+            n: self.n,
+            weights: self
+                .weights
+                .iter()
+                .any(|w| *w != 1.0)
+                .then(|| self.weights.clone()),
+            levels: self
+                .levels
+                .iter()
+                .map(|l| ProblemLevel {
+                    name: l.name.clone(),
+                    rows: l
+                        .rows
+                        .iter()
+                        .map(|r| Row::new(r.a.to_vec(), r.lo, r.hi))
+                        .collect(),
+                })
+                .collect(),
+        })
+    }
+
+    /// The rows of each level as last assembled, highest priority first.
+    pub fn assembled(&self) -> impl Iterator<Item = (&str, &Rows)> + '_ {
+        self.levels.iter().map(|l| (l.name.as_str(), &l.rows))
+    }
+}
+
+fn check_gain(gain: f64) -> Result<()> {
+    if gain.is_finite() && gain >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name: "gain".into(),
+            reason: format!("must be finite and ≥ 0, got {gain}"),
+        })
+    }
+}
+
+fn fill_task<C: 'static>(
+    task: &dyn Task<C>,
+    gain: f64,
+    ctx: &C,
+    n: usize,
+    scratch: &mut TaskScratch,
+    rows: &mut Rows,
+) -> Result<()> {
+    let dim = task.dim(ctx);
+    scratch.jacobian.clear();
+    scratch.jacobian.resize(dim * n, 0.0);
+    scratch.error.clear();
+    scratch.error.resize(dim, 0.0);
+    scratch.feedforward.clear();
+    scratch.feedforward.resize(dim, 0.0);
+    let mut out = TaskRows {
+        n,
+        jacobian: &mut scratch.jacobian,
+        error: &mut scratch.error,
+        feedforward: &mut scratch.feedforward,
+    };
+    task.evaluate(ctx, &mut out)?;
+    for i in 0..dim {
+        let b = scratch.feedforward[i] + gain * scratch.error[i];
+        rows.push_equality(&scratch.jacobian[i * n..(i + 1) * n], b)?;
+    }
+    Ok(())
+}
