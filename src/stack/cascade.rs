@@ -41,6 +41,12 @@ pub(crate) struct LevelInput<'a> {
 /// A violation below this (relative to the bound) counts as satisfied when
 /// deciding whether a level needs a QP.
 const SATISFIED_TOL: f64 = 1e-10;
+/// Clarabel's duality-gap tolerance. The objectives are squared residuals,
+/// so a residual is accurate to about its square root: 1e-14 gives residuals
+/// and q̇ to about 1e-7, the size of the widening δ.
+const GAP_TOL: f64 = 1e-14;
+/// Clarabel's feasibility tolerance, well below the widening δ.
+const FEAS_TOL: f64 = 1e-10;
 /// A violation above this (relative) marks an inequality row as pinned.
 const PINNED_TOL: f64 = 1e-9;
 
@@ -250,6 +256,9 @@ fn run_clarabel(
     let mut settings = DefaultSettings::<f64> {
         verbose: false,
         max_iter: opts.max_iterations,
+        tol_gap_abs: GAP_TOL,
+        tol_gap_rel: GAP_TOL,
+        tol_feas: FEAS_TOL,
         ..Default::default()
     };
     if let Some(deadline) = opts.deadline {

@@ -1,0 +1,105 @@
+//! Solves a dumped stack problem and prints the answer as JSON.
+//!
+//! ```text
+//! cargo run --release --example solve_stack -- PROBLEM.json [--deadline-us N] [--repeat N]
+//! ```
+//!
+//! On bad input it exits with status 1 and one line on stderr that names the
+//! file and what is wrong.
+
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use serde_json::json;
+use taskstack::stack::{Problem, SolveOptions};
+
+struct Args {
+    path: String,
+    deadline_us: Option<u64>,
+    repeat: usize,
+}
+
+fn parse_args() -> Result<Args, String> {
+    let mut path = None;
+    let mut deadline_us = None;
+    let mut repeat = 1;
+    let mut it = std::env::args().skip(1);
+    while let Some(arg) = it.next() {
+        let mut value = |flag: &str| it.next().ok_or_else(|| format!("{flag} needs a value"));
+        match arg.as_str() {
+            "--deadline-us" => {
+                let v = value("--deadline-us")?;
+                deadline_us = Some(
+                    v.parse()
+                        .map_err(|_| format!("--deadline-us: `{v}` is not a whole number"))?,
+                );
+            }
+            "--repeat" => {
+                let v = value("--repeat")?;
+                repeat = v
+                    .parse()
+                    .map_err(|_| format!("--repeat: `{v}` is not a whole number"))?;
+                if repeat == 0 {
+                    return Err("--repeat must be at least 1".into());
+                }
+            }
+            "-h" | "--help" => {
+                return Err("usage: solve_stack PROBLEM.json [--deadline-us N] [--repeat N]".into());
+            }
+            other if other.starts_with("--") => return Err(format!("unknown option `{other}`")),
+            other if path.is_none() => path = Some(other.to_string()),
+            other => return Err(format!("unexpected argument `{other}`")),
+        }
+    }
+    let path = path.ok_or("usage: solve_stack PROBLEM.json [--deadline-us N] [--repeat N]")?;
+    Ok(Args {
+        path,
+        deadline_us,
+        repeat,
+    })
+}
+
+fn options(deadline_us: Option<u64>) -> SolveOptions {
+    match deadline_us {
+        Some(us) => SolveOptions::within(Duration::from_micros(us)),
+        None => SolveOptions::default(),
+    }
+}
+
+fn run() -> Result<serde_json::Value, String> {
+    let args = parse_args()?;
+    let problem = Problem::from_file(&args.path).map_err(|e| match e {
+        taskstack::Error::Io { .. } => e.to_string(),
+        _ => format!("{}: {e}", args.path),
+    })?;
+    let mut times = Vec::with_capacity(args.repeat);
+    let mut solution = None;
+    for _ in 0..args.repeat {
+        let opts = options(args.deadline_us);
+        let t0 = Instant::now();
+        let s = problem.solve(&opts).map_err(|e| format!("{}: {e}", args.path))?;
+        times.push(t0.elapsed().as_secs_f64() * 1e6);
+        solution = Some(s);
+    }
+    let solution = solution.expect("repeat is at least 1");
+    let mut out = serde_json::to_value(&solution).expect("a solution serialises");
+    if args.repeat > 1 {
+        times.sort_by(f64::total_cmp);
+        let pick = |q: f64| times[((times.len() - 1) as f64 * q).round() as usize];
+        out["timing"] = json!({"median_us": pick(0.5), "p99_us": pick(0.99), "max_us": pick(1.0)});
+    }
+    Ok(out)
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(out) => {
+            println!("{out}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("solve_stack: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
