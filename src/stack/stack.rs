@@ -20,11 +20,11 @@ pub trait Task<C>: Any {
     /// Number of rows this task fills for `ctx`.
     fn dim(&self, ctx: &C) -> usize;
     /// Writes the task's rows into `out` (`dim` rows of `n` coefficients,
-    /// all zero on entry).
+    /// all zero on entry). It may update caches kept in the task.
     ///
     /// # Errors
     /// Whatever the task finds wrong with `ctx` (e.g. a non-finite target).
-    fn evaluate(&self, ctx: &C, out: &mut TaskRows<'_>) -> Result<()>;
+    fn evaluate(&mut self, ctx: &C, out: &mut TaskRows<'_>) -> Result<()>;
 }
 
 /// Something that fills inequality rows `lo ≤ a·q̇ ≤ hi` from a per-cycle
@@ -346,7 +346,7 @@ impl<C: 'static> Stack<C> {
                 let first = level.rows.len();
                 match &mut entry.item {
                     Item::Task { task, gain } => {
-                        fill_task(task.as_ref(), *gain, ctx, n, &mut self.scratch, &mut level.rows)?
+                        fill_task(task.as_mut(), *gain, ctx, n, &mut self.scratch, &mut level.rows)?
                     }
                     Item::Constraint(c) => c.fill(ctx, &mut level.rows)?,
                     Item::Rows(r) => level.rows.extend_from(r)?,
@@ -429,7 +429,7 @@ fn check_gain(gain: f64) -> Result<()> {
 }
 
 fn fill_task<C: 'static>(
-    task: &dyn Task<C>,
+    task: &mut dyn Task<C>,
     gain: f64,
     ctx: &C,
     n: usize,
