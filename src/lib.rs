@@ -3,6 +3,7 @@
 
 pub mod error;
 pub mod kinematics;
+pub mod robots;
 pub mod spatial;
 pub mod stack;
 

@@ -1,0 +1,161 @@
+//! ABB YuMi (IRB 14000) on a Clearpath Ridgeback: the committed URDF, the
+//! whole-body model and its conventions.
+//!
+//! - `q = [q_l (7), q_r (7), q_m (3)]`; each arm in its serial order
+//!   `joint_1, joint_2, joint_7, joint_3, joint_4, joint_5, joint_6` (ABB's
+//!   axis 7 is physically the third joint).
+//! - Base frame `{m}` = `base_link`, 0.026 m above the floor
+//!   ([`BASE_HEIGHT`]), so `world_from_base = Pose::planar(x, y, yaw, 0.026)`.
+//! - The YuMi's `yumi_body` is mounted at xyz (0.26, 0, 0.53) on `base_link`;
+//!   the tool frames `yumi_tcp_l`, `yumi_tcp_r` are `yumi_link_7_*` · Tz(0.1212).
+//! - Frames fixed on the base: `lidar_front` (0.3932, 0, 0.233) facing +x and
+//!   `lidar_rear` (−0.3932, 0, 0.233) facing −x.
+
+use crate::error::Result;
+use crate::kinematics::{FrameId, JointLimit, PlanarBase, WholeBody};
+
+/// The robot's URDF (no meshes; collision boxes for the chassis, pedestal
+/// and torso).
+pub const URDF: &str = include_str!("../yumi_ridgeback.urdf");
+
+/// Name of the base frame `{m}`.
+pub const BASE_LINK: &str = "base_link";
+/// Name of the YuMi body frame (the arms' root).
+pub const BODY: &str = "yumi_body";
+/// Name of the left tool frame `{l}`.
+pub const TCP_L: &str = "yumi_tcp_l";
+/// Name of the right tool frame `{r}`.
+pub const TCP_R: &str = "yumi_tcp_r";
+
+/// Height of `base_link` above the floor `[m]`.
+pub const BASE_HEIGHT: f64 = 0.026;
+
+/// The base controller's speed limits in the base frame: forward `[m/s]`,
+/// sideways `[m/s]`, yaw `[rad/s]`.
+pub const BASE_VELOCITY_LIMITS: [f64; 3] = [1.1, 1.1, 2.0];
+
+/// Conservative (soft) position limits `(lower, upper)` `[rad]` of one arm,
+/// in chain order (joints 1, 2, 7, 3, 4, 5, 6), from a common
+/// motion-planning setup; the URDF holds the hard limits.
+pub const ARM_SOFT_LIMITS: [(f64, f64); 7] = [
+    (-2.84, 2.84),
+    (-2.4, 0.65),
+    (-2.84, 2.84),
+    (-2.0, 1.29),
+    (-4.9, 4.9),
+    (-1.43, 2.3),
+    (-3.89, 3.89),
+];
+
+/// The whole-body model: the base, the mount and the two arms from
+/// [`URDF`], with the tool frames as the arms' tips.
+pub fn whole_body() -> Result<WholeBody> {
+    let base = PlanarBase::new(BASE_LINK, BASE_HEIGHT, BASE_VELOCITY_LIMITS)?;
+    WholeBody::from_urdf(URDF, base, BODY, TCP_L, TCP_R)
+}
+
+/// The soft limits of every joint of `model` (built by [`whole_body`]), in
+/// `q` order: [`ARM_SOFT_LIMITS`] for each arm with the URDF's speed limits,
+/// and the base's limits unchanged.
+pub fn soft_limits(model: &WholeBody) -> Vec<JointLimit> {
+    let mut limits = model.joint_limits().to_vec();
+    for range in [model.left_arm(), model.right_arm()] {
+        for (i, &(lower, upper)) in range.zip(ARM_SOFT_LIMITS.iter()) {
+            limits[i].lower = lower;
+            limits[i].upper = upper;
+        }
+    }
+    limits
+}
+
+/// The frames the controller uses, resolved once.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Frames {
+    /// `base_link` `{m}`.
+    pub base: FrameId,
+    /// `yumi_body`.
+    pub body: FrameId,
+    /// `yumi_tcp_l` `{l}`.
+    pub tcp_l: FrameId,
+    /// `yumi_tcp_r` `{r}`.
+    pub tcp_r: FrameId,
+    /// `yumi_link_1_l` … `yumi_link_7_l`.
+    pub links_l: [FrameId; 7],
+    /// `yumi_link_1_r` … `yumi_link_7_r`.
+    pub links_r: [FrameId; 7],
+    /// `gripper_l_base`.
+    pub gripper_l: FrameId,
+    /// `gripper_r_base`.
+    pub gripper_r: FrameId,
+    /// `lidar_front`.
+    pub lidar_front: FrameId,
+    /// `lidar_rear`.
+    pub lidar_rear: FrameId,
+}
+
+impl Frames {
+    /// Resolves the frames in `model` (built by [`whole_body`]).
+    pub fn resolve(model: &WholeBody) -> Result<Frames> {
+        let links = |side: &str| -> Result<[FrameId; 7]> {
+            let mut ids = [model.base_frame(); 7];
+            for (k, id) in ids.iter_mut().enumerate() {
+                *id = model.frame(&format!("yumi_link_{}_{side}", k + 1))?;
+            }
+            Ok(ids)
+        };
+        Ok(Frames {
+            base: model.frame(BASE_LINK)?,
+            body: model.frame(BODY)?,
+            tcp_l: model.frame(TCP_L)?,
+            tcp_r: model.frame(TCP_R)?,
+            links_l: links("l")?,
+            links_r: links("r")?,
+            gripper_l: model.frame("gripper_l_base")?,
+            gripper_r: model.frame("gripper_r_base")?,
+            lidar_front: model.frame("lidar_front")?,
+            lidar_rear: model.frame("lidar_rear")?,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::{KinematicChain, UrdfChain};
+
+    #[test]
+    fn zero_configuration_wrists_match_the_facts_sheet() {
+        for (tip, expect) in [
+            ("yumi_link_7_r", [0.5645, 0.0015, 0.4184]),
+            ("yumi_link_7_l", [0.5646, -0.0006, 0.4174]),
+        ] {
+            let chain = UrdfChain::from_str(URDF, Some(BODY), tip).unwrap();
+            assert_eq!(chain.dof(), 7);
+            let p = chain.link_pose(&[0.0; 7], chain.tip()).unwrap().translation;
+            for (a, b) in p.to_array().iter().zip(expect) {
+                assert!((a - b).abs() < 1e-4, "{tip}: {p:?} vs {expect:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_model_has_seventeen_joints_and_the_named_frames() {
+        let model = whole_body().unwrap();
+        assert_eq!(model.dof(), 17);
+        assert_eq!(
+            (model.left_arm(), model.right_arm(), model.base()),
+            (0..7, 7..14, 14..17)
+        );
+        assert_eq!(model.joint_names()[2], "yumi_joint_7_l");
+        assert_eq!(model.joint_names()[9], "yumi_joint_7_r");
+        let frames = Frames::resolve(&model).unwrap();
+        assert_eq!(model.moving_joints(frames.tcp_r).unwrap(), 7..14);
+        assert_eq!(model.moving_joints(frames.links_l[3]).unwrap(), 0..4);
+        assert!(model.moving_joints(frames.lidar_rear).unwrap().is_empty());
+        let v: Vec<f64> = model.joint_limits()[14..].iter().map(|l| l.velocity).collect();
+        assert_eq!(v, BASE_VELOCITY_LIMITS);
+        let soft = soft_limits(&model);
+        assert_eq!((soft[8].lower, soft[8].upper), (-2.4, 0.65));
+        assert!(soft[14].lower.is_infinite());
+    }
+}
