@@ -6,5 +6,6 @@ pub mod kinematics;
 pub mod robots;
 pub mod spatial;
 pub mod stack;
+pub mod tasks;
 
 pub use error::{Error, Result};

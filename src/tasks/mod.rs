@@ -1,0 +1,34 @@
+//! Tasks: equality rows `J·q̇ = ẋ_d + K·e` (the paper's section III.A).
+//!
+//! Each task knows its Jacobian `J`, its error `e` and its feed-forward
+//! rate `ẋ_d` (from the reference generator, eq. (11)); the gain `K` is set
+//! where the task is placed in the [`Stack`](crate::stack::Stack)
+//! ([`DEFAULT_GAIN`] is a good start for an 8 ms cycle).
+//!
+//! | task | rows | frame | Jacobian |
+//! |---|---|---|---|
+//! | [`PoseTask::global`] | 6 | `{w}` | `[J_l 0 J_ml]` (eq. 2) |
+//! | [`PoseTask::local`] | 6 | `{m}` | `[ᵐJ_l 0 0]` (eq. 3) |
+//! | [`RelativePoseTask`] | 6 | `{r}` | `diag(ᵐR_rᵀ, ᵐR_rᵀ)[ᵐJ_l −Γ_rl ᵐJ_r 0]` (eq. 4) |
+//! | [`BaseTask`] | 3 | `{w}` | `[0 0 J_m]` (eq. 5) |
+
+mod base;
+mod pose;
+mod relative;
+
+pub use base::BaseTask;
+pub use pose::{Axes, PoseTask, TaskFrame};
+pub use relative::RelativePoseTask;
+
+/// Default feedback gain `K` `[1/s]` on the pose error: with an 8 ms cycle
+/// it closes 8 % of the remaining error per cycle, well inside the
+/// discrete-time stability bound `K·dt < 2`.
+pub const DEFAULT_GAIN: f64 = 10.0;
+
+use crate::spatial::{Quat, Vec3};
+
+/// Orientation error `e_o = 2η ε` of `Q_d ⊗ Q⁻¹`, the short way round
+/// `[rad]` (for small errors, the rotation vector from `Q` to `Q_d`).
+pub(crate) fn orientation_error(desired: Quat, actual: Quat) -> Vec3 {
+    (desired * actual.conjugate()).error_vector()
+}

@@ -1,0 +1,174 @@
+//! End-effector pose tasks in `{w}` (global, eq. (2)) or `{m}` (local, eq. (3)).
+
+use crate::error::{Error, Result};
+use crate::kinematics::{Configuration, FrameId, Jacobian};
+use crate::spatial::{Pose, Vec3};
+use crate::stack::{Task, TaskRows};
+
+use super::orientation_error;
+
+/// The frame a pose task is written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TaskFrame {
+    /// The world `{w}`: the base's columns are live, so the base helps the
+    /// arm (eq. (2)).
+    World,
+    /// The mobile base `{m}`: the base's columns are zero, so the target
+    /// moves with the base (eq. (3)).
+    Base,
+}
+
+/// Which of the six rows `[x y z rx ry rz]` a task keeps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Axes(pub [bool; 6]);
+
+impl Axes {
+    /// All six rows.
+    pub const ALL: Axes = Axes([true; 6]);
+    /// Position only (3 rows).
+    pub const POSITION: Axes = Axes([true, true, true, false, false, false]);
+    /// Orientation only (3 rows).
+    pub const ORIENTATION: Axes = Axes([false, false, false, true, true, true]);
+
+    /// Number of rows kept.
+    pub fn count(&self) -> usize {
+        self.0.iter().filter(|a| **a).count()
+    }
+}
+
+/// Drives a frame's pose to a desired pose: rows `J q̇ = [v_d; ω_d] + K e`
+/// with `e = [p_d − p; e_o]`, `e_o = 2η ε` of `Q_d ⊗ Q⁻¹` (short way round).
+///
+/// Units: position rows `[m/s]`, orientation rows `[rad/s]`; ω in the task's
+/// frame.
+#[derive(Clone, Debug)]
+pub struct PoseTask {
+    frame: FrameId,
+    expressed_in: TaskFrame,
+    desired: Pose,
+    linear_velocity: Vec3,
+    angular_velocity: Vec3,
+    axes: Axes,
+    jacobian: Jacobian,
+}
+
+impl PoseTask {
+    /// A global task (eq. (2)): `frame`'s pose in `{w}` to `world_from_target`.
+    pub fn global(frame: FrameId, world_from_target: Pose) -> Self {
+        Self::new(frame, TaskFrame::World, world_from_target)
+    }
+
+    /// A local task (eq. (3)): `frame`'s pose in `{m}` to `base_from_target`.
+    pub fn local(frame: FrameId, base_from_target: Pose) -> Self {
+        Self::new(frame, TaskFrame::Base, base_from_target)
+    }
+
+    fn new(frame: FrameId, expressed_in: TaskFrame, desired: Pose) -> Self {
+        PoseTask {
+            frame,
+            expressed_in,
+            desired,
+            linear_velocity: Vec3::ZERO,
+            angular_velocity: Vec3::ZERO,
+            axes: Axes::ALL,
+            jacobian: Jacobian::zeros(0),
+        }
+    }
+
+    /// Keeps only the rows in `axes`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] if `axes` keeps no row.
+    pub fn with_axes(mut self, axes: Axes) -> Result<Self> {
+        if axes.count() == 0 {
+            return Err(Error::InvalidParameter {
+                name: "axes".into(),
+                reason: "keeps no row".into(),
+            });
+        }
+        self.axes = axes;
+        Ok(self)
+    }
+
+    /// The frame the task moves.
+    pub fn frame(&self) -> FrameId {
+        self.frame
+    }
+
+    /// The frame the task is written in.
+    pub fn expressed_in(&self) -> TaskFrame {
+        self.expressed_in
+    }
+
+    /// Sets a fixed desired pose (zero feed-forward velocity).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] if `desired` is not finite.
+    pub fn set_target(&mut self, desired: Pose) -> Result<()> {
+        self.set_reference(desired, Vec3::ZERO, Vec3::ZERO)
+    }
+
+    /// Sets the desired pose and its feed-forward velocity `[m/s]`,
+    /// `[rad/s]` (in the task's frame), e.g. from a reference generator.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] if any value is not finite.
+    pub fn set_reference(&mut self, desired: Pose, linear: Vec3, angular: Vec3) -> Result<()> {
+        if !(desired.is_finite() && linear.is_finite() && angular.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "pose task reference".into(),
+            });
+        }
+        self.desired = desired;
+        self.linear_velocity = linear;
+        self.angular_velocity = angular;
+        Ok(())
+    }
+
+    /// The desired pose.
+    pub fn desired(&self) -> Pose {
+        self.desired
+    }
+
+    /// The frame's current pose in the task's frame.
+    pub fn current(&self, config: &Configuration) -> Pose {
+        match self.expressed_in {
+            TaskFrame::World => config.world_from(self.frame),
+            TaskFrame::Base => config.base_from(self.frame),
+        }
+    }
+
+    /// The full 6-vector error `[p_d − p; e_o]` `[m, rad]`.
+    pub fn error(&self, config: &Configuration) -> [f64; 6] {
+        let pose = self.current(config);
+        let ep = self.desired.translation - pose.translation;
+        let eo = orientation_error(self.desired.quat(), pose.quat());
+        [ep.x, ep.y, ep.z, eo.x, eo.y, eo.z]
+    }
+}
+
+impl Task<Configuration> for PoseTask {
+    fn dim(&self, _: &Configuration) -> usize {
+        self.axes.count()
+    }
+
+    fn evaluate(&mut self, config: &Configuration, out: &mut TaskRows<'_>) -> Result<()> {
+        self.jacobian.resize(out.n());
+        match self.expressed_in {
+            TaskFrame::World => config.jacobian_world(self.frame, Vec3::ZERO, &mut self.jacobian)?,
+            TaskFrame::Base => config.jacobian_base(self.frame, Vec3::ZERO, &mut self.jacobian)?,
+        }
+        let error = self.error(config);
+        let v = self.linear_velocity.to_array();
+        let w = self.angular_velocity.to_array();
+        let feedforward = [v[0], v[1], v[2], w[0], w[1], w[2]];
+        let mut k = 0;
+        for i in (0..6).filter(|&i| self.axes.0[i]) {
+            out.jacobian_row(k).copy_from_slice(self.jacobian.row(i));
+            out.error[k] = error[i];
+            out.feedforward[k] = feedforward[i];
+            k += 1;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,120 @@
+//! The relative pose task, eq. (4): the left tool frame relative to the
+//! right one, in `{r}`.
+
+use crate::error::{Error, Result};
+use crate::kinematics::{Configuration, FrameId, Jacobian};
+use crate::spatial::{Pose, Vec3};
+use crate::stack::{Task, TaskRows};
+
+use super::orientation_error;
+
+/// Keeps the pose `r_from_l` of frame `{l}` relative to frame `{r}`: rows
+///
+/// ```text
+/// diag(ᵐR_rᵀ, ᵐR_rᵀ) [ᵐJ_l − Γ_rl ᵐJ_r] q̇ = [v_d; ω_d] + K [p_d − ʳp_l; e_o]
+/// Γ_rl = [[I, −S(p_rl)], [0, I]],  p_rl = ᵐp_l − ᵐp_r
+/// ```
+///
+/// (eq. (4)): `Γ_rl ᵐJ_r` is the velocity of the point of `{r}`'s body at
+/// `{l}`'s origin, so the rows are the motion of `{l}` seen from `{r}`,
+/// in `{r}` axes. The base does not enter (its columns are zero). Units:
+/// `[m/s]`, `[rad/s]`.
+#[derive(Clone, Debug)]
+pub struct RelativePoseTask {
+    left: FrameId,
+    right: FrameId,
+    desired: Pose,
+    linear_velocity: Vec3,
+    angular_velocity: Vec3,
+    jl: Jacobian,
+    jr: Jacobian,
+}
+
+impl RelativePoseTask {
+    /// Keeps `left` at `r_from_l` relative to `right`.
+    pub fn new(left: FrameId, right: FrameId, r_from_l: Pose) -> Self {
+        RelativePoseTask {
+            left,
+            right,
+            desired: r_from_l,
+            linear_velocity: Vec3::ZERO,
+            angular_velocity: Vec3::ZERO,
+            jl: Jacobian::zeros(0),
+            jr: Jacobian::zeros(0),
+        }
+    }
+
+    /// Sets a fixed desired relative pose `r_from_l`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] if it is not finite.
+    pub fn set_target(&mut self, r_from_l: Pose) -> Result<()> {
+        self.set_reference(r_from_l, Vec3::ZERO, Vec3::ZERO)
+    }
+
+    /// Sets the desired relative pose and its rate `[m/s]`, `[rad/s]` in `{r}`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] if any value is not finite.
+    pub fn set_reference(&mut self, r_from_l: Pose, linear: Vec3, angular: Vec3) -> Result<()> {
+        if !(r_from_l.is_finite() && linear.is_finite() && angular.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "relative task reference".into(),
+            });
+        }
+        self.desired = r_from_l;
+        self.linear_velocity = linear;
+        self.angular_velocity = angular;
+        Ok(())
+    }
+
+    /// The desired `r_from_l`.
+    pub fn desired(&self) -> Pose {
+        self.desired
+    }
+
+    /// The current `r_from_l`.
+    pub fn current(&self, config: &Configuration) -> Pose {
+        config.base_from(self.right).inverse() * config.base_from(self.left)
+    }
+
+    /// The error `[p_d − ʳp_l; e_o]` `[m, rad]` in `{r}`.
+    pub fn error(&self, config: &Configuration) -> [f64; 6] {
+        let pose = self.current(config);
+        let ep = self.desired.translation - pose.translation;
+        let eo = orientation_error(self.desired.quat(), pose.quat());
+        [ep.x, ep.y, ep.z, eo.x, eo.y, eo.z]
+    }
+}
+
+impl Task<Configuration> for RelativePoseTask {
+    fn dim(&self, _: &Configuration) -> usize {
+        6
+    }
+
+    fn evaluate(&mut self, config: &Configuration, out: &mut TaskRows<'_>) -> Result<()> {
+        let n = out.n();
+        self.jl.resize(n);
+        self.jr.resize(n);
+        config.jacobian_base(self.left, Vec3::ZERO, &mut self.jl)?;
+        config.jacobian_base(self.right, Vec3::ZERO, &mut self.jr)?;
+        let base_from_r = config.base_from(self.right);
+        let rt = base_from_r.rotation.transpose();
+        let p_rl = config.base_from(self.left).translation - base_from_r.translation;
+        for j in 0..n {
+            let (vl, wl) = (self.jl.linear(j), self.jl.angular(j));
+            let (vr, wr) = (self.jr.linear(j), self.jr.angular(j));
+            // ᵐJ_l − Γ_rl ᵐJ_r, column j: [v_l − v_r + p_rl × ω_r; ω_l − ω_r].
+            let v = rt * (vl - vr + p_rl.cross(wr));
+            let w = rt * (wl - wr);
+            for (i, value) in [v.x, v.y, v.z, w.x, w.y, w.z].into_iter().enumerate() {
+                out.jacobian_row(i)[j] = value;
+            }
+        }
+        let error = self.error(config);
+        out.error.copy_from_slice(&error);
+        let (v, w) = (self.linear_velocity, self.angular_velocity);
+        out.feedforward.copy_from_slice(&[v.x, v.y, v.z, w.x, w.y, w.z]);
+        Ok(())
+    }
+}
