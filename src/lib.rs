@@ -3,6 +3,7 @@
 
 pub mod error;
 pub mod kinematics;
+pub mod reference;
 pub mod spatial;
 pub mod stack;
 

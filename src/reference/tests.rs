@@ -1,0 +1,219 @@
+use super::*;
+use crate::spatial::Mat3;
+use approx::assert_relative_eq;
+
+const DT: f64 = 0.008;
+
+fn generator(start: Pose, target: Pose) -> ReferenceGenerator {
+    let mut g = ReferenceGenerator::new(start, ReferenceParams::default()).unwrap();
+    g.set_target(target).unwrap();
+    g
+}
+
+fn skewed_axis() -> Vec3 {
+    Vec3::new(0.3, -0.8, 0.52).try_normalize().unwrap()
+}
+
+#[test]
+fn default_gains_give_poles_minus_one_and_minus_four() {
+    let p = ReferenceParams::default();
+    assert_eq!((p.alpha, p.beta), (5.0, 0.8));
+    let (slow, fast) = p.poles();
+    assert_relative_eq!(slow, -1.0, epsilon = 1e-12);
+    assert_relative_eq!(fast, -4.0, epsilon = 1e-12);
+}
+
+#[test]
+fn translation_from_rest_has_no_overshoot_and_follows_the_continuous_solution() {
+    let start = Pose::from_translation(Vec3::new(0.1, 0.2, 0.3));
+    let target = Pose::from_translation(Vec3::new(0.4, -0.3, 0.5));
+    let mut g = generator(start, target);
+    let e0 = g.position_error();
+    let dir = e0.try_normalize().unwrap();
+    let mut prev = e0.norm();
+    let mut worst_model_gap: f64 = 0.0;
+    for k in 1..=2500 {
+        g.step(DT).unwrap();
+        let e = g.position_error();
+        // Along the initial error direction the error keeps its sign...
+        assert!(e.dot(dir) >= 0.0, "overshoot at step {k}: {e:?}");
+        // ...and its norm never grows.
+        assert!(e.norm() <= prev, "error grew at step {k}");
+        // It stays on the initial line.
+        assert!(e.cross(dir).norm() < 1e-12);
+        prev = e.norm();
+        // Continuous solution from rest: e(t) = e0 (4/3 e^{−t} − 1/3 e^{−4t}).
+        let t = k as f64 * DT;
+        let model = e0.norm() * (4.0 / 3.0 * (-t).exp() - 1.0 / 3.0 * (-4.0 * t).exp());
+        worst_model_gap = worst_model_gap.max((e.norm() - model).abs());
+    }
+    assert!(
+        worst_model_gap < 0.01 * e0.norm(),
+        "discrete motion departs from eq. (11): {worst_model_gap}"
+    );
+}
+
+#[test]
+fn rotation_of_170_degrees_about_a_skewed_axis_has_no_overshoot() {
+    let q0 = Quat::from_axis_angle(Vec3::new(0.0, 0.6, 0.8), 0.7);
+    let axis = skewed_axis();
+    let start = Pose::from_parts(Vec3::ZERO, q0);
+    let qt = Quat::from_axis_angle(axis, 170f64.to_radians()) * q0;
+    let mut g = generator(start, Pose::from_parts(Vec3::ZERO, qt));
+    // Q_e = Q_d ⊗ Q_T⁻¹ starts as a rotation of 170° about −axis.
+    assert_relative_eq!(g.orientation_error_angle(), 170f64.to_radians(), epsilon = 1e-9);
+    let e_dir = g.orientation_error().try_normalize().unwrap();
+    assert!(e_dir.dot(axis) < -0.999_999);
+    let mut prev = g.orientation_error_angle();
+    for k in 1..=3000 {
+        let r = g.step(DT).unwrap();
+        let e = g.orientation_error();
+        let angle = g.orientation_error_angle();
+        assert!(e.dot(e_dir) >= 0.0, "overshoot at step {k}");
+        assert!(angle <= prev + 1e-12, "angle grew at step {k}: {prev} -> {angle}");
+        // The motion stays about the initial axis, in the task frame.
+        assert!(r.angular_velocity.cross(axis).norm() < 1e-9);
+        prev = angle;
+    }
+    assert!(g.reached(1e-9, 1e-6), "angle left: {prev}");
+}
+
+#[test]
+fn quaternion_stays_unit_over_many_steps() {
+    let start = Pose::from_xyz_rpy([0.0; 3], [0.3, -0.2, 1.0]);
+    let mut g = generator(start, Pose::from_xyz_rpy([1.0, 0.0, 0.0], [-2.0, 1.0, 3.0]));
+    let mut worst: f64 = 0.0;
+    for k in 0..5000 {
+        // Keep it moving: a new target every second.
+        if k % 125 == 0 {
+            let a = k as f64 * 1e-3;
+            g.set_target(Pose::from_xyz_rpy(
+                [a, -a, 0.5],
+                [3.0 * a, -2.0 + a, 1.0 - 4.0 * a],
+            ))
+            .unwrap();
+        }
+        let r = g.step(DT).unwrap();
+        worst = worst.max((r.orientation.norm() - 1.0).abs());
+    }
+    assert!(worst < 1e-12, "quaternion norm drifted by {worst}");
+}
+
+#[test]
+fn converges_at_the_slow_pole_and_velocities_vanish() {
+    let start = Pose::from_xyz_rpy([0.0, 0.0, 0.0], [0.0, 0.0, 0.0]);
+    let target = Pose::from_xyz_rpy([0.3, 0.2, -0.1], [0.4, -0.3, 0.5]);
+    let mut g = generator(start, target);
+    let run = |g: &mut ReferenceGenerator, seconds: f64| {
+        for _ in 0..(seconds / DT).round() as usize {
+            g.step(DT).unwrap();
+        }
+    };
+    run(&mut g, 5.0);
+    let (p5, o5) = (g.position_error().norm(), g.orientation_error().norm());
+    assert!(p5 < 0.01 && o5 < 0.01, "after 5 s: {p5} m, {o5} rad");
+    run(&mut g, 1.0);
+    // One more second at the slow pole −1 s⁻¹ divides the error by e.
+    let ratio = g.position_error().norm() / p5;
+    assert_relative_eq!(ratio, (-1.0f64).exp(), max_relative = 0.01);
+    run(&mut g, 9.0);
+    assert!(g.reached(1e-6, 1e-6), "{:?}", g.position_error());
+    let r = g.current();
+    assert!(r.linear_velocity.norm() < 1e-6 && r.angular_velocity.norm() < 1e-6);
+    // At the target, the reference stays put.
+    let before = g.current();
+    for _ in 0..100 {
+        g.step(DT).unwrap();
+    }
+    assert!((g.current().position - before.position).norm() < 1e-7);
+}
+
+#[test]
+fn long_steps_are_split_and_agree_with_short_ones() {
+    let target = Pose::from_xyz_rpy([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
+    let mut a = generator(Pose::IDENTITY, target);
+    let mut b = generator(Pose::IDENTITY, target);
+    a.step(0.08).unwrap();
+    for _ in 0..8 {
+        b.step(0.01).unwrap();
+    }
+    assert!((a.current().position - b.current().position).norm() < 1e-14);
+}
+
+#[test]
+fn invalid_parameters_are_rejected() {
+    for (alpha, beta) in [
+        (0.0, 0.8),
+        (-5.0, 0.8),
+        (5.0, 0.0),
+        (f64::NAN, 0.8),
+        (5.0, f64::INFINITY),
+    ] {
+        let e = ReferenceGenerator::new(Pose::IDENTITY, ReferenceParams { alpha, beta }).unwrap_err();
+        assert!(matches!(e, Error::InvalidParameter { .. }), "{e}");
+        let e = PlanarReferenceGenerator::new([0.0; 3], ReferenceParams { alpha, beta }).unwrap_err();
+        assert!(matches!(e, Error::InvalidParameter { .. }), "{e}");
+    }
+    let mut g = ReferenceGenerator::new(Pose::IDENTITY, ReferenceParams::default()).unwrap();
+    let bad = Pose::from_translation(Vec3::new(f64::NAN, 0.0, 0.0));
+    assert!(matches!(g.set_target(bad), Err(Error::NonFinite { .. })));
+    assert!(matches!(g.reset(bad), Err(Error::NonFinite { .. })));
+    assert!(ReferenceGenerator::new(bad, ReferenceParams::default()).is_err());
+    let mut rot = Mat3::IDENTITY;
+    rot.m[0][1] = f64::INFINITY;
+    assert!(g.set_target(Pose::new(rot, Vec3::ZERO)).is_err());
+    for dt in [0.0, -0.008, f64::NAN, f64::INFINITY, 2.0] {
+        assert!(
+            matches!(g.step(dt), Err(Error::InvalidParameter { .. })),
+            "dt = {dt}"
+        );
+    }
+    assert_eq!(g.target(), Pose::IDENTITY);
+}
+
+#[test]
+fn reset_puts_the_reference_at_rest_and_keeps_the_target() {
+    let target = Pose::from_translation(Vec3::new(1.0, 0.0, 0.0));
+    let mut g = generator(Pose::IDENTITY, target);
+    for _ in 0..50 {
+        g.step(DT).unwrap();
+    }
+    assert!(g.current().linear_velocity.norm() > 0.0);
+    let here = Pose::from_translation(Vec3::new(0.0, 1.0, 0.0));
+    g.reset(here).unwrap();
+    assert_eq!(g.current().linear_velocity, Vec3::ZERO);
+    assert_eq!(g.current().position, here.translation);
+    assert_eq!(g.target().translation, target.translation);
+}
+
+#[test]
+fn wrap_angle_maps_to_the_half_open_interval() {
+    assert_relative_eq!(wrap_angle(PI), PI);
+    assert_relative_eq!(wrap_angle(-PI), PI);
+    assert_relative_eq!(wrap_angle(3.0 * PI / 2.0), -PI / 2.0, epsilon = 1e-15);
+    assert_relative_eq!(wrap_angle(-0.25), -0.25);
+    assert_relative_eq!(wrap_angle(7.0 * TAU + 0.5), 0.5, epsilon = 1e-12);
+}
+
+#[test]
+fn planar_reference_turns_the_short_way_without_overshoot() {
+    let mut g = PlanarReferenceGenerator::new([0.0, 0.0, 3.0], ReferenceParams::default()).unwrap();
+    g.set_target([1.0, -0.5, -3.0]).unwrap();
+    let e0 = g.error();
+    // 3 → −3 is 2π − 6 ≈ 0.28 rad forwards, not 6 rad backwards.
+    assert_relative_eq!(e0[2], 6.0 - TAU, epsilon = 1e-12);
+    let mut prev = e0;
+    for _ in 0..2500 {
+        let r = g.step(DT).unwrap();
+        let e = g.error();
+        for i in 0..3 {
+            assert!(e[i] * e0[i] >= 0.0 && e[i].abs() <= prev[i].abs(), "axis {i}");
+        }
+        assert!(r.velocity[2] >= 0.0);
+        prev = e;
+    }
+    assert!(g.reached(1e-6, 1e-6), "{prev:?}");
+    // The yaw is continuous: it ends near 3 + 0.283, not at −3.
+    assert_relative_eq!(g.current().pose[2], TAU - 3.0, epsilon = 1e-6);
+    assert!(g.current().velocity.iter().all(|v| v.abs() < 1e-6));
+}
