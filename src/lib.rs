@@ -2,6 +2,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod geometry;
 pub mod kinematics;
 pub mod reference;
 pub mod spatial;
