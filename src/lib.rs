@@ -2,7 +2,9 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod geometry;
 pub mod kinematics;
+pub mod reference;
 pub mod robots;
 pub mod spatial;
 pub mod stack;
