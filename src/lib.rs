@@ -1,11 +1,13 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod constraints;
 pub mod error;
 pub mod geometry;
 pub mod kinematics;
 pub mod reference;
 pub mod robots;
+pub mod sensors;
 pub mod spatial;
 pub mod stack;
 pub mod tasks;

@@ -11,6 +11,19 @@
 //! - Frames fixed on the base: `lidar_front` (0.3932, 0, 0.233) facing +x and
 //!   `lidar_rear` (−0.3932, 0, 0.233) facing −x.
 
+mod controller;
+mod sensors;
+mod shapes;
+
+pub use controller::{Controller, ControllerParams, CycleReport, Handles};
+pub use sensors::{
+    FOREARM_SAFETY, LIDAR_BEAMS, LIDAR_MARGIN, LIDAR_PERIOD, LIDAR_RANGE, LIDAR_STEP, TOF_PERIOD, TOF_RANGE,
+    WRIST_SAFETY, outline_distance, sensor_suite,
+};
+pub use shapes::{
+    Bodies, CHASSIS_BOX, GRIPPER_CAPSULE, LINK_CAPSULES, PEDESTAL_BOX, TORSO_BOX, robot_shapes,
+};
+
 use crate::error::Result;
 use crate::kinematics::{FrameId, JointLimit, PlanarBase, WholeBody};
 

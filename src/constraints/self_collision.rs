@@ -1,0 +1,247 @@
+//! Self-collision avoidance, eq. (6): a velocity damper per pair of bodies.
+
+use crate::error::{Error, Result};
+use crate::geometry::{Distance, Shape, distance};
+use crate::kinematics::{Configuration, Jacobian, WholeBody};
+use crate::stack::{Constraint, Rows};
+
+use super::shapes::{BodyId, RobotShapes};
+use super::velocity_box::VelocityBox;
+
+/// Default self-collision damping `ε_c` `[1/s]` (the paper's value).
+pub const DEFAULT_COLLISION_GAIN: f64 = 0.5;
+/// Default self-collision safety distance `d_s` `[m]`.
+pub const DEFAULT_SELF_SAFETY_DISTANCE: f64 = 0.03;
+
+/// For each pair `(i, j)` of bodies, with closest points `p_i`, `p_j`,
+/// distance `d` and unit normal `n = (p_i − p_j)/d` (all in `{m}`):
+///
+/// ```text
+/// nᵀ (J_i(p_i) − J_j(p_j)) q̇ ≥ −ε_c (d − d_s)          (eq. 6)
+/// ```
+///
+/// with `J` the point Jacobians relative to the base (the base's own motion
+/// moves both points alike and cancels). Units `[m/s]`. A pair whose row
+/// cannot bind inside the velocity limits (`max a·q̇ < ε_c (d − d_s)`) adds no
+/// row: the screening is exact.
+#[derive(Clone, Debug)]
+pub struct SelfCollision {
+    shapes: RobotShapes,
+    pairs: Vec<(BodyId, BodyId)>,
+    gain: f64,
+    safety_distance: f64,
+    speeds: Option<VelocityBox>,
+    placed: Vec<Shape>,
+    ji: Jacobian,
+    jj: Jacobian,
+    distances: Vec<f64>,
+    row: Vec<f64>,
+}
+
+impl SelfCollision {
+    /// Dampers for `pairs` of `shapes`, gain ε_c `[1/s]` and safety distance
+    /// d_s `[m]`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a non-positive gain, a negative safety
+    /// distance or a pair naming an unknown or the same body twice.
+    pub fn new(
+        shapes: RobotShapes,
+        pairs: Vec<(BodyId, BodyId)>,
+        gain: f64,
+        safety_distance: f64,
+    ) -> Result<Self> {
+        if !(gain.is_finite() && gain > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "gain".into(),
+                reason: format!("must be positive, got {gain}"),
+            });
+        }
+        if !(safety_distance.is_finite() && safety_distance >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "safety_distance".into(),
+                reason: format!("must be ≥ 0, got {safety_distance}"),
+            });
+        }
+        if let Some((a, b)) = pairs
+            .iter()
+            .find(|(a, b)| a == b || a.0 >= shapes.len() || b.0 >= shapes.len())
+        {
+            return Err(Error::InvalidParameter {
+                name: "pairs".into(),
+                reason: format!(
+                    "pair ({}, {}) is not two distinct bodies of {}",
+                    a.0,
+                    b.0,
+                    shapes.len()
+                ),
+            });
+        }
+        let distances = vec![f64::INFINITY; pairs.len()];
+        Ok(SelfCollision {
+            shapes,
+            pairs,
+            gain,
+            safety_distance,
+            speeds: None,
+            placed: Vec::new(),
+            ji: Jacobian::zeros(0),
+            jj: Jacobian::zeros(0),
+            distances,
+            row: Vec::new(),
+        })
+    }
+
+    /// Drops rows that cannot bind inside `speeds` (exact screening).
+    pub fn with_screening(mut self, speeds: VelocityBox) -> Self {
+        self.speeds = Some(speeds);
+        self
+    }
+
+    /// The bodies (to switch the held object on and off).
+    pub fn shapes_mut(&mut self) -> &mut RobotShapes {
+        &mut self.shapes
+    }
+
+    /// The bodies.
+    pub fn shapes(&self) -> &RobotShapes {
+        &self.shapes
+    }
+
+    /// The pairs that get rows.
+    pub fn pairs(&self) -> &[(BodyId, BodyId)] {
+        &self.pairs
+    }
+
+    /// Each pair's distance `[m]` at the last fill (`+∞` for pairs with an
+    /// inactive body).
+    pub fn distances(&self) -> &[f64] {
+        &self.distances
+    }
+
+    /// The closest pair at the last fill and its distance `[m]`.
+    pub fn closest(&self) -> Option<((BodyId, BodyId), f64)> {
+        self.pairs
+            .iter()
+            .copied()
+            .zip(self.distances.iter().copied())
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    /// The distance of every pair at `config`, without rows.
+    pub fn pair_distances(&mut self, config: &Configuration) -> Vec<Distance> {
+        self.shapes.in_base(config, &mut self.placed);
+        self.pairs
+            .iter()
+            .map(|(a, b)| distance(&self.placed[a.0], &self.placed[b.0]))
+            .collect()
+    }
+}
+
+impl Constraint<Configuration> for SelfCollision {
+    fn fill(&mut self, config: &Configuration, out: &mut Rows) -> Result<()> {
+        let n = out.n();
+        self.ji.resize(n);
+        self.jj.resize(n);
+        self.shapes.in_base(config, &mut self.placed);
+        let yaw = 0.0; // rows are relative to the base: its columns are zero
+        for (k, &(a, b)) in self.pairs.iter().enumerate() {
+            let (ba, bb) = (self.shapes.body(a), self.shapes.body(b));
+            if !(ba.active && bb.active) {
+                self.distances[k] = f64::INFINITY;
+                continue;
+            }
+            let d = distance(&self.placed[a.0], &self.placed[b.0]);
+            self.distances[k] = d.distance;
+            let bound = -self.gain * (d.distance - self.safety_distance);
+            let base_from_a = config.base_from(ba.frame);
+            let base_from_b = config.base_from(bb.frame);
+            config.jacobian_base(
+                ba.frame,
+                base_from_a.inverse().transform_point(d.point_a),
+                &mut self.ji,
+            )?;
+            config.jacobian_base(
+                bb.frame,
+                base_from_b.inverse().transform_point(d.point_b),
+                &mut self.jj,
+            )?;
+            self.row.clear();
+            self.row
+                .extend((0..n).map(|j| d.normal.dot(self.ji.linear(j) - self.jj.linear(j))));
+            let cannot_bind = self
+                .speeds
+                .as_ref()
+                .is_some_and(|s| s.max_rate(&self.row, yaw) < -bound);
+            if !cannot_bind {
+                out.push(&self.row, bound, f64::INFINITY)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The pairs of `shapes` that a damper can keep apart, by the rule of
+/// DESIGN §5: a pair closer than `threshold` (2 cm) in more than `fraction`
+/// (half) of `samples` configurations drawn uniformly inside the joint
+/// limits of `model` (seeded) is structural and excluded; so is a pair of
+/// bodies on the same frame. Returns `(kept, excluded)`.
+pub fn classify_pairs(
+    model: &WholeBody,
+    shapes: &RobotShapes,
+    samples: usize,
+    threshold: f64,
+    fraction: f64,
+    seed: u64,
+) -> Result<(Vec<(BodyId, BodyId)>, Vec<(BodyId, BodyId, f64)>)> {
+    let n = shapes.len();
+    let mut candidates = Vec::new();
+    for i in 0..n {
+        for j in i + 1..n {
+            if shapes.body(BodyId(i)).frame != shapes.body(BodyId(j)).frame {
+                candidates.push((BodyId(i), BodyId(j)));
+            }
+        }
+    }
+    let mut close = vec![0usize; candidates.len()];
+    let limits = model.joint_limits();
+    let mut rng = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut uniform = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut placed = Vec::new();
+    for _ in 0..samples {
+        let q: Vec<f64> = limits
+            .iter()
+            .map(|l| {
+                let (lo, hi) = if l.lower.is_finite() && l.upper.is_finite() {
+                    (l.lower, l.upper)
+                } else {
+                    (0.0, 0.0)
+                };
+                lo + (hi - lo) * uniform()
+            })
+            .collect();
+        let config = model.configure(&q)?;
+        shapes.in_base(&config, &mut placed);
+        for (c, &(a, b)) in close.iter_mut().zip(&candidates) {
+            if distance(&placed[a.0], &placed[b.0]).distance < threshold {
+                *c += 1;
+            }
+        }
+    }
+    let mut kept = Vec::new();
+    let mut excluded = Vec::new();
+    for (&(a, b), &c) in candidates.iter().zip(&close) {
+        let share = c as f64 / samples.max(1) as f64;
+        if share > fraction {
+            excluded.push((a, b, share))
+        } else {
+            kept.push((a, b))
+        }
+    }
+    Ok((kept, excluded))
+}

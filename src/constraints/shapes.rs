@@ -1,0 +1,148 @@
+//! The robot's collision bodies: shapes fixed on frames of the whole-body
+//! model, for self-collision, for filtering self-measurements and for
+//! ground truth.
+
+use crate::error::{Error, Result};
+use crate::geometry::{Distance, Shape, distance, point_cuboid};
+use crate::kinematics::{Configuration, FrameId};
+use crate::spatial::Vec3;
+
+/// One collision body: a shape given in the coordinates of `frame`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// Name (`"yumi_link_4_r"`, `"gripper_l"`, `"held_object"`).
+    pub name: String,
+    /// The frame the shape is fixed on.
+    pub frame: FrameId,
+    /// The shape in that frame's coordinates.
+    pub shape: Shape,
+    /// An inactive body (e.g. a held object not yet grasped) takes part in
+    /// no query.
+    pub active: bool,
+}
+
+/// Identifies a body of a [`RobotShapes`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct BodyId(pub usize);
+
+/// The robot's collision bodies.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RobotShapes {
+    bodies: Vec<Body>,
+}
+
+impl RobotShapes {
+    /// No bodies.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds an active body.
+    pub fn add(&mut self, name: impl Into<String>, frame: FrameId, shape: Shape) -> BodyId {
+        self.bodies.push(Body {
+            name: name.into(),
+            frame,
+            shape,
+            active: true,
+        });
+        BodyId(self.bodies.len() - 1)
+    }
+
+    /// The bodies, by [`BodyId`] order.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// Number of bodies.
+    pub fn len(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// True if there are no bodies.
+    pub fn is_empty(&self) -> bool {
+        self.bodies.is_empty()
+    }
+
+    /// The body named `name`.
+    ///
+    /// # Errors
+    /// [`Error::UnknownFrame`] listing the bodies.
+    pub fn find(&self, name: &str) -> Result<BodyId> {
+        self.bodies
+            .iter()
+            .position(|b| b.name == name)
+            .map(BodyId)
+            .ok_or_else(|| Error::UnknownFrame {
+                kind: "body",
+                name: name.to_string(),
+                available: crate::error::suggest(name, self.bodies.iter().map(|b| b.name.as_str())),
+            })
+    }
+
+    /// The body `id`.
+    pub fn body(&self, id: BodyId) -> &Body {
+        &self.bodies[id.0]
+    }
+
+    /// Switches a body on or off.
+    pub fn set_active(&mut self, id: BodyId, active: bool) {
+        self.bodies[id.0].active = active;
+    }
+
+    /// Replaces a body's shape and frame (e.g. the held object once grasped).
+    pub fn set_shape(&mut self, id: BodyId, frame: FrameId, shape: Shape) {
+        let b = &mut self.bodies[id.0];
+        b.frame = frame;
+        b.shape = shape;
+    }
+
+    /// Every body's shape in `{m}` coordinates, into `out` (one per body,
+    /// inactive ones included).
+    pub fn in_base(&self, config: &Configuration, out: &mut Vec<Shape>) {
+        out.clear();
+        out.extend(
+            self.bodies
+                .iter()
+                .map(|b| b.shape.transformed(&config.base_from(b.frame))),
+        );
+    }
+
+    /// Every body's shape in `{w}` coordinates, into `out`.
+    pub fn in_world(&self, config: &Configuration, out: &mut Vec<Shape>) {
+        out.clear();
+        out.extend(
+            self.bodies
+                .iter()
+                .map(|b| b.shape.transformed(&config.world_from(b.frame))),
+        );
+    }
+
+    /// The smallest signed distance between `shape` (in the frame of
+    /// `shapes`) and any active body, with the body's id.
+    pub fn nearest(&self, placed: &[Shape], shape: &Shape) -> Option<(BodyId, Distance)> {
+        self.bodies
+            .iter()
+            .zip(placed)
+            .enumerate()
+            .filter(|(_, (b, _))| b.active)
+            .map(|(i, (_, s))| (BodyId(i), distance(s, shape)))
+            .min_by(|a, b| a.1.distance.total_cmp(&b.1.distance))
+    }
+}
+
+/// Signed distance from a point to a shape (negative inside) `[m]`.
+pub fn point_distance(p: Vec3, shape: &Shape) -> f64 {
+    match shape {
+        Shape::Capsule(c) => {
+            let axis = c.p1 - c.p0;
+            let len2 = axis.norm_squared();
+            let t = if len2 > 0.0 {
+                ((p - c.p0).dot(axis) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p - (c.p0 + axis * t)).norm() - c.radius
+        }
+        Shape::Cuboid(b) => point_cuboid(p, b).distance,
+    }
+}

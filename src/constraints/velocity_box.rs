@@ -1,0 +1,40 @@
+//! The joints' speed limits as a box, for exact screening of rows that can
+//! never bind.
+
+use std::ops::Range;
+
+/// The speed limits `|q̇ᵢ| ≤ Vᵢ`, with a planar base's limits held in its own
+/// frame (`|cos ψ ẋ + sin ψ ẏ| ≤ V_x`, `|−sin ψ ẋ + cos ψ ẏ| ≤ V_y`,
+/// `|ψ̇| ≤ V_ψ`), as the joint-limit constraint imposes them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VelocityBox {
+    /// Speed limit per joint `[rad/s]` or `[m/s]` (base entries unused if
+    /// `base` is set).
+    pub speeds: Vec<f64>,
+    /// The base's joints (x, y, yaw) and its limits in its own frame.
+    pub base: Option<(Range<usize>, [f64; 3])>,
+}
+
+impl VelocityBox {
+    /// `max a·q̇` over the box at base yaw `yaw` `[rad]`: the fastest the
+    /// row's value can change. A row `a·q̇ ≥ lo` with `lo < −max_rate` can
+    /// never bind inside the box.
+    pub fn max_rate(&self, a: &[f64], yaw: f64) -> f64 {
+        let base = self.base.as_ref().map(|(c, _)| c.clone()).unwrap_or(0..0);
+        let mut total: f64 = a
+            .iter()
+            .zip(&self.speeds)
+            .enumerate()
+            .filter(|(i, _)| !base.contains(i))
+            .map(|(_, (a, v))| a.abs() * v)
+            .sum();
+        if let Some((c, [vx, vy, vw])) = &self.base {
+            let (s, co) = yaw.sin_cos();
+            let (ax, ay) = (a[c.start], a[c.start + 1]);
+            // In base axes the box is |u| ≤ V_x, |w| ≤ V_y.
+            total +=
+                (co * ax + s * ay).abs() * vx + (-s * ax + co * ay).abs() * vy + a[c.start + 2].abs() * vw;
+        }
+        total
+    }
+}

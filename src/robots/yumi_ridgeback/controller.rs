@@ -1,0 +1,322 @@
+//! The pick-and-place hierarchy of eq. (10) for the YuMi on the Ridgeback:
+//!
+//! ```text
+//! joint limits ≻ collision (self + obstacles) ≻ relative ≻ global, local ≻ mobile
+//! ```
+//!
+//! [`Controller`] builds the model, the bodies, the sensors and the stack
+//! once; the tasks of the current phase are switched on and off between
+//! cycles, and [`Controller::step`] runs one control cycle: forward
+//! kinematics once, every task's and constraint's rows, the solve.
+
+use std::time::{Duration, Instant};
+
+use crate::constraints::{
+    DEFAULT_COLLISION_GAIN, DEFAULT_POSITION_GAIN, DEFAULT_PROXIMITY_GAIN, DEFAULT_SELF_SAFETY_DISTANCE,
+    JointLimits, KnownObject, ProximityConstraint, ProximityStats, SelfCollision, classify_pairs,
+};
+use crate::error::{Error, Result};
+use crate::geometry::Shape;
+use crate::kinematics::{Configuration, WholeBody};
+use crate::sensors::{Readings, SensorSuite};
+use crate::spatial::Pose;
+use crate::stack::{Handle, Solution, SolveOptions, Stack};
+use crate::tasks::{BaseTask, DEFAULT_GAIN, PoseTask, RelativePoseTask};
+
+use super::shapes::{Bodies, robot_shapes};
+use super::{BASE_VELOCITY_LIMITS, Frames, sensor_suite, soft_limits, whole_body};
+
+/// Gains and distances of the controller; `Default` gives the paper's.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerParams {
+    /// Feedback gain of every task `[1/s]`. Default [`DEFAULT_GAIN`] (10).
+    pub task_gain: f64,
+    /// Joint position damping ε_l `[1/s]`. Default 0.5.
+    pub limit_gain: f64,
+    /// Self-collision damping ε_c `[1/s]`. Default 0.5.
+    pub collision_gain: f64,
+    /// Self-collision safety distance d_s `[m]`. Default 0.03.
+    pub self_safety_distance: f64,
+    /// Obstacle damping ε_r `[1/s]`. Default 2.
+    pub proximity_gain: f64,
+    /// Configurations sampled to find the structural pairs. Default 600.
+    pub pair_samples: usize,
+    /// Control period, the solve's deadline `[s]`. Default 0.008.
+    pub period: f64,
+}
+
+impl Default for ControllerParams {
+    fn default() -> Self {
+        ControllerParams {
+            task_gain: DEFAULT_GAIN,
+            limit_gain: DEFAULT_POSITION_GAIN,
+            collision_gain: DEFAULT_COLLISION_GAIN,
+            self_safety_distance: DEFAULT_SELF_SAFETY_DISTANCE,
+            proximity_gain: DEFAULT_PROXIMITY_GAIN,
+            pair_samples: 600,
+            period: 0.008,
+        }
+    }
+}
+
+/// Handles to the entries of the stack.
+#[derive(Clone, Copy, Debug)]
+pub struct Handles {
+    /// Joint limits (level 1).
+    pub limits: Handle<JointLimits>,
+    /// Self-collision (level 2).
+    pub self_collision: Handle<SelfCollision>,
+    /// Obstacle avoidance from the distance sensors (level 2).
+    pub proximity: Handle<ProximityConstraint>,
+    /// Relative pose of the left tool in the right tool's frame (level 3).
+    pub relative: Handle<RelativePoseTask>,
+    /// Global pose of the left tool (level 4).
+    pub global_l: Handle<PoseTask>,
+    /// Global pose of the right tool (level 4).
+    pub global_r: Handle<PoseTask>,
+    /// Local pose of the left tool (level 4).
+    pub local_l: Handle<PoseTask>,
+    /// Local pose of the right tool (level 4).
+    pub local_r: Handle<PoseTask>,
+    /// Base pose (level 5).
+    pub base: Handle<BaseTask>,
+}
+
+/// What one control cycle did.
+#[derive(Clone, Debug)]
+pub struct CycleReport {
+    /// The stack's answer (q̇ is finite in every case).
+    pub solution: Solution,
+    /// What the proximity constraint did with the readings.
+    pub proximity: ProximityStats,
+    /// Wall time of the whole cycle: kinematics, rows, solve `[s]`.
+    pub cycle_time: f64,
+}
+
+/// The pick-and-place controller: model, bodies, sensors and the eq. (10)
+/// stack, built once.
+pub struct Controller {
+    model: WholeBody,
+    frames: Frames,
+    bodies: Bodies,
+    stack: Stack<Configuration>,
+    handles: Handles,
+    config: Configuration,
+    params: ControllerParams,
+}
+
+impl Controller {
+    /// Builds the controller with every task switched off.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative gain or distance.
+    pub fn new(params: ControllerParams) -> Result<Self> {
+        if !(params.period.is_finite() && params.period > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "period".into(),
+                reason: "must be positive".into(),
+            });
+        }
+        let model = whole_body()?;
+        let frames = Frames::resolve(&model)?;
+        let (shapes, bodies) = robot_shapes(&model)?;
+        let suite: SensorSuite = sensor_suite(&model)?;
+        let limits = JointLimits::new(soft_limits(&model), params.limit_gain)?
+            .with_planar_base(model.base(), BASE_VELOCITY_LIMITS)?;
+        let speeds = limits.velocity_box();
+
+        let (mut pairs, _) = classify_pairs(&model, &shapes, params.pair_samples, 0.02, 0.5, 1)?;
+        // The held object's pairs: everything but the wrists that hold it.
+        let held = bodies.held_object;
+        pairs.retain(|(a, b)| *a != held && *b != held);
+        let holders = [
+            bodies.links_l[5],
+            bodies.links_l[6],
+            bodies.links_r[5],
+            bodies.links_r[6],
+        ];
+        for id in (0..shapes.len()).map(crate::constraints::BodyId) {
+            let grippers = [bodies.gripper_l, bodies.gripper_r];
+            if id != held && !holders.contains(&id) && !grippers.contains(&id) {
+                pairs.push((id, held));
+            }
+        }
+        let self_collision = SelfCollision::new(
+            shapes.clone(),
+            pairs,
+            params.collision_gain,
+            params.self_safety_distance,
+        )?
+        .with_screening(speeds.clone());
+        let proximity = ProximityConstraint::new(suite, shapes, params.proximity_gain, speeds)?;
+
+        let n = model.dof();
+        let mut stack = Stack::new(n)?;
+        let l1 = stack.add_level("joint limits");
+        let l2 = stack.add_level("collision");
+        let l3 = stack.add_level("relative");
+        let l4 = stack.add_level("end effectors");
+        let l5 = stack.add_level("mobile");
+        let k = params.task_gain;
+        let handles = Handles {
+            limits: stack.add_constraint(l1, "joint limits", limits)?,
+            self_collision: stack.add_constraint(l2, "self collision", self_collision)?,
+            proximity: stack.add_constraint(l2, "obstacles", proximity)?,
+            relative: stack.add_task(
+                l3,
+                "relative",
+                RelativePoseTask::new(frames.tcp_l, frames.tcp_r, Pose::IDENTITY),
+                k,
+            )?,
+            global_l: stack.add_task(
+                l4,
+                "global left",
+                PoseTask::global(frames.tcp_l, Pose::IDENTITY),
+                k,
+            )?,
+            global_r: stack.add_task(
+                l4,
+                "global right",
+                PoseTask::global(frames.tcp_r, Pose::IDENTITY),
+                k,
+            )?,
+            local_l: stack.add_task(l4, "local left", PoseTask::local(frames.tcp_l, Pose::IDENTITY), k)?,
+            local_r: stack.add_task(
+                l4,
+                "local right",
+                PoseTask::local(frames.tcp_r, Pose::IDENTITY),
+                k,
+            )?,
+            base: stack.add_task(l5, "mobile", BaseTask::new(model.base(), [0.0; 3])?, k)?,
+        };
+        for h in [
+            handles.global_l,
+            handles.global_r,
+            handles.local_l,
+            handles.local_r,
+        ] {
+            stack.set_enabled(h, false);
+        }
+        stack.set_enabled(handles.relative, false);
+        stack.set_enabled(handles.base, false);
+        let config = model.configure(&vec![0.0; n])?;
+        Ok(Controller {
+            model,
+            frames,
+            bodies,
+            stack,
+            handles,
+            config,
+            params,
+        })
+    }
+
+    /// The whole-body model.
+    pub fn model(&self) -> &WholeBody {
+        &self.model
+    }
+
+    /// The frames the controller uses.
+    pub fn frames(&self) -> &Frames {
+        &self.frames
+    }
+
+    /// The robot's bodies.
+    pub fn bodies(&self) -> &Bodies {
+        &self.bodies
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ControllerParams {
+        &self.params
+    }
+
+    /// Handles to the stack's entries.
+    pub fn handles(&self) -> Handles {
+        self.handles
+    }
+
+    /// The stack, to set targets and switch tasks on and off.
+    pub fn stack_mut(&mut self) -> &mut Stack<Configuration> {
+        &mut self.stack
+    }
+
+    /// The stack.
+    pub fn stack(&self) -> &Stack<Configuration> {
+        &self.stack
+    }
+
+    /// The configuration of the last cycle.
+    pub fn configuration(&self) -> &Configuration {
+        &self.config
+    }
+
+    /// The sensor suite.
+    pub fn sensors(&self) -> &SensorSuite {
+        self.stack.get(self.handles.proximity).suite()
+    }
+
+    /// Computes the configuration at `q` without solving (e.g. to read
+    /// poses before the first cycle).
+    ///
+    /// # Errors
+    /// As [`WholeBody::configure`].
+    pub fn configure(&mut self, q: &[f64]) -> Result<&Configuration> {
+        self.config.update(&self.model, q)?;
+        Ok(&self.config)
+    }
+
+    /// Attaches a held object (a shape in the right tool frame's
+    /// coordinates) to the robot, or detaches it with `None`.
+    pub fn set_held_object(&mut self, shape_in_tcp_r: Option<Shape>) {
+        let (id, frame) = (self.bodies.held_object, self.frames.tcp_r);
+        let (sc, px) = (self.handles.self_collision, self.handles.proximity);
+        for shapes in [self.stack.get_mut(sc).shapes_mut()] {
+            apply_held(shapes, id, frame, shape_in_tcp_r);
+        }
+        apply_held(self.stack.get_mut(px).shapes_mut(), id, frame, shape_in_tcp_r);
+    }
+
+    /// Sets the known objects whose readings add no row.
+    pub fn set_known_objects(&mut self, known: Vec<KnownObject>) {
+        let h = self.handles.proximity;
+        self.stack.get_mut(h).set_known_objects(known);
+    }
+
+    /// One control cycle at joint positions `q` with this cycle's
+    /// `readings`: kinematics, rows, solve within the control period.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] or [`Error::DimensionMismatch`] for a bad `q` or
+    /// readings; errors of the tasks (a non-finite target cannot get here:
+    /// setters reject it).
+    pub fn step(&mut self, q: &[f64], readings: &Readings) -> Result<CycleReport> {
+        let t0 = Instant::now();
+        let options = SolveOptions::default().with_deadline(t0 + Duration::from_secs_f64(self.params.period));
+        self.config.update(&self.model, q)?;
+        let px = self.handles.proximity;
+        self.stack.get_mut(px).set_readings(readings)?;
+        let solution = self.stack.solve(&self.config, &options)?;
+        let proximity = self.stack.get(px).stats();
+        Ok(CycleReport {
+            solution,
+            proximity,
+            cycle_time: t0.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+fn apply_held(
+    shapes: &mut crate::constraints::RobotShapes,
+    id: crate::constraints::BodyId,
+    frame: crate::kinematics::FrameId,
+    shape: Option<Shape>,
+) {
+    match shape {
+        Some(s) => {
+            shapes.set_shape(id, frame, s);
+            shapes.set_active(id, true);
+        }
+        None => shapes.set_active(id, false),
+    }
+}

@@ -1,0 +1,129 @@
+//! The YuMi-on-Ridgeback's distance sensors.
+//!
+//! The paper does not publish its sensor poses; this layout covers the
+//! forearm and the wrist all round:
+//! - `f1…f4` on each arm's forearm (`yumi_link_5_*`), at the middle of the
+//!   link's capsule axis, on its surface, looking outward at 90° steps
+//!   around the axis; safety distance 0.15 m;
+//! - `f5…f8` on each wrist (`yumi_link_7_*`), around the gripper capsule's
+//!   axis at its middle, looking outward likewise; safety distance 0.10 m;
+//! - all time-of-flight, 0.5 m range (the paper's figures saturate there),
+//!   40 ms period;
+//! - two lidars on the base's centre line, `lidar_front` facing +x and
+//!   `lidar_rear` facing −x: 270° at 0.25° (1,081 beams each), 10 m, 25 ms;
+//!   each beam's safety distance is the distance from the lidar to the
+//!   chassis outline along the beam plus [`LIDAR_MARGIN`].
+
+use crate::error::Result;
+use crate::kinematics::{FrameId, WholeBody};
+use crate::sensors::SensorSuite;
+use crate::spatial::{Mat3, Pose, Vec3};
+
+use super::Frames;
+use super::shapes::{CHASSIS_BOX, GRIPPER_CAPSULE, LINK_CAPSULES};
+
+/// Time-of-flight range `[m]`.
+pub const TOF_RANGE: f64 = 0.5;
+/// Time-of-flight update period `[s]`.
+pub const TOF_PERIOD: f64 = 0.040;
+/// Forearm sensors' safety distance `[m]`.
+pub const FOREARM_SAFETY: f64 = 0.15;
+/// Wrist sensors' safety distance `[m]`.
+pub const WRIST_SAFETY: f64 = 0.10;
+/// Lidar beams per scan.
+pub const LIDAR_BEAMS: usize = 1081;
+/// Lidar angular step `[rad]` (0.25°).
+pub const LIDAR_STEP: f64 = 0.25 * std::f64::consts::PI / 180.0;
+/// Lidar range `[m]`.
+pub const LIDAR_RANGE: f64 = 10.0;
+/// Lidar update period `[s]`.
+pub const LIDAR_PERIOD: f64 = 0.025;
+/// Margin added to the chassis outline distance for each lidar beam `[m]`.
+pub const LIDAR_MARGIN: f64 = 0.20;
+
+/// A rotation whose z axis is `z` (unit).
+fn looking_along(z: Vec3) -> Mat3 {
+    let helper = if z.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
+    let x = helper.cross(z).try_normalize().expect("z is a unit vector");
+    Mat3::from_cols(x, z.cross(x), z)
+}
+
+/// Four outward poses on a capsule's surface at the middle of its axis.
+fn ring((p0, p1, r): ([f64; 3], [f64; 3], f64)) -> [Pose; 4] {
+    let (p0, p1) = (Vec3::from_array(p0), Vec3::from_array(p1));
+    let axis = (p1 - p0).try_normalize().unwrap_or(Vec3::Z);
+    let basis = looking_along(axis);
+    let (u, w) = (basis.col(0), basis.col(1));
+    let mid = (p0 + p1) * 0.5;
+    [u, w, -u, -w].map(|d| Pose::new(looking_along(d), mid + d * r))
+}
+
+/// Distance from `origin` (inside the chassis footprint) to the footprint's
+/// edge along the horizontal unit `direction`, both in `base_link` `[m]`.
+pub fn outline_distance(origin: Vec3, direction: Vec3) -> f64 {
+    let (min, max) = CHASSIS_BOX;
+    let mut t = f64::INFINITY;
+    for (o, d, lo, hi) in [
+        (origin.x, direction.x, min[0], max[0]),
+        (origin.y, direction.y, min[1], max[1]),
+    ] {
+        if d > 1e-12 {
+            t = t.min((hi - o) / d);
+        } else if d < -1e-12 {
+            t = t.min((lo - o) / d);
+        }
+    }
+    t.max(0.0)
+}
+
+/// The sensor suite: 8 time-of-flight sensors per arm (left arm first,
+/// `f1_l…f8_l`, then `f1_r…f8_r`) and the two lidars.
+pub fn sensor_suite(model: &WholeBody) -> Result<SensorSuite> {
+    let frames = Frames::resolve(model)?;
+    let mut suite = SensorSuite::new();
+    for (side, links) in [("l", frames.links_l), ("r", frames.links_r)] {
+        let mounts: [(FrameId, [Pose; 4], f64); 2] = [
+            (links[4], ring(LINK_CAPSULES[4]), FOREARM_SAFETY),
+            (links[6], ring(GRIPPER_CAPSULE), WRIST_SAFETY),
+        ];
+        let mut k = 1;
+        for (frame, poses, safety) in mounts {
+            for pose in poses {
+                suite.add_time_of_flight(
+                    format!("f{k}_{side}"),
+                    frame,
+                    pose,
+                    TOF_RANGE,
+                    safety,
+                    TOF_PERIOD,
+                )?;
+                k += 1;
+            }
+        }
+    }
+    let half_fov = 135f64.to_radians();
+    let rest = model.configure(&vec![0.0; model.dof()])?;
+    for (name, frame) in [
+        ("lidar_front", frames.lidar_front),
+        ("lidar_rear", frames.lidar_rear),
+    ] {
+        let base_from_lidar = rest.base_from(frame);
+        let lidar_in_base = |origin: Vec3, dir: Vec3| {
+            let o = base_from_lidar.transform_point(origin);
+            let d = base_from_lidar.transform_vector(dir);
+            outline_distance(o, d) + LIDAR_MARGIN
+        };
+        suite.add_lidar(
+            name,
+            frame,
+            Pose::IDENTITY,
+            -half_fov,
+            LIDAR_STEP,
+            LIDAR_BEAMS,
+            LIDAR_RANGE,
+            LIDAR_PERIOD,
+            lidar_in_base,
+        )?;
+    }
+    Ok(suite)
+}
