@@ -162,12 +162,10 @@ impl Task<Configuration> for PoseTask {
         let v = self.linear_velocity.to_array();
         let w = self.angular_velocity.to_array();
         let feedforward = [v[0], v[1], v[2], w[0], w[1], w[2]];
-        let mut k = 0;
-        for i in (0..6).filter(|&i| self.axes.0[i]) {
+        for (k, i) in (0..6).filter(|&i| self.axes.0[i]).enumerate() {
             out.jacobian_row(k).copy_from_slice(self.jacobian.row(i));
             out.error[k] = error[i];
             out.feedforward[k] = feedforward[i];
-            k += 1;
         }
         Ok(())
     }

@@ -2,8 +2,8 @@
 //!
 //! The paper does not publish its sensor poses; this layout covers the
 //! forearm and the wrist all round:
-//! - `f1…f4` on each arm's forearm (`yumi_link_5_*`), at the middle of the
-//!   link's capsule axis, on its surface, looking outward at 90° steps
+//! - `f1…f4` on each arm's forearm (`yumi_link_5_*`), on its capsule's
+//!   surface near its elbow end ([`FOREARM_RING`]), looking outward at 90° steps
 //!   around the axis; safety distance 0.15 m;
 //! - `f5…f8` on each wrist (`yumi_link_7_*`), around the gripper capsule's
 //!   axis at its middle, looking outward likewise; safety distance 0.10 m;
@@ -22,6 +22,10 @@ use crate::spatial::{Mat3, Pose, Vec3};
 use super::Frames;
 use super::shapes::{CHASSIS_BOX, GRIPPER_CAPSULE, LINK_CAPSULES};
 
+/// Where the forearm ring sits along the forearm capsule's axis, from its
+/// elbow end (0) to its wrist end (1): near the elbow, clear of the wrist
+/// link's capsule.
+pub const FOREARM_RING: f64 = 0.05;
 /// Time-of-flight range `[m]`.
 pub const TOF_RANGE: f64 = 0.5;
 /// Time-of-flight update period `[s]`.
@@ -48,13 +52,14 @@ fn looking_along(z: Vec3) -> Mat3 {
     Mat3::from_cols(x, z.cross(x), z)
 }
 
-/// Four outward poses on a capsule's surface at the middle of its axis.
-fn ring((p0, p1, r): ([f64; 3], [f64; 3], f64)) -> [Pose; 4] {
+/// Four outward poses on a capsule's surface at the point `p1 + t (p0 − p1)`
+/// of its axis.
+fn ring((p0, p1, r): ([f64; 3], [f64; 3], f64), t: f64) -> [Pose; 4] {
     let (p0, p1) = (Vec3::from_array(p0), Vec3::from_array(p1));
     let axis = (p1 - p0).try_normalize().unwrap_or(Vec3::Z);
     let basis = looking_along(axis);
     let (u, w) = (basis.col(0), basis.col(1));
-    let mid = (p0 + p1) * 0.5;
+    let mid = p1 + (p0 - p1) * t;
     [u, w, -u, -w].map(|d| Pose::new(looking_along(d), mid + d * r))
 }
 
@@ -83,8 +88,8 @@ pub fn sensor_suite(model: &WholeBody) -> Result<SensorSuite> {
     let mut suite = SensorSuite::new();
     for (side, links) in [("l", frames.links_l), ("r", frames.links_r)] {
         let mounts: [(FrameId, [Pose; 4], f64); 2] = [
-            (links[4], ring(LINK_CAPSULES[4]), FOREARM_SAFETY),
-            (links[6], ring(GRIPPER_CAPSULE), WRIST_SAFETY),
+            (links[4], ring(LINK_CAPSULES[4], FOREARM_RING), FOREARM_SAFETY),
+            (links[6], ring(GRIPPER_CAPSULE, 0.5), WRIST_SAFETY),
         ];
         let mut k = 1;
         for (frame, poses, safety) in mounts {
