@@ -1,0 +1,284 @@
+//! Reading chains from URDF: structure, known answers, properties, errors.
+
+mod common;
+
+use common::{BRANCHING, SKEWED};
+use proptest::prelude::*;
+use taskstack::Error;
+use taskstack::kinematics::{Jacobian, JointKind, KinematicChain, UrdfChain};
+use taskstack::robots::yumi_ridgeback::{self, BODY, URDF};
+use taskstack::spatial::{Mat3, Pose, Vec3};
+
+fn assert_close(a: Vec3, b: Vec3, tol: f64) {
+    assert!((a - b).norm() <= tol, "{a:?} vs {b:?}");
+}
+
+#[test]
+fn yumi_zero_configuration_matches_the_known_answer() {
+    let model = yumi_ridgeback::whole_body().unwrap();
+    let cfg = model.configure(&[0.0; 17]).unwrap();
+    let body = model.body_frame();
+    for (link, expect) in [
+        ("yumi_link_7_r", Vec3::new(0.5645, 0.0015, 0.4184)),
+        ("yumi_link_7_l", Vec3::new(0.5646, -0.0006, 0.4174)),
+    ] {
+        let body_from_link = cfg.base_from(body).inverse() * cfg.base_from(model.frame(link).unwrap());
+        assert_close(body_from_link.translation, expect, 1e-4);
+        // The tool frame sits 0.1212 m along link 7's z axis, with its axes.
+        let tcp = model.frame(&link.replace("link_7", "tcp")).unwrap();
+        let link_from_tcp = cfg.world_from(model.frame(link).unwrap()).inverse() * cfg.world_from(tcp);
+        assert_close(link_from_tcp.translation, Vec3::new(0.0, 0.0, 0.1212), 1e-12);
+        assert_close(link_from_tcp.rotation * Vec3::X, Vec3::X, 1e-12);
+    }
+    // base_link is 0.026 m above the floor; yumi_body 0.53 m above base_link.
+    assert_close(cfg.world_from(body).translation, Vec3::new(0.26, 0.0, 0.556), 1e-12);
+    let rear = cfg.base_from(model.frame("lidar_rear").unwrap());
+    assert_close(rear.translation, Vec3::new(-0.3932, 0.0, 0.233), 1e-12);
+    assert_close(rear.rotation * Vec3::X, -Vec3::X, 1e-12);
+}
+
+#[test]
+fn yumi_arm_joints_follow_the_serial_order_with_the_sheets_limits() {
+    let chain = UrdfChain::from_str(URDF, Some(BODY), "yumi_tcp_r").unwrap();
+    let order = ["1", "2", "7", "3", "4", "5", "6"].map(|k| format!("yumi_joint_{k}_r"));
+    assert_eq!(chain.joint_names(), order);
+    let l = chain.joint_limits();
+    assert_eq!((l[1].lower, l[1].upper, l[1].velocity), (-2.504547, 0.759218, 3.1416));
+    assert_eq!(l[6].velocity, 6.9813);
+    // The gripper base hangs off link 7 and is addressable; the fingers,
+    // behind prismatic joints off the chain, are not.
+    assert!(chain.link_id("gripper_r_base").is_ok());
+    assert!(matches!(chain.link_id("gripper_r_finger_l"), Err(Error::UnknownFrame { .. })));
+}
+
+#[test]
+fn branching_tree_gives_the_chain_and_its_fixed_attachments() {
+    let chain = UrdfChain::from_str(BRANCHING, None, "l_hand").unwrap();
+    assert_eq!(chain.root_name(), "torso");
+    assert_eq!(chain.joint_names(), ["l_shoulder", "l_elbow", "l_wrist"]);
+    assert_eq!(chain.joint_kinds(), [JointKind::Revolute, JointKind::Revolute, JointKind::Prismatic]);
+    let names = chain.link_names();
+    for l in ["torso", "l_upper", "l_fore", "l_hand", "camera", "l_sensor"] {
+        assert!(names.contains(&l), "{l} missing from {names:?}");
+    }
+    for l in ["r_upper", "l_finger_a", "l_finger_b"] {
+        assert!(!names.contains(&l), "{l} should be off the chain");
+    }
+    let sensor = chain.link_id("l_sensor").unwrap();
+    assert_eq!(chain.moving_joint_count(sensor).unwrap(), 2);
+    assert_eq!(chain.moving_joint_count(chain.link_id("camera").unwrap()).unwrap(), 0);
+    let camera = chain.link_pose(&[0.3, -0.2, 0.05], chain.link_id("camera").unwrap()).unwrap();
+    assert_close(camera.translation, Vec3::new(0.1, 0.0, 0.5), 1e-12);
+    // A continuous joint on the other branch.
+    let right = UrdfChain::from_str(BRANCHING, Some("r_upper"), "r_fore").unwrap();
+    assert_eq!(right.dof(), 1);
+    assert!(right.joint_limits()[0].lower.is_infinite() && right.joint_limits()[0].upper.is_infinite());
+}
+
+#[test]
+fn axes_are_normalised_and_missing_speed_limits_are_unlimited() {
+    let chain = UrdfChain::from_str(SKEWED, None, "slider").unwrap();
+    // Axis "1 2 -0.5": a slide of 0.3 m moves 0.3 m, whatever the axis norm.
+    let p0 = chain.link_pose(&[0.0], chain.tip()).unwrap().translation;
+    let p1 = chain.link_pose(&[0.3], chain.tip()).unwrap().translation;
+    assert!(((p1 - p0).norm() - 0.3).abs() < 1e-12);
+    let spin = UrdfChain::from_str(SKEWED, None, "spinner").unwrap();
+    assert_eq!(spin.joint_limits()[1].velocity, f64::INFINITY);
+    assert_eq!(spin.joint_limits()[0].velocity, 0.5);
+}
+
+#[test]
+fn chains_read_from_a_file_match_chains_read_from_text() {
+    let path = std::env::temp_dir().join(format!("taskstack-urdf-test-{}.urdf", std::process::id()));
+    std::fs::write(&path, SKEWED).unwrap();
+    let from_file = UrdfChain::from_file(&path, None, "tool");
+    std::fs::remove_file(&path).unwrap();
+    let from_file = from_file.unwrap();
+    let from_text = UrdfChain::from_str(SKEWED, None, "tool").unwrap();
+    let q = [0.1, 2.0, -0.3, 0.7];
+    assert_eq!(
+        from_file.link_pose(&q, from_file.tip()).unwrap(),
+        from_text.link_pose(&q, from_text.tip()).unwrap()
+    );
+    let missing = UrdfChain::from_file("/nonexistent/robot.urdf", None, "tool");
+    assert!(matches!(missing, Err(Error::Io { .. })), "{missing:?}");
+}
+
+// ---- errors ----------------------------------------------------------------
+
+fn err(urdf: &str, root: Option<&str>, tip: &str) -> Error {
+    UrdfChain::from_str(urdf, root, tip).expect_err("expected an error")
+}
+
+#[test]
+fn unknown_links_list_similar_names() {
+    let e = err(URDF, Some(BODY), "yumi_link_7");
+    let Error::UnknownFrame { available, .. } = &e else { panic!("{e:?}") };
+    assert!(available.starts_with("yumi_link_7_"), "{available}");
+    assert!(matches!(err(URDF, Some("yumi_bdy"), "yumi_tcp_r"), Error::UnknownFrame { .. }));
+}
+
+#[test]
+fn a_tip_not_below_the_root_is_refused() {
+    let e = err(URDF, Some("yumi_link_3_r"), "yumi_tcp_l");
+    assert!(matches!(&e, Error::InvalidParameter { name, .. } if name == "tip"), "{e:?}");
+    assert!(e.to_string().contains("not below"), "{e}");
+    // Upwards is not below either.
+    assert!(matches!(err(URDF, Some("yumi_tcp_r"), BODY), Error::InvalidParameter { .. }));
+}
+
+#[test]
+fn malformed_xml_and_other_xml_are_refused() {
+    assert!(matches!(err("<robot name='x'><link name='a'>", None, "a"), Error::Urdf(_)));
+    assert!(matches!(err("not xml at all", None, "a"), Error::Urdf(_)));
+    let e = err("<html><body><p>hello</p></body></html>", None, "a");
+    assert!(e.to_string().contains("not a URDF"), "{e:?}");
+}
+
+fn one_joint(joint_type: &str, extra: &str) -> String {
+    format!(
+        r#"<robot name="one"><link name="a"/><link name="b"/>
+        <joint name="j" type="{joint_type}"><parent link="a"/><child link="b"/>{extra}</joint></robot>"#
+    )
+}
+
+#[test]
+fn bad_joints_on_the_chain_are_refused() {
+    let limit = r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#;
+    let lower_above_upper = one_joint("revolute", r#"<limit lower="1" upper="-1" effort="1" velocity="1"/>"#);
+    let e = err(&lower_above_upper, None, "b");
+    assert!(matches!(e, Error::InvalidUrdf { .. }) && e.to_string().contains("above upper"), "{e:?}");
+    let v12 = lower_above_upper.replace("<robot name=\"one\">", "<robot name=\"one\" version=\"1.2\">");
+    assert!(matches!(err(&v12, None, "b"), Error::Urdf(_)));
+    let zero_axis = one_joint("revolute", &format!(r#"<axis xyz="0 0 0"/>{limit}"#));
+    assert!(err(&zero_axis, None, "b").to_string().contains("zero axis"));
+    let nan_origin = one_joint("revolute", &format!(r#"<origin xyz="0 NaN 0"/>{limit}"#));
+    assert!(matches!(err(&nan_origin, None, "b"), Error::NonFinite { .. }));
+    let nan_axis = one_joint("revolute", &format!(r#"<axis xyz="0 nan 1"/>{limit}"#));
+    assert!(matches!(err(&nan_axis, None, "b"), Error::NonFinite { .. }));
+    let nan_limit = one_joint("revolute", r#"<limit lower="nan" upper="1" effort="1" velocity="1"/>"#);
+    assert!(matches!(err(&nan_limit, None, "b"), Error::NonFinite { .. }));
+    for kind in ["floating", "planar"] {
+        let e = err(&one_joint(kind, ""), None, "b");
+        assert!(e.to_string().contains("only revolute"), "{kind}: {e}");
+    }
+    // The fixture's mimic finger is fine off the chain but not on it.
+    assert!(UrdfChain::from_str(BRANCHING, None, "l_hand").is_ok());
+    let e = err(BRANCHING, None, "l_finger_b");
+    assert!(e.to_string().contains("mimic"), "{e}");
+}
+
+#[test]
+fn wrong_joint_vectors_and_buffers_are_refused() {
+    let chain = UrdfChain::from_str(SKEWED, None, "tool").unwrap();
+    let mut jac = Jacobian::zeros(4);
+    let tip = chain.tip();
+    assert!(matches!(chain.link_pose(&[0.0; 3], tip), Err(Error::DimensionMismatch { expected: 4, got: 3, .. })));
+    assert!(matches!(chain.link_pose(&[0.0, f64::NAN, 0.0, 0.0], tip), Err(Error::NonFinite { .. })));
+    assert!(chain.point_jacobian(&[0.0; 5], tip, Vec3::ZERO, &mut jac).is_err());
+    assert!(chain.point_jacobian(&[0.0; 4], tip, Vec3::new(f64::NAN, 0.0, 0.0), &mut jac).is_err());
+    assert!(chain.point_jacobian(&[0.0; 4], tip, Vec3::ZERO, &mut Jacobian::zeros(3)).is_err());
+    let model = yumi_ridgeback::whole_body().unwrap();
+    assert!(matches!(model.configure(&[0.0; 16]), Err(Error::DimensionMismatch { expected: 17, .. })));
+    let mut q = [0.0; 17];
+    q[15] = f64::INFINITY;
+    assert!(matches!(model.configure(&q), Err(Error::NonFinite { .. })));
+    let e = model.frame("yumi_tcp").unwrap_err();
+    assert!(e.to_string().contains("yumi_tcp_l"), "{e}");
+}
+
+// ---- properties over random chains ----------------------------------------
+
+/// One random joint: type (0 fixed, 1 revolute, 2 continuous, 3 prismatic),
+/// origin xyz, rpy, axis.
+type JointSpec = (u8, [f64; 3], [f64; 3], [f64; 3]);
+
+fn joint_spec() -> impl Strategy<Value = JointSpec> {
+    let v = |r: f64| [-r..r, -r..r, -r..r];
+    (0u8..4, v(0.4), v(3.0), v(1.0)).prop_filter("axis must not vanish", |(_, _, _, a)| {
+        Vec3::from_array(*a).norm() > 0.1
+    })
+}
+
+fn chain_text(joints: &[JointSpec]) -> String {
+    let mut s = String::from(r#"<robot name="random"><link name="l0"/>"#);
+    for (i, (kind, xyz, rpy, axis)) in joints.iter().enumerate() {
+        let kind = ["fixed", "revolute", "continuous", "prismatic"][*kind as usize];
+        let f = |a: &[f64; 3]| format!("{:e} {:e} {:e}", a[0], a[1], a[2]);
+        s += &format!(
+            r#"<link name="l{n}"/><joint name="j{n}" type="{kind}"><parent link="l{i}"/><child link="l{n}"/>
+            <origin xyz="{}" rpy="{}"/><axis xyz="{}"/><limit lower="-4" upper="4" effort="1" velocity="1"/></joint>"#,
+            f(xyz),
+            f(rpy),
+            f(axis),
+            n = i + 1,
+        );
+    }
+    s + "</robot>"
+}
+
+/// The pose of the last link composed joint by joint, independently of the
+/// crate's chain code.
+fn composed(joints: &[JointSpec], q: &[f64]) -> Pose {
+    let mut pose = Pose::IDENTITY;
+    let mut k = 0;
+    for (kind, xyz, rpy, axis) in joints {
+        pose = pose * Pose::from_xyz_rpy(*xyz, *rpy);
+        let a = Vec3::from_array(*axis).try_normalize().unwrap();
+        match kind {
+            1 | 2 => pose = pose * Pose::new(Mat3::from_axis_angle(a, q[k]), Vec3::ZERO),
+            3 => pose = pose * Pose::from_translation(a * q[k]),
+            _ => continue,
+        }
+        k += 1;
+    }
+    pose
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    #[test]
+    fn composing_joint_poses_gives_the_tip_pose(
+        joints in prop::collection::vec(joint_spec(), 1..8),
+        q_raw in prop::collection::vec(-3.0..3.0f64, 8),
+    ) {
+        let chain = UrdfChain::from_str(&chain_text(&joints), None, &format!("l{}", joints.len())).unwrap();
+        let q = &q_raw[..chain.dof()];
+        let tip = chain.link_pose(q, chain.tip()).unwrap();
+        let expect = composed(&joints, q);
+        prop_assert!((tip.translation - expect.translation).norm() < 1e-12);
+        for c in 0..3 {
+            prop_assert!((tip.rotation.col(c) - expect.rotation.col(c)).norm() < 1e-12);
+        }
+        // Composing the chain's own per-joint transforms agrees as well.
+        let mut link = Some(chain.tip());
+        let mut pose = Pose::IDENTITY;
+        while let Some(l) = link {
+            pose = chain.parent_from_link(q, l).unwrap() * pose;
+            link = chain.parent(l).unwrap();
+        }
+        prop_assert!((pose.translation - tip.translation).norm() < 1e-12);
+    }
+
+    #[test]
+    fn a_point_jacobian_is_the_origin_jacobian_moved_by_the_lever_arm(
+        joints in prop::collection::vec(joint_spec(), 1..8),
+        q_raw in prop::collection::vec(-3.0..3.0f64, 8),
+        point in [-0.5..0.5f64, -0.5..0.5f64, -0.5..0.5f64],
+    ) {
+        let chain = UrdfChain::from_str(&chain_text(&joints), None, &format!("l{}", joints.len())).unwrap();
+        let q = &q_raw[..chain.dof()];
+        let (mut jo, mut jp) = (Jacobian::zeros(chain.dof()), Jacobian::zeros(chain.dof()));
+        let point = Vec3::from_array(point);
+        chain.point_jacobian(q, chain.tip(), Vec3::ZERO, &mut jo).unwrap();
+        chain.point_jacobian(q, chain.tip(), point, &mut jp).unwrap();
+        let pose = chain.link_pose(q, chain.tip()).unwrap();
+        let lever = pose.transform_vector(point);
+        for j in 0..chain.dof() {
+            let w = jo.angular(j);
+            prop_assert!((jp.linear(j) - (jo.linear(j) + w.cross(lever))).norm() < 1e-12);
+            prop_assert!((jp.angular(j) - w).norm() < 1e-15);
+        }
+    }
+}
