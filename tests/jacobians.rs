@@ -91,12 +91,16 @@ fn jacobian_of_a_left_frame_has_zero_right_arm_columns() {
     let cfg = model.configure(&q).unwrap();
     let mut jac = Jacobian::zeros(model.dof());
     let tcp_l = model.frame(yumi_ridgeback::TCP_L).unwrap();
-    cfg.jacobian_world(tcp_l, Vec3::new(0.01, 0.0, 0.02), &mut jac).unwrap();
+    cfg.jacobian_world(tcp_l, Vec3::new(0.01, 0.0, 0.02), &mut jac)
+        .unwrap();
     for j in model.right_arm() {
         assert_eq!((jac.linear(j), jac.angular(j)), (Vec3::ZERO, Vec3::ZERO));
     }
     for j in model.left_arm().chain(model.base()) {
-        assert!(jac.linear(j).norm() + jac.angular(j).norm() > 1e-3, "column {j} is zero");
+        assert!(
+            jac.linear(j).norm() + jac.angular(j).norm() > 1e-3,
+            "column {j} is zero"
+        );
     }
     // A frame on link 3 is moved by the first three left joints only.
     let link_3 = model.frame("yumi_link_3_l").unwrap();
@@ -132,9 +136,12 @@ fn jacobian_of_the_arm_chain_matches_the_whole_body_in_base_axes() {
     let link: LinkId = chain.link_id("yumi_link_6_r").unwrap();
     let point = Vec3::new(0.02, -0.03, 0.05);
     let mut arm = Jacobian::zeros(7);
-    chain.point_jacobian(&q[model.right_arm()], link, point, &mut arm).unwrap();
+    chain
+        .point_jacobian(&q[model.right_arm()], link, point, &mut arm)
+        .unwrap();
     let mut whole = Jacobian::zeros(17);
-    cfg.jacobian_base(model.frame("yumi_link_6_r").unwrap(), point, &mut whole).unwrap();
+    cfg.jacobian_base(model.frame("yumi_link_6_r").unwrap(), point, &mut whole)
+        .unwrap();
     let r = model.base_from_body().rotation;
     for (k, j) in model.right_arm().enumerate() {
         assert!((r * arm.linear(k) - whole.linear(j)).norm() < 1e-12);

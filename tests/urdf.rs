@@ -31,7 +31,11 @@ fn yumi_zero_configuration_matches_the_known_answer() {
         assert_close(link_from_tcp.rotation * Vec3::X, Vec3::X, 1e-12);
     }
     // base_link is 0.026 m above the floor; yumi_body 0.53 m above base_link.
-    assert_close(cfg.world_from(body).translation, Vec3::new(0.26, 0.0, 0.556), 1e-12);
+    assert_close(
+        cfg.world_from(body).translation,
+        Vec3::new(0.26, 0.0, 0.556),
+        1e-12,
+    );
     let rear = cfg.base_from(model.frame("lidar_rear").unwrap());
     assert_close(rear.translation, Vec3::new(-0.3932, 0.0, 0.233), 1e-12);
     assert_close(rear.rotation * Vec3::X, -Vec3::X, 1e-12);
@@ -43,12 +47,18 @@ fn yumi_arm_joints_follow_the_serial_order_with_the_sheets_limits() {
     let order = ["1", "2", "7", "3", "4", "5", "6"].map(|k| format!("yumi_joint_{k}_r"));
     assert_eq!(chain.joint_names(), order);
     let l = chain.joint_limits();
-    assert_eq!((l[1].lower, l[1].upper, l[1].velocity), (-2.504547, 0.759218, 3.1416));
+    assert_eq!(
+        (l[1].lower, l[1].upper, l[1].velocity),
+        (-2.504547, 0.759218, 3.1416)
+    );
     assert_eq!(l[6].velocity, 6.9813);
     // The gripper base hangs off link 7 and is addressable; the fingers,
     // behind prismatic joints off the chain, are not.
     assert!(chain.link_id("gripper_r_base").is_ok());
-    assert!(matches!(chain.link_id("gripper_r_finger_l"), Err(Error::UnknownFrame { .. })));
+    assert!(matches!(
+        chain.link_id("gripper_r_finger_l"),
+        Err(Error::UnknownFrame { .. })
+    ));
 }
 
 #[test]
@@ -56,7 +66,10 @@ fn branching_tree_gives_the_chain_and_its_fixed_attachments() {
     let chain = UrdfChain::from_str(BRANCHING, None, "l_hand").unwrap();
     assert_eq!(chain.root_name(), "torso");
     assert_eq!(chain.joint_names(), ["l_shoulder", "l_elbow", "l_wrist"]);
-    assert_eq!(chain.joint_kinds(), [JointKind::Revolute, JointKind::Revolute, JointKind::Prismatic]);
+    assert_eq!(
+        chain.joint_kinds(),
+        [JointKind::Revolute, JointKind::Revolute, JointKind::Prismatic]
+    );
     let names = chain.link_names();
     for l in ["torso", "l_upper", "l_fore", "l_hand", "camera", "l_sensor"] {
         assert!(names.contains(&l), "{l} missing from {names:?}");
@@ -66,8 +79,15 @@ fn branching_tree_gives_the_chain_and_its_fixed_attachments() {
     }
     let sensor = chain.link_id("l_sensor").unwrap();
     assert_eq!(chain.moving_joint_count(sensor).unwrap(), 2);
-    assert_eq!(chain.moving_joint_count(chain.link_id("camera").unwrap()).unwrap(), 0);
-    let camera = chain.link_pose(&[0.3, -0.2, 0.05], chain.link_id("camera").unwrap()).unwrap();
+    assert_eq!(
+        chain
+            .moving_joint_count(chain.link_id("camera").unwrap())
+            .unwrap(),
+        0
+    );
+    let camera = chain
+        .link_pose(&[0.3, -0.2, 0.05], chain.link_id("camera").unwrap())
+        .unwrap();
     assert_close(camera.translation, Vec3::new(0.1, 0.0, 0.5), 1e-12);
     // A continuous joint on the other branch.
     let right = UrdfChain::from_str(BRANCHING, Some("r_upper"), "r_fore").unwrap();
@@ -113,23 +133,37 @@ fn err(urdf: &str, root: Option<&str>, tip: &str) -> Error {
 #[test]
 fn unknown_links_list_similar_names() {
     let e = err(URDF, Some(BODY), "yumi_link_7");
-    let Error::UnknownFrame { available, .. } = &e else { panic!("{e:?}") };
+    let Error::UnknownFrame { available, .. } = &e else {
+        panic!("{e:?}")
+    };
     assert!(available.starts_with("yumi_link_7_"), "{available}");
-    assert!(matches!(err(URDF, Some("yumi_bdy"), "yumi_tcp_r"), Error::UnknownFrame { .. }));
+    assert!(matches!(
+        err(URDF, Some("yumi_bdy"), "yumi_tcp_r"),
+        Error::UnknownFrame { .. }
+    ));
 }
 
 #[test]
 fn a_tip_not_below_the_root_is_refused() {
     let e = err(URDF, Some("yumi_link_3_r"), "yumi_tcp_l");
-    assert!(matches!(&e, Error::InvalidParameter { name, .. } if name == "tip"), "{e:?}");
+    assert!(
+        matches!(&e, Error::InvalidParameter { name, .. } if name == "tip"),
+        "{e:?}"
+    );
     assert!(e.to_string().contains("not below"), "{e}");
     // Upwards is not below either.
-    assert!(matches!(err(URDF, Some("yumi_tcp_r"), BODY), Error::InvalidParameter { .. }));
+    assert!(matches!(
+        err(URDF, Some("yumi_tcp_r"), BODY),
+        Error::InvalidParameter { .. }
+    ));
 }
 
 #[test]
 fn malformed_xml_and_other_xml_are_refused() {
-    assert!(matches!(err("<robot name='x'><link name='a'>", None, "a"), Error::Urdf(_)));
+    assert!(matches!(
+        err("<robot name='x'><link name='a'>", None, "a"),
+        Error::Urdf(_)
+    ));
     assert!(matches!(err("not xml at all", None, "a"), Error::Urdf(_)));
     let e = err("<html><body><p>hello</p></body></html>", None, "a");
     assert!(e.to_string().contains("not a URDF"), "{e:?}");
@@ -145,9 +179,15 @@ fn one_joint(joint_type: &str, extra: &str) -> String {
 #[test]
 fn bad_joints_on_the_chain_are_refused() {
     let limit = r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#;
-    let lower_above_upper = one_joint("revolute", r#"<limit lower="1" upper="-1" effort="1" velocity="1"/>"#);
+    let lower_above_upper = one_joint(
+        "revolute",
+        r#"<limit lower="1" upper="-1" effort="1" velocity="1"/>"#,
+    );
     let e = err(&lower_above_upper, None, "b");
-    assert!(matches!(e, Error::InvalidUrdf { .. }) && e.to_string().contains("above upper"), "{e:?}");
+    assert!(
+        matches!(e, Error::InvalidUrdf { .. }) && e.to_string().contains("above upper"),
+        "{e:?}"
+    );
     let v12 = lower_above_upper.replace("<robot name=\"one\">", "<robot name=\"one\" version=\"1.2\">");
     assert!(matches!(err(&v12, None, "b"), Error::Urdf(_)));
     let zero_axis = one_joint("revolute", &format!(r#"<axis xyz="0 0 0"/>{limit}"#));
@@ -156,7 +196,10 @@ fn bad_joints_on_the_chain_are_refused() {
     assert!(matches!(err(&nan_origin, None, "b"), Error::NonFinite { .. }));
     let nan_axis = one_joint("revolute", &format!(r#"<axis xyz="0 nan 1"/>{limit}"#));
     assert!(matches!(err(&nan_axis, None, "b"), Error::NonFinite { .. }));
-    let nan_limit = one_joint("revolute", r#"<limit lower="nan" upper="1" effort="1" velocity="1"/>"#);
+    let nan_limit = one_joint(
+        "revolute",
+        r#"<limit lower="nan" upper="1" effort="1" velocity="1"/>"#,
+    );
     assert!(matches!(err(&nan_limit, None, "b"), Error::NonFinite { .. }));
     for kind in ["floating", "planar"] {
         let e = err(&one_joint(kind, ""), None, "b");
@@ -173,13 +216,38 @@ fn wrong_joint_vectors_and_buffers_are_refused() {
     let chain = UrdfChain::from_str(SKEWED, None, "tool").unwrap();
     let mut jac = Jacobian::zeros(4);
     let tip = chain.tip();
-    assert!(matches!(chain.link_pose(&[0.0; 3], tip), Err(Error::DimensionMismatch { expected: 4, got: 3, .. })));
-    assert!(matches!(chain.link_pose(&[0.0, f64::NAN, 0.0, 0.0], tip), Err(Error::NonFinite { .. })));
-    assert!(chain.point_jacobian(&[0.0; 5], tip, Vec3::ZERO, &mut jac).is_err());
-    assert!(chain.point_jacobian(&[0.0; 4], tip, Vec3::new(f64::NAN, 0.0, 0.0), &mut jac).is_err());
-    assert!(chain.point_jacobian(&[0.0; 4], tip, Vec3::ZERO, &mut Jacobian::zeros(3)).is_err());
+    assert!(matches!(
+        chain.link_pose(&[0.0; 3], tip),
+        Err(Error::DimensionMismatch {
+            expected: 4,
+            got: 3,
+            ..
+        })
+    ));
+    assert!(matches!(
+        chain.link_pose(&[0.0, f64::NAN, 0.0, 0.0], tip),
+        Err(Error::NonFinite { .. })
+    ));
+    assert!(
+        chain
+            .point_jacobian(&[0.0; 5], tip, Vec3::ZERO, &mut jac)
+            .is_err()
+    );
+    assert!(
+        chain
+            .point_jacobian(&[0.0; 4], tip, Vec3::new(f64::NAN, 0.0, 0.0), &mut jac)
+            .is_err()
+    );
+    assert!(
+        chain
+            .point_jacobian(&[0.0; 4], tip, Vec3::ZERO, &mut Jacobian::zeros(3))
+            .is_err()
+    );
     let model = yumi_ridgeback::whole_body().unwrap();
-    assert!(matches!(model.configure(&[0.0; 16]), Err(Error::DimensionMismatch { expected: 17, .. })));
+    assert!(matches!(
+        model.configure(&[0.0; 16]),
+        Err(Error::DimensionMismatch { expected: 17, .. })
+    ));
     let mut q = [0.0; 17];
     q[15] = f64::INFINITY;
     assert!(matches!(model.configure(&q), Err(Error::NonFinite { .. })));

@@ -7,13 +7,32 @@
 
 use std::path::PathBuf;
 
-use serde_json::{Value, json};
+use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::kinematics::{Jacobian, KinematicChain, UrdfChain};
 
 /// Usage line of the example.
 pub const USAGE: &str = "usage: inspect_urdf ROBOT.urdf --tip LINK [--root LINK] [--q v1,v2,...]";
+
+/// What `inspect_urdf` prints (as one JSON object, fields in this order).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Inspection {
+    /// Root link of the chain.
+    pub root: String,
+    /// Tip link of the chain.
+    pub tip: String,
+    /// The movable joints, root to tip.
+    pub joints: Vec<String>,
+    /// Origin of the tip in the root frame `[m]`.
+    pub position: [f64; 3],
+    /// Orientation of the tip in the root frame, `[x, y, z, w]` (scalar
+    /// last, `w ≥ 0`).
+    pub quaternion_xyzw: [f64; 4],
+    /// Six rows `[vx vy vz wx wy wz]` of the tip origin's Jacobian in the
+    /// root's axes, one column per joint.
+    pub jacobian: Vec<Vec<f64>>,
+}
 
 /// Parsed command line of `inspect_urdf`.
 #[derive(Clone, Debug, PartialEq)]
@@ -70,7 +89,7 @@ impl InspectArgs {
     }
 
     /// Reads the URDF file and runs [`inspect`].
-    pub fn run(&self) -> Result<Value> {
+    pub fn run(&self) -> Result<Inspection> {
         let text = std::fs::read_to_string(&self.urdf_path).map_err(|source| Error::Io {
             path: self.urdf_path.clone(),
             source,
@@ -101,11 +120,9 @@ pub fn parse_q(text: &str) -> Result<Vec<f64>> {
 }
 
 /// The chain from `root` to `tip` of `urdf` at joint positions `q`
-/// (default zeros) as JSON: `root`, `tip`, `joints` (the movable joints,
-/// root to tip), `position` `[m]` and `quaternion_xyzw` of `root_from_tip`,
-/// and `jacobian`, six rows `[vx vy vz wx wy wz]` of the tip origin in the
-/// root's axes, one column per joint.
-pub fn inspect(urdf: &str, root: Option<&str>, tip: &str, q: Option<&[f64]>) -> Result<Value> {
+/// (default zeros): the pose `root_from_tip` and the Jacobian of the tip
+/// origin.
+pub fn inspect(urdf: &str, root: Option<&str>, tip: &str, q: Option<&[f64]>) -> Result<Inspection> {
     let chain = UrdfChain::from_str(urdf, root, tip)?;
     let zeros = vec![0.0; chain.dof()];
     let q = q.unwrap_or(&zeros);
@@ -121,12 +138,12 @@ pub fn inspect(urdf: &str, root: Option<&str>, tip: &str, q: Option<&[f64]>) -> 
     chain.point_jacobian(q, chain.tip(), crate::spatial::Vec3::ZERO, &mut jac)?;
     let quat = pose.quat();
     let rows: Vec<Vec<f64>> = (0..6).map(|i| jac.row(i).to_vec()).collect();
-    Ok(json!({
-        "root": chain.root_name(),
-        "tip": chain.tip_name(),
-        "joints": chain.joint_names(),
-        "position": pose.translation.to_array(),
-        "quaternion_xyzw": [quat.x, quat.y, quat.z, quat.w],
-        "jacobian": rows,
-    }))
+    Ok(Inspection {
+        root: chain.root_name().to_owned(),
+        tip: chain.tip_name().to_owned(),
+        joints: chain.joint_names().to_vec(),
+        position: pose.translation.to_array(),
+        quaternion_xyzw: [quat.x, quat.y, quat.z, quat.w],
+        jacobian: rows,
+    })
 }
