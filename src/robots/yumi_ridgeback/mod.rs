@@ -10,6 +10,10 @@
 //!   the tool frames `yumi_tcp_l`, `yumi_tcp_r` are `yumi_link_7_*` · Tz(0.1212).
 //! - Frames fixed on the base: `lidar_front` (0.3932, 0, 0.233) facing +x and
 //!   `lidar_rear` (−0.3932, 0, 0.233) facing −x.
+//! - Whole-body frames: `base_link`, `yumi_body`, `yumi_link_1_*` …
+//!   `yumi_link_7_*`, `gripper_*_base`, `yumi_tcp_*`, `lidar_front`,
+//!   `lidar_rear`. The gripper fingers (prismatic, off the tool chain) are in
+//!   the URDF but not in the model: the grippers are not part of q.
 
 use crate::error::Result;
 use crate::kinematics::{FrameId, JointLimit, PlanarBase, WholeBody};
