@@ -5,7 +5,7 @@ mod common;
 use common::{BRANCHING, SKEWED};
 use proptest::prelude::*;
 use taskstack::Error;
-use taskstack::kinematics::{Jacobian, JointKind, KinematicChain, UrdfChain};
+use taskstack::kinematics::{Jacobian, JointKind, KinematicChain, PlanarBase, UrdfChain, WholeBody};
 use taskstack::robots::yumi_ridgeback::{self, BODY, URDF};
 use taskstack::spatial::{Mat3, Pose, Vec3};
 
@@ -94,6 +94,36 @@ fn branching_tree_gives_the_chain_and_its_fixed_attachments() {
     let right = UrdfChain::from_str(BRANCHING, Some("r_upper"), "r_fore").unwrap();
     assert_eq!(right.dof(), 1);
     assert!(right.joint_limits()[0].lower.is_infinite() && right.joint_limits()[0].upper.is_infinite());
+}
+
+#[test]
+fn a_whole_body_from_a_branching_tree_keeps_shared_frames_once() {
+    let left = UrdfChain::from_str(BRANCHING, None, "l_hand").unwrap();
+    let right = UrdfChain::from_str(BRANCHING, None, "r_fore").unwrap();
+    let base = PlanarBase::new("cart", 0.1, [1.0, 1.0, 1.0]).unwrap();
+    let mount = Pose::from_xyz_rpy([0.2, 0.0, 0.5], [0.0, 0.0, 0.3]);
+    let model = WholeBody::new(base, mount, left, right).unwrap();
+    assert_eq!(model.dof(), 3 + 2 + 3);
+    assert_eq!(
+        (model.left_arm(), model.right_arm(), model.base()),
+        (0..3, 3..5, 5..8)
+    );
+    let names = model.frame_names();
+    assert_eq!(names.iter().filter(|n| **n == "camera").count(), 1, "{names:?}");
+    let cfg = model
+        .configure(&[0.1, 0.2, 0.03, -0.4, 0.5, 1.0, 2.0, 0.7])
+        .unwrap();
+    let camera = cfg.world_from(model.frame("camera").unwrap());
+    let expect =
+        Pose::planar(1.0, 2.0, 0.7, 0.1) * mount * Pose::from_xyz_rpy([0.1, 0.0, 0.5], [0.0, 0.4, 0.0]);
+    assert_close(camera.translation, expect.translation, 1e-12);
+    assert_eq!(model.moving_joints(model.frame("r_fore").unwrap()).unwrap(), 3..5);
+    let dup = model.clone().with_base_frame("l_sensor", Pose::IDENTITY);
+    assert!(matches!(dup, Err(Error::InvalidParameter { .. })));
+    let other_root = UrdfChain::from_str(BRANCHING, Some("r_upper"), "r_fore").unwrap();
+    let left = UrdfChain::from_str(BRANCHING, None, "l_hand").unwrap();
+    let base = PlanarBase::new("cart", 0.1, [1.0, 1.0, 1.0]).unwrap();
+    assert!(WholeBody::new(base, mount, left, other_root).is_err());
 }
 
 #[test]

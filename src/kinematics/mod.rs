@@ -34,3 +34,21 @@ pub(crate) fn joint_column(kind: JointKind, axis: Vec3, origin: Vec3, p: Vec3) -
         JointKind::Prismatic => (axis, Vec3::ZERO),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn joint_columns_follow_the_lever_arm_rule() {
+        let (v, w) = joint_column(
+            JointKind::Revolute,
+            Vec3::Z,
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 2.0, 5.0),
+        );
+        assert_eq!((v, w), (Vec3::new(-2.0, 0.0, 0.0), Vec3::Z));
+        let (v, w) = joint_column(JointKind::Prismatic, Vec3::Y, Vec3::X, Vec3::new(3.0, 1.0, 0.0));
+        assert_eq!((v, w), (Vec3::Y, Vec3::ZERO));
+    }
+}

@@ -69,8 +69,9 @@ impl WholeBody {
     /// Composes a base, the mount pose `base_from_body` of the body frame on
     /// the base, and two arm chains that are both rooted at the body frame.
     ///
-    /// Errors if the arms have different roots, or if two frames would share
-    /// a name.
+    /// Errors if the arms have different roots, or if two moving frames would
+    /// share a name (links fixed to the body, which both arm chains may
+    /// list, are kept once).
     pub fn new(base: PlanarBase, base_from_body: Pose, left: UrdfChain, right: UrdfChain) -> Result<Self> {
         if !base_from_body.is_finite() {
             return Err(Error::NonFinite {
@@ -126,7 +127,12 @@ impl WholeBody {
                 }
             }
             for (name, kind, columns) in arm_frames {
-                model.add_frame(name, kind, columns)?;
+                // Links fixed to the body appear in both arm chains: keep one.
+                let shared =
+                    matches!(kind, FrameKind::Static(_)) && model.frames.iter().any(|f| f.name == name);
+                if !shared {
+                    model.add_frame(name, kind, columns)?;
+                }
             }
         }
         Ok(model)
