@@ -15,6 +15,19 @@
 //!   `lidar_rear`. The gripper fingers (prismatic, off the tool chain) are in
 //!   the URDF but not in the model: the grippers are not part of q.
 
+mod controller;
+mod sensors;
+mod shapes;
+
+pub use controller::{Controller, ControllerParams, CycleReport, Handles};
+pub use sensors::{
+    FOREARM_SAFETY, LIDAR_BEAMS, LIDAR_MARGIN, LIDAR_PERIOD, LIDAR_RANGE, LIDAR_STEP, TOF_PERIOD, TOF_RANGE,
+    WRIST_SAFETY, outline_distance, sensor_suite,
+};
+pub use shapes::{
+    Bodies, CHASSIS_BOX, GRIPPER_CAPSULE, LINK_CAPSULES, PEDESTAL_BOX, TORSO_BOX, robot_shapes,
+};
+
 use crate::error::Result;
 use crate::kinematics::{FrameId, JointLimit, PlanarBase, WholeBody};
 
