@@ -10,7 +10,10 @@
 //! ```
 //!
 //! with `r*` the earlier row's value at its own level's optimum and
-//! `δ' = δ·(1 + |r*|)`. Equality rows go to Clarabel's zero cone, inequality
+//! `δ' = δ·(1 + |·|)` relative to each side's value. Pinned earlier rows
+//! (equalities, violated inequalities) with independent coefficients are
+//! held exactly at `r*` instead (zero cone), which conditions the QP far
+//! better than a band of width 2δ'. Equality rows go to Clarabel's zero cone, inequality
 //! sides and the earlier (widened) rows to the nonnegative cone. A last QP,
 //! `min Σ wᵢ q̇ᵢ²` subject to every level's widened rows, makes the answer
 //! unique.
@@ -29,7 +32,7 @@ use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT, SupportedConeT::*,
 };
 
-use super::rows::{Rows, violation};
+use super::rows::{RowRef, Rows, violation};
 use super::solution::{LevelReport, LevelStatus, Solution, SolveOptions};
 
 /// One level handed to the solver: a name for the report and its rows.
@@ -41,6 +44,11 @@ pub(crate) struct LevelInput<'a> {
 /// A violation below this (relative to the bound) counts as satisfied when
 /// deciding whether a level needs a QP.
 const SATISFIED_TOL: f64 = 1e-10;
+/// Clarabel's tolerances (duality gap, feasibility), tried in turn until one
+/// solves: the tight first tier gives residuals and q̇ to about the widening
+/// δ; the looser ones rescue the rare QP that the first cannot finish, and
+/// report [`LevelStatus::AlmostSolved`].
+const TOLERANCE_TIERS: [(f64, f64); 3] = [(GAP_TOL, FEAS_TOL), (1e-10, 1e-9), (1e-8, 1e-8)];
 /// Clarabel's duality-gap tolerance. The objectives are squared residuals,
 /// so a residual is accurate to about its square root: 1e-14 gives residuals
 /// and q̇ to about 1e-7, the size of the widening δ.
@@ -60,7 +68,10 @@ pub(crate) fn solve_levels(
 ) -> Solution {
     let start = Instant::now();
     let mut qdot = vec![0.0; n];
-    let mut bands = Rows::new(n);
+    let mut fixed = Fixed {
+        equalities: Rows::new(n),
+        bands: Rows::new(n),
+    };
     let mut pinned = RankTracker::new(n);
     let mut reports: Vec<LevelReport> = Vec::with_capacity(levels.len());
     let mut stopped = false;
@@ -82,14 +93,16 @@ pub(crate) fn solve_levels(
             reports.push(report);
             continue;
         }
-        let satisfied = level.rows.iter().all(|r| {
+        // Rows without effect (all-zero, or open on both sides) have a
+        // constant violation: no QP can change it.
+        let satisfied = level.rows.iter().filter(has_effect).all(|r| {
             let v = r.violation(&qdot);
             v <= SATISFIED_TOL * (1.0 + r.lo.abs().min(r.hi.abs()))
         });
         if pinned.is_full() || satisfied {
             report.status = LevelStatus::Solved;
         } else {
-            let outcome = solve_level_qp(n, level.rows, &bands, opts);
+            let outcome = solve_level_qp(n, level.rows, &fixed, opts);
             report.iterations = outcome.iterations;
             report.status = outcome.status;
             match outcome.qdot {
@@ -101,7 +114,7 @@ pub(crate) fn solve_levels(
             }
         }
         if report.status.is_solved() {
-            fix_level(level.rows, &qdot, opts.delta, &mut bands, &mut pinned);
+            fix_level(level.rows, &qdot, opts.delta, &mut fixed, &mut pinned);
         }
         report.time_us = t0.elapsed().as_secs_f64() * 1e6;
         reports.push(report);
@@ -111,7 +124,7 @@ pub(crate) fn solve_levels(
     if any_qp && !pinned.is_full() {
         let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
         match (!out_of_time)
-            .then(|| solve_min_norm_qp(n, weights, &bands, opts))
+            .then(|| solve_min_norm_qp(n, weights, &fixed, opts))
             .flatten()
         {
             Some(x) => qdot = x,
@@ -133,22 +146,47 @@ pub(crate) fn solve_levels(
     }
 }
 
-/// Adds the level's rows, widened around their values at `qdot`, to the
-/// hard rows of every later level, and records the rows it pins.
-fn fix_level(rows: &Rows, qdot: &[f64], delta: f64, bands: &mut Rows, pinned: &mut RankTracker) {
-    for row in rows.iter() {
-        if row.lo == f64::NEG_INFINITY && row.hi == f64::INFINITY {
+/// The rows of the levels solved so far, as hard rows for the next ones.
+struct Fixed {
+    /// Pinned rows with linearly independent coefficients, held exactly at
+    /// their optimal value `a·q̇ = r*` (Clarabel's zero cone: far better
+    /// conditioned than a band of width 2δ).
+    equalities: Rows,
+    /// Every other row, widened by δ around its optimal range.
+    bands: Rows,
+}
+
+/// Adds the level's rows at their values at `qdot` to the hard rows of every
+/// later level, and records the rows it pins.
+///
+/// A pinned row (an equality, or an inequality still violated: its optimal
+/// value is unique) whose coefficients are independent of the rows pinned
+/// before is held exactly; `qdot` satisfies all of these at once, so they
+/// stay consistent. Every other row gets the band
+/// `[min(lo, r*) − δ(1 + |·|), max(hi, r*) + δ(1 + |·|)]`, each side widened
+/// relative to its own value: a satisfied row keeps its bounds (its value at
+/// the optimum is not unique), a violated dependent one is held near r*.
+fn fix_level(rows: &Rows, qdot: &[f64], delta: f64, fixed: &mut Fixed, pinned: &mut RankTracker) {
+    for row in rows.iter().filter(has_effect) {
+        let r = row.dot(qdot);
+        let is_pinned = row.is_equality() || violation(r, row.lo, row.hi) > PINNED_TOL * (1.0 + r.abs());
+        if is_pinned && pinned.add(row.a) {
+            fixed.equalities.push_with(r, r, |a| a.copy_from_slice(row.a));
             continue;
         }
-        let r = row.dot(qdot);
-        let tol = delta * (1.0 + r.abs());
-        bands.push_with(row.lo.min(r) - tol, row.hi.max(r) + tol, |a| {
-            a.copy_from_slice(row.a)
-        });
-        if row.is_equality() || violation(r, row.lo, row.hi) > PINNED_TOL * (1.0 + r.abs()) {
-            pinned.add(row.a);
-        }
+        let (lo, hi) = (row.lo.min(r), row.hi.max(r));
+        fixed.bands.push_with(
+            lo - delta * (1.0 + lo.abs()),
+            hi + delta * (1.0 + hi.abs()),
+            |a| a.copy_from_slice(row.a),
+        );
     }
+}
+
+/// A row that can change with q̇: not all-zero, and not open on both sides.
+/// The violation of any other row is a constant, so it enters no QP.
+fn has_effect(row: &RowRef<'_>) -> bool {
+    (row.lo > f64::NEG_INFINITY || row.hi < f64::INFINITY) && row.a.iter().any(|v| *v != 0.0)
 }
 
 struct QpOutcome {
@@ -158,12 +196,12 @@ struct QpOutcome {
 }
 
 /// Builds and solves the QP of one level.
-fn solve_level_qp(n: usize, rows: &Rows, bands: &Rows, opts: &SolveOptions) -> QpOutcome {
+fn solve_level_qp(n: usize, rows: &Rows, fixed: &Fixed, opts: &SolveOptions) -> QpOutcome {
     // Slack index per level row (rows with both sides open get none).
     let mut slack_of = vec![usize::MAX; rows.len()];
     let mut n_slack = 0;
     for (i, r) in rows.iter().enumerate() {
-        if r.lo > f64::NEG_INFINITY || r.hi < f64::INFINITY {
+        if has_effect(&r) {
             slack_of[i] = n + n_slack;
             n_slack += 1;
         }
@@ -173,16 +211,17 @@ fn solve_level_qp(n: usize, rows: &Rows, bands: &Rows, opts: &SolveOptions) -> Q
     let mut b = Vec::new();
     // Zero cone: equality rows, a·q̇ − w = b.
     for (i, r) in rows.iter().enumerate() {
-        if r.is_equality() {
+        if r.is_equality() && slack_of[i] != usize::MAX {
             a.push_row(b.len(), r.a, 1.0);
             a.push(b.len(), slack_of[i], -1.0);
             b.push(r.lo);
         }
     }
+    push_equalities(&mut a, &mut b, &fixed.equalities);
     let n_eq = b.len();
     // Nonnegative cone: inequality sides, then the earlier levels' rows.
     for (i, r) in rows.iter().enumerate() {
-        if r.is_equality() {
+        if r.is_equality() || slack_of[i] == usize::MAX {
             continue;
         }
         if r.hi < f64::INFINITY {
@@ -196,7 +235,7 @@ fn solve_level_qp(n: usize, rows: &Rows, bands: &Rows, opts: &SolveOptions) -> Q
             b.push(-r.lo);
         }
     }
-    push_bands(&mut a, &mut b, bands);
+    push_bands(&mut a, &mut b, &fixed.bands);
     let cones = [ZeroConeT(n_eq), NonnegativeConeT(b.len() - n_eq)];
     let p = diagonal_csc(nvar, |j| if j >= n { 1.0 } else { 0.0 });
     let outcome = run_clarabel(&p, &vec![0.0; nvar], a.into_csc(b.len(), nvar), &b, &cones, opts);
@@ -211,14 +250,23 @@ fn solve_level_qp(n: usize, rows: &Rows, bands: &Rows, opts: &SolveOptions) -> Q
 }
 
 /// `min Σ wᵢ q̇ᵢ²` over the widened rows of every solved level.
-fn solve_min_norm_qp(n: usize, weights: &[f64], bands: &Rows, opts: &SolveOptions) -> Option<Vec<f64>> {
+fn solve_min_norm_qp(n: usize, weights: &[f64], fixed: &Fixed, opts: &SolveOptions) -> Option<Vec<f64>> {
     let mut a = Triplets::default();
     let mut b = Vec::new();
-    push_bands(&mut a, &mut b, bands);
-    let cones = [NonnegativeConeT(b.len())];
+    push_equalities(&mut a, &mut b, &fixed.equalities);
+    let n_eq = b.len();
+    push_bands(&mut a, &mut b, &fixed.bands);
+    let cones = [ZeroConeT(n_eq), NonnegativeConeT(b.len() - n_eq)];
     let p = diagonal_csc(n, |j| 2.0 * weights[j]);
     let outcome = run_clarabel(&p, &vec![0.0; n], a.into_csc(b.len(), n), &b, &cones, opts);
     outcome.x.filter(|_| outcome.status.is_solved())
+}
+
+fn push_equalities(a: &mut Triplets, b: &mut Vec<f64>, rows: &Rows) {
+    for r in rows.iter() {
+        a.push_row(b.len(), r.a, 1.0);
+        b.push(r.lo);
+    }
 }
 
 fn push_bands(a: &mut Triplets, b: &mut Vec<f64>, bands: &Rows) {
@@ -253,41 +301,51 @@ fn run_clarabel(
         status: LevelStatus::Failed,
         iterations: 0,
     };
-    let mut settings = DefaultSettings::<f64> {
-        verbose: false,
-        max_iter: opts.max_iterations,
-        tol_gap_abs: GAP_TOL,
-        tol_gap_rel: GAP_TOL,
-        tol_feas: FEAS_TOL,
-        ..Default::default()
-    };
-    if let Some(deadline) = opts.deadline {
-        let left = deadline.saturating_duration_since(Instant::now()).as_secs_f64();
-        if left <= 0.0 {
-            return ClarabelOutcome {
-                status: LevelStatus::NotReached,
-                ..failed
-            };
+    let mut last = failed;
+    for (k, &(gap, feas)) in TOLERANCE_TIERS.iter().enumerate() {
+        let mut settings = DefaultSettings::<f64> {
+            verbose: false,
+            max_iter: opts.max_iterations,
+            tol_gap_abs: gap,
+            tol_gap_rel: gap,
+            tol_feas: feas,
+            ..Default::default()
+        };
+        if let Some(deadline) = opts.deadline {
+            let left = deadline.saturating_duration_since(Instant::now()).as_secs_f64();
+            if left <= 0.0 {
+                let status = if k == 0 {
+                    LevelStatus::NotReached
+                } else {
+                    last.status
+                };
+                return ClarabelOutcome { status, ..last };
+            }
+            settings.time_limit = left;
         }
-        settings.time_limit = left;
+        let Ok(mut solver) = DefaultSolver::new(p, q, &a, b, cones, settings) else {
+            return last;
+        };
+        solver.solve();
+        let sol = &solver.solution;
+        let status = match sol.status {
+            SolverStatus::Solved if k == 0 => LevelStatus::Solved,
+            SolverStatus::Solved | SolverStatus::AlmostSolved => LevelStatus::AlmostSolved,
+            SolverStatus::MaxTime => LevelStatus::NotReached,
+            _ => LevelStatus::Failed,
+        };
+        let finite = sol.x.iter().all(|v| v.is_finite());
+        let iterations = last.iterations + sol.iterations;
+        last = ClarabelOutcome {
+            x: (status.is_solved() && finite).then(|| sol.x.clone()),
+            status: if finite { status } else { LevelStatus::Failed },
+            iterations,
+        };
+        if last.x.is_some() || last.status == LevelStatus::NotReached {
+            break;
+        }
     }
-    let Ok(mut solver) = DefaultSolver::new(p, q, &a, b, cones, settings) else {
-        return failed;
-    };
-    solver.solve();
-    let sol = &solver.solution;
-    let status = match sol.status {
-        SolverStatus::Solved => LevelStatus::Solved,
-        SolverStatus::AlmostSolved => LevelStatus::AlmostSolved,
-        SolverStatus::MaxTime => LevelStatus::NotReached,
-        _ => LevelStatus::Failed,
-    };
-    let finite = sol.x.iter().all(|v| v.is_finite());
-    ClarabelOutcome {
-        x: (status.is_solved() && finite).then(|| sol.x.clone()),
-        status: if finite { status } else { LevelStatus::Failed },
-        iterations: sol.iterations,
-    }
+    last
 }
 
 /// Sparse entries of a constraint matrix, collected row by row.
@@ -346,13 +404,14 @@ impl RankTracker {
     pub(crate) fn is_full(&self) -> bool {
         self.basis.len() >= self.n
     }
-    pub(crate) fn add(&mut self, a: &[f64]) {
+    /// Adds `a`; true if it was independent of the rows before.
+    pub(crate) fn add(&mut self, a: &[f64]) -> bool {
         if self.is_full() {
-            return;
+            return false;
         }
         let norm = a.iter().map(|v| v * v).sum::<f64>().sqrt();
         if norm == 0.0 || !norm.is_finite() {
-            return;
+            return false;
         }
         let mut v: Vec<f64> = a.iter().map(|x| x / norm).collect();
         for _ in 0..2 {
@@ -365,6 +424,9 @@ impl RankTracker {
         if rest > 1e-9 {
             v.iter_mut().for_each(|x| *x /= rest);
             self.basis.push(v);
+            true
+        } else {
+            false
         }
     }
 }

@@ -171,7 +171,10 @@ impl Rows {
 
     /// `‖v(x)‖₂`, the norm of the rows' violations at `x`.
     pub fn violation_norm(&self, x: &[f64]) -> f64 {
-        self.iter().map(|r| r.violation(x).powi(2)).fold(0.0, |a, b| a + b).sqrt()
+        self.iter()
+            .map(|r| r.violation(x).powi(2))
+            .fold(0.0, |a, b| a + b)
+            .sqrt()
     }
 
     /// Checks every row: finite coefficients, `lo ≤ hi`, no NaN bound, and
