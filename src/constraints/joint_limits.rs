@@ -52,7 +52,7 @@ impl JointLimits {
                     reason: format!("lower {} must not exceed upper {}", l.lower, l.upper),
                 });
             }
-            if !(l.velocity > 0.0) {
+            if l.velocity.is_nan() || l.velocity <= 0.0 {
                 return Err(Error::InvalidParameter {
                     name: format!("limits[{i}].velocity"),
                     reason: format!("must be positive, got {}", l.velocity),

@@ -181,6 +181,13 @@ impl Constraint<Configuration> for SelfCollision {
     }
 }
 
+/// Two bodies.
+pub type BodyPair = (BodyId, BodyId);
+
+/// A structural pair and the share of samples in which it was closer than
+/// the threshold.
+pub type ExcludedPair = (BodyId, BodyId, f64);
+
 /// The pairs of `shapes` that a damper can keep apart, by the rule of
 /// DESIGN §5: a pair closer than `threshold` (2 cm) in more than `fraction`
 /// (half) of `samples` configurations drawn uniformly inside the joint
@@ -193,7 +200,7 @@ pub fn classify_pairs(
     threshold: f64,
     fraction: f64,
     seed: u64,
-) -> Result<(Vec<(BodyId, BodyId)>, Vec<(BodyId, BodyId, f64)>)> {
+) -> Result<(Vec<BodyPair>, Vec<ExcludedPair>)> {
     let n = shapes.len();
     let mut candidates = Vec::new();
     for i in 0..n {

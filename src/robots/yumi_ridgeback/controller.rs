@@ -271,9 +271,7 @@ impl Controller {
     pub fn set_held_object(&mut self, shape_in_tcp_r: Option<Shape>) {
         let (id, frame) = (self.bodies.held_object, self.frames.tcp_r);
         let (sc, px) = (self.handles.self_collision, self.handles.proximity);
-        for shapes in [self.stack.get_mut(sc).shapes_mut()] {
-            apply_held(shapes, id, frame, shape_in_tcp_r);
-        }
+        apply_held(self.stack.get_mut(sc).shapes_mut(), id, frame, shape_in_tcp_r);
         apply_held(self.stack.get_mut(px).shapes_mut(), id, frame, shape_in_tcp_r);
     }
 

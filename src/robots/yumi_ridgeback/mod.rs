@@ -136,6 +136,58 @@ impl Frames {
     }
 }
 
+/// The tool poses of the home pose in `{w}` for a robot at configuration
+/// `config`: both tool points 0.40 m in front of `yumi_body`, 0.25 m either
+/// side of its centre plane and 0.10 m above its origin, tool z axes
+/// horizontal and facing each other (left along −y, right along +y of the
+/// body), tool x axes pointing down.
+pub fn home_tool_poses(config: &crate::kinematics::Configuration, frames: &Frames) -> (Pose, Pose) {
+    let world_from_body = config.world_from(frames.body);
+    let (left, right) = home_tool_poses_in_body();
+    (world_from_body * left, world_from_body * right)
+}
+
+/// [`home_tool_poses`] in `yumi_body` coordinates: `(body_from_l, body_from_r)`.
+pub fn home_tool_poses_in_body() -> (Pose, Pose) {
+    use crate::spatial::{Mat3, Vec3};
+    let down = Vec3::new(0.0, 0.0, -1.0);
+    let left = Mat3::from_cols(down, Vec3::X, -Vec3::Y);
+    let right = Mat3::from_cols(down, -Vec3::X, Vec3::Y);
+    (
+        Pose::new(left, Vec3::new(0.40, 0.25, 0.10)),
+        Pose::new(right, Vec3::new(0.40, -0.25, 0.10)),
+    )
+}
+
+/// The documented collision-free start ("home") pose of the arms `[rad]`,
+/// left arm then right arm, each in chain order (joints 1, 2, 7, 3, 4, 5, 6).
+///
+/// Found by `examples/find_home_pose.rs`: the controller itself (joint
+/// limits ≻ self-collision with a 0.06 m safety distance ≻ both tools' local
+/// poses)
+/// run from a bent-arm seed until it settled on [`home_tool_poses`]. At
+/// this pose every self-collision pair that gets a row is at least 0.05 m
+/// apart and every joint is inside its soft limits (checked by tests).
+pub const HOME_Q: [[f64; 7]; 2] = [
+    [-1.3856, -1.1490, 1.8539, -0.6850, -0.1559, 1.7790, -0.5137],
+    [1.3605, -1.2136, -1.7180, -0.6684, 0.0345, 1.7624, 0.5710],
+];
+
+/// The whole-body joint vector with the arms at [`HOME_Q`] and the base at
+/// `(x, y, yaw)` `[m, m, rad]`.
+pub fn home_q(model: &WholeBody, base: [f64; 3]) -> Vec<f64> {
+    let mut q = vec![0.0; model.dof()];
+    for (range, arm) in [(model.left_arm(), HOME_Q[0]), (model.right_arm(), HOME_Q[1])] {
+        for (j, v) in range.zip(arm) {
+            q[j] = v;
+        }
+    }
+    for (j, v) in model.base().zip(base) {
+        q[j] = v;
+    }
+    q
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -176,53 +228,4 @@ mod tests {
         assert_eq!((soft[8].lower, soft[8].upper), (-2.4, 0.65));
         assert!(soft[14].lower.is_infinite());
     }
-}
-
-/// The tool poses of the home pose in `{w}` for a robot at configuration
-/// `config`: both tool points 0.40 m in front of `yumi_body`, 0.25 m either
-/// side of its centre plane and 0.10 m above its origin, tool z axes
-/// horizontal and facing each other (left along −y, right along +y of the
-/// body), tool x axes pointing down.
-pub fn home_tool_poses(config: &crate::kinematics::Configuration, frames: &Frames) -> (Pose, Pose) {
-    let world_from_body = config.world_from(frames.body);
-    let (left, right) = home_tool_poses_in_body();
-    (world_from_body * left, world_from_body * right)
-}
-
-/// [`home_tool_poses`] in `yumi_body` coordinates: `(body_from_l, body_from_r)`.
-pub fn home_tool_poses_in_body() -> (Pose, Pose) {
-    use crate::spatial::{Mat3, Vec3};
-    let down = Vec3::new(0.0, 0.0, -1.0);
-    let left = Mat3::from_cols(down, Vec3::X, -Vec3::Y);
-    let right = Mat3::from_cols(down, -Vec3::X, Vec3::Y);
-    (Pose::new(left, Vec3::new(0.40, 0.25, 0.10)), Pose::new(right, Vec3::new(0.40, -0.25, 0.10)))
-}
-
-/// The documented collision-free start ("home") pose of the arms `[rad]`,
-/// left arm then right arm, each in chain order (joints 1, 2, 7, 3, 4, 5, 6).
-///
-/// Found by `examples/find_home_pose.rs`: the controller itself (joint
-/// limits ≻ self-collision with a 0.06 m safety distance ≻ both tools' local
-/// poses)
-/// run from a bent-arm seed until it settled on [`home_tool_poses`]. At
-/// this pose every self-collision pair that gets a row is at least 0.05 m
-/// apart and every joint is inside its soft limits (checked by tests).
-pub const HOME_Q: [[f64; 7]; 2] = [
-    [-1.3856, -1.1490, 1.8539, -0.6850, -0.1559, 1.7790, -0.5137],
-    [1.3605, -1.2136, -1.7180, -0.6684, 0.0345, 1.7624, 0.5710],
-];
-
-/// The whole-body joint vector with the arms at [`HOME_Q`] and the base at
-/// `(x, y, yaw)` `[m, m, rad]`.
-pub fn home_q(model: &WholeBody, base: [f64; 3]) -> Vec<f64> {
-    let mut q = vec![0.0; model.dof()];
-    for (range, arm) in [(model.left_arm(), HOME_Q[0]), (model.right_arm(), HOME_Q[1])] {
-        for (j, v) in range.zip(arm) {
-            q[j] = v;
-        }
-    }
-    for (j, v) in model.base().zip(base) {
-        q[j] = v;
-    }
-    q
 }
