@@ -8,6 +8,7 @@ pub mod kinematics;
 pub mod reference;
 pub mod robots;
 pub mod sensors;
+pub mod sim;
 pub mod spatial;
 pub mod stack;
 pub mod tasks;
