@@ -22,9 +22,22 @@ fn collision_structural_pairs_follow_the_stated_rule() {
     // The facts sheet's list: within each arm 1-2, 2-3, 2-4, 3-4, 4-5, 4-6, 5-6, 5-7,
     // 5-gripper, 6-7, 6-gripper (7-gripper share a frame); the two shoulders; the
     // torso against links 1 and 2 of both arms; and the torso on its pedestal.
-    let mut expect = vec!["torso-pedestal".to_string(), "yumi_link_1_l-yumi_link_1_r".to_string()];
+    let mut expect = vec![
+        "torso-pedestal".to_string(),
+        "yumi_link_1_l-yumi_link_1_r".to_string(),
+    ];
     for s in ["l", "r"] {
-        for (a, b) in [("1", "2"), ("2", "3"), ("2", "4"), ("3", "4"), ("4", "5"), ("4", "6"), ("5", "6"), ("5", "7"), ("6", "7")] {
+        for (a, b) in [
+            ("1", "2"),
+            ("2", "3"),
+            ("2", "4"),
+            ("3", "4"),
+            ("4", "5"),
+            ("4", "6"),
+            ("5", "6"),
+            ("5", "7"),
+            ("6", "7"),
+        ] {
             expect.push(format!("yumi_link_{a}_{s}-yumi_link_{b}_{s}"));
         }
         expect.push(format!("yumi_link_5_{s}-gripper_{s}"));
@@ -42,7 +55,12 @@ fn collision_free_home_pose_keeps_every_pair_apart() {
     let q = home_q(c.model(), [0.0; 3]);
     let limits = soft_limits(c.model());
     for (j, (v, l)) in q.iter().zip(&limits).enumerate() {
-        assert!(*v >= l.lower && *v <= l.upper, "joint {j} = {v} outside [{}, {}]", l.lower, l.upper);
+        assert!(
+            *v >= l.lower && *v <= l.upper,
+            "joint {j} = {v} outside [{}, {}]",
+            l.lower,
+            l.upper
+        );
     }
     let config = c.configure(&q).unwrap().clone();
     let h = c.handles();
@@ -63,7 +81,11 @@ fn collision_free_home_pose_keeps_every_pair_apart() {
     let body = config.world_from(f.body).inverse();
     for (frame, target) in [(f.tcp_l, left), (f.tcp_r, right)] {
         let p = (body * config.world_from(frame)).translation;
-        assert!((p - target.translation).norm() < 2e-3, "{p:?} vs {:?}", target.translation);
+        assert!(
+            (p - target.translation).norm() < 2e-3,
+            "{p:?} vs {:?}",
+            target.translation
+        );
     }
     assert_eq!(HOME_Q.len(), 2);
 }
@@ -72,29 +94,51 @@ fn collision_free_home_pose_keeps_every_pair_apart() {
 fn sensor_layout_has_sixteen_time_of_flight_sensors_and_two_lidars() {
     let model = yumi_ridgeback::whole_body().unwrap();
     let suite = sensor_suite(&model).unwrap();
-    let tof = suite.sensors.iter().filter(|s| s.kind == SensorKind::TimeOfFlight).count();
-    let lidars = suite.sensors.iter().filter(|s| s.kind == SensorKind::Lidar).count();
+    let tof = suite
+        .sensors
+        .iter()
+        .filter(|s| s.kind == SensorKind::TimeOfFlight)
+        .count();
+    let lidars = suite
+        .sensors
+        .iter()
+        .filter(|s| s.kind == SensorKind::Lidar)
+        .count();
     assert_eq!((tof, lidars, suite.beam_count()), (16, 2, 2178));
     // The front lidar's straight-ahead beam: outline 0.48 − 0.3932 m ahead, plus 0.20 m.
     let front = &suite.sensors[suite.sensor("lidar_front").unwrap()];
     let ahead = &suite.beams[front.beams.start + 540];
-    assert!((ahead.safety_distance - (0.48 - 0.3932 + 0.20)).abs() < 1e-9, "{}", ahead.safety_distance);
+    assert!(
+        (ahead.safety_distance - (0.48 - 0.3932 + 0.20)).abs() < 1e-9,
+        "{}",
+        ahead.safety_distance
+    );
     // Sideways (±90°) the outline is 0.3965 m away.
     let side = &suite.beams[front.beams.start + 180];
-    assert!((side.safety_distance - 0.5965).abs() < 1e-9, "{}", side.safety_distance);
+    assert!(
+        (side.safety_distance - 0.5965).abs() < 1e-9,
+        "{}",
+        side.safety_distance
+    );
     // Every time-of-flight sensor looks outward from its own capsule: the origin
     // sits on the surface, so its own shape is right behind it.
     let (shapes, _) = robot_shapes(&model).unwrap();
     let config = model.configure(&home_q(&model, [0.0; 3])).unwrap();
     let mut placed = Vec::new();
     shapes.in_world(&config, &mut placed);
-    for s in suite.sensors.iter().filter(|s| s.kind == SensorKind::TimeOfFlight) {
+    for s in suite
+        .sensors
+        .iter()
+        .filter(|s| s.kind == SensorKind::TimeOfFlight)
+    {
         let b = &suite.beams[s.beams.start];
         let pose = config.world_from(b.frame);
         let ahead = pose.transform_point(b.origin + b.direction * 0.01);
         for (body, p) in shapes.bodies().iter().zip(&placed) {
             let d = taskstack::constraints::point_distance(ahead, p);
-            if d <= 0.0 { println!("{} inside {} by {d}", s.name, body.name); }
+            if d <= 0.0 {
+                println!("{} inside {} by {d}", s.name, body.name);
+            }
         }
     }
     let _ = distance;
