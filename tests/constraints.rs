@@ -1,0 +1,731 @@
+//! The constraints of the YuMi-on-Ridgeback against independent references:
+//! finite differences of the quantities their rows constrain (self-collision
+//! distances, distances to a sensed point, joint positions), the reading
+//! filters of the proximity constraint and the home pose's clearance.
+
+use taskstack::constraints::{
+    Body, BodyId, JointLimits, KnownObject, ProximityConstraint, ProximityStats, RobotShapes, SelfCollision,
+    VelocityBox, point_distance,
+};
+use taskstack::geometry::{Cuboid, Shape};
+use taskstack::kinematics::{Configuration, WholeBody};
+use taskstack::robots::yumi_ridgeback::{
+    self, BASE_VELOCITY_LIMITS, Bodies, Controller, ControllerParams, FOREARM_SAFETY, Frames, LIDAR_RANGE,
+    TOF_RANGE, WRIST_SAFETY, home_q, robot_shapes, sensor_suite, soft_limits,
+};
+use taskstack::sensors::{Readings, SensorKind, SensorSuite};
+use taskstack::spatial::{Pose, Vec3};
+use taskstack::stack::{Constraint, Rows};
+
+// ---------------------------------------------------------------------------
+// Helpers (kept here: tests/common belongs to other test files).
+// ---------------------------------------------------------------------------
+
+/// SplitMix64, seeded.
+struct Rng(u64);
+impl Rng {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.uniform()
+    }
+}
+
+/// A configuration inside the soft limits; base anywhere in a 4 m square,
+/// any yaw in (−π, π).
+fn random_q(model: &WholeBody, rng: &mut Rng) -> Vec<f64> {
+    soft_limits(model)
+        .iter()
+        .map(|l| {
+            if l.lower.is_finite() {
+                rng.range(l.lower, l.upper)
+            } else {
+                rng.range(-3.0, 3.0)
+            }
+        })
+        .collect()
+}
+
+fn unit_direction(n: usize, rng: &mut Rng) -> Vec<f64> {
+    let v: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
+    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    v.into_iter().map(|x| x / norm).collect()
+}
+
+fn step(q: &[f64], dir: &[f64], h: f64) -> Vec<f64> {
+    q.iter().zip(dir).map(|(q, d)| q + h * d).collect()
+}
+
+/// `|predicted − observed| ≤ 1e-6 · max(|predicted|, |observed|, 1e-3)`:
+/// relative, with a 1e-9 absolute floor for rates that (nearly) vanish.
+fn close(predicted: f64, observed: f64) -> bool {
+    (predicted - observed).abs() <= 1e-6 * predicted.abs().max(observed.abs()).max(1e-3)
+}
+
+const H: f64 = 1e-6;
+
+struct Robot {
+    model: WholeBody,
+    frames: Frames,
+    shapes: RobotShapes,
+    bodies: Bodies,
+    suite: SensorSuite,
+    limits: JointLimits,
+}
+
+fn robot() -> Robot {
+    let model = yumi_ridgeback::whole_body().unwrap();
+    let frames = Frames::resolve(&model).unwrap();
+    let (shapes, bodies) = robot_shapes(&model).unwrap();
+    let suite = sensor_suite(&model).unwrap();
+    let limits = JointLimits::new(soft_limits(&model), 0.5)
+        .unwrap()
+        .with_planar_base(model.base(), BASE_VELOCITY_LIMITS)
+        .unwrap();
+    Robot {
+        model,
+        frames,
+        shapes,
+        bodies,
+        suite,
+        limits,
+    }
+}
+
+impl Robot {
+    fn speeds(&self) -> VelocityBox {
+        self.limits.velocity_box()
+    }
+
+    fn proximity(&self, shapes: RobotShapes) -> ProximityConstraint {
+        ProximityConstraint::new(self.suite.clone(), shapes, 2.0, self.speeds()).unwrap()
+    }
+
+    /// The beam of the sensor named `name` (time-of-flight: its only beam).
+    fn beam(&self, name: &str) -> usize {
+        self.suite.sensors[self.suite.sensor(name).unwrap()].beams.start
+    }
+
+    /// Beam origin and unit direction in {w}.
+    fn beam_in_world(&self, config: &Configuration, beam: usize) -> (Vec3, Vec3) {
+        let b = &self.suite.beams[beam];
+        let pose = config.world_from(b.frame);
+        (pose.transform_point(b.origin), pose.transform_vector(b.direction))
+    }
+}
+
+/// The constraint's rows at `config` (filled directly, not through a stack).
+fn fill<C: Constraint<Configuration>>(c: &mut C, config: &Configuration) -> Rows {
+    let mut rows = Rows::new(config.q().len());
+    c.fill(config, &mut rows).unwrap();
+    rows
+}
+
+/// One finite reading on `beam`, nothing on the others.
+fn one_reading(suite: &SensorSuite, beam: usize, d: f64) -> Readings {
+    let mut r = Readings::empty(suite.beam_count());
+    r.distances[beam] = d;
+    r
+}
+
+/// First point along the ray `o + t d`, `t ∈ [t0, range)`, inside one of
+/// `shapes` (sphere tracing on the exact signed distances): `(index, t)`.
+fn sphere_trace(shapes: &[(usize, Shape)], o: Vec3, d: Vec3, t0: f64, range: f64) -> Option<(usize, f64)> {
+    let mut t = t0;
+    while t < range {
+        let p = o + d * t;
+        let (k, m) = shapes
+            .iter()
+            .map(|(k, s)| (*k, point_distance(p, s)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        if m < 1e-10 {
+            return Some((k, t));
+        }
+        t += m;
+    }
+    None
+}
+
+fn assert_counts_add_up(s: &ProximityStats) {
+    assert_eq!(
+        s.rows + s.invalid + s.nothing_seen + s.self_hits + s.known_object + s.cannot_bind,
+        s.readings,
+        "{s:?}"
+    );
+}
+
+// ---------------------------------------------------------------------------
+// 1a. Self-collision rows against finite differences of the pair distances.
+// ---------------------------------------------------------------------------
+
+/// True if the closest points of the pair are (numerically) not unique at
+/// this configuration: two capsules with nearly parallel axes.
+fn nearly_parallel(a: &Shape, b: &Shape) -> bool {
+    match (a, b) {
+        (Shape::Capsule(a), Shape::Capsule(b)) => {
+            let (da, db) = (a.p1 - a.p0, b.p1 - b.p0);
+            let (la, lb) = (da.norm(), db.norm());
+            if la < 1e-9 || lb < 1e-9 {
+                return false; // a ball: its closest point is unique
+            }
+            da.cross(db).norm() / (la * lb) < 0.03
+        }
+        _ => false,
+    }
+}
+
+#[test]
+fn finite_difference_self_collision_rows_predict_pair_distances() {
+    let r = robot();
+    // The controller's pairs (structural ones removed, the held object's added).
+    let controller = Controller::new(ControllerParams {
+        period: 1.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let h = controller.handles();
+    let pairs = controller.stack().get(h.self_collision).pairs().to_vec();
+    // A held object on the right tool, so its rows are checked too.
+    let mut shapes = r.shapes.clone();
+    let held = Shape::Cuboid(
+        Cuboid::new(Pose::from_translation(Vec3::new(0.0, 0.0, 0.06)), Vec3::new(0.03, 0.04, 0.05)).unwrap(),
+    );
+    shapes.set_shape(r.bodies.held_object, r.frames.tcp_r, held);
+    shapes.set_active(r.bodies.held_object, true);
+    let mut sc = SelfCollision::new(shapes.clone(), pairs.clone(), 0.5, 0.03).unwrap();
+
+    let mut rng = Rng(21);
+    let (mut checked, mut skipped, mut worst) = (0usize, 0usize, 0.0f64);
+    let mut checked_box = 0usize;
+    let mut placed = Vec::new();
+    for sample in 0..12 {
+        let q = random_q(&r.model, &mut rng);
+        let dir = unit_direction(q.len(), &mut rng);
+        let config = r.model.configure(&q).unwrap();
+        let rows = fill(&mut sc, &config);
+        // Screening off: one row per pair (all bodies active).
+        assert_eq!(rows.len(), pairs.len(), "sample {sample}");
+        let here = sc.pair_distances(&config);
+        let minus = sc.pair_distances(&r.model.configure(&step(&q, &dir, -H)).unwrap());
+        let plus = sc.pair_distances(&r.model.configure(&step(&q, &dir, H)).unwrap());
+        shapes.in_base(&config, &mut placed);
+        for (k, &(a, b)) in pairs.iter().enumerate() {
+            let row = rows.row(k);
+            // The row's bound is eq. (6)'s.
+            let d = here[k].distance;
+            assert!((sc.distances()[k] - d).abs() < 1e-15);
+            assert!((row.lo - (-0.5 * (d - 0.03))).abs() < 1e-15 && row.hi == f64::INFINITY);
+            // Base columns are zero: the rows are relative to the base.
+            assert!(row.a[14..].iter().all(|v| *v == 0.0), "pair {k}: base columns {:?}", &row.a[14..]);
+            if d <= 0.0 || nearly_parallel(&placed[a.0], &placed[b.0]) {
+                skipped += 1;
+                continue;
+            }
+            // Skip kinks: closest points switching features within ±h (the
+            // one-sided differences disagree at first order).
+            let (fwd, bwd) = (plus[k].distance - d, d - minus[k].distance);
+            if (fwd - bwd).abs() > 1e-3 * H {
+                skipped += 1;
+                continue;
+            }
+            let observed = (plus[k].distance - minus[k].distance) / (2.0 * H);
+            let predicted = row.dot(&dir);
+            let err = (predicted - observed).abs() / predicted.abs().max(observed.abs()).max(1e-3);
+            worst = worst.max(err);
+            assert!(
+                close(predicted, observed),
+                "sample {sample}, pair {} – {} (d = {d:.4} m): a·δq = {predicted:.12}, finite difference {observed:.12}",
+                shapes.body(a).name,
+                shapes.body(b).name,
+            );
+            checked += 1;
+            if matches!(placed[a.0], Shape::Cuboid(_)) || matches!(placed[b.0], Shape::Cuboid(_)) {
+                checked_box += 1;
+            }
+        }
+    }
+    println!(
+        "self-collision finite differences: {checked} rows checked ({checked_box} with a box), {skipped} skipped, worst relative error {worst:.2e}"
+    );
+    assert!(checked >= 10 * pairs.len(), "only {checked} rows checked, {skipped} skipped");
+    assert!(checked_box >= 50, "only {checked_box} box rows checked");
+}
+
+// ---------------------------------------------------------------------------
+// 1b. Proximity rows against finite differences of the distance to a fixed
+//     sensed point.
+// ---------------------------------------------------------------------------
+
+#[test]
+fn finite_difference_proximity_rows_predict_the_distance_to_the_sensed_point() {
+    let r = robot();
+    let mut px = r.proximity(r.shapes.clone());
+    let mut rng = Rng(22);
+    let tof: Vec<usize> = r
+        .suite
+        .sensors
+        .iter()
+        .filter(|s| s.kind == SensorKind::TimeOfFlight)
+        .map(|s| s.beams.start)
+        .collect();
+    let lidars: Vec<&_> = r.suite.sensors.iter().filter(|s| s.kind == SensorKind::Lidar).collect();
+    let (mut arm_checked, mut lidar_checked, mut self_hits) = (0, 0, 0);
+    let mut worst = 0.0f64;
+    for sample in 0..12 {
+        let q = random_q(&r.model, &mut rng);
+        let dir = unit_direction(q.len(), &mut rng);
+        let config = r.model.configure(&q).unwrap();
+        let minus = r.model.configure(&step(&q, &dir, -H)).unwrap();
+        let plus = r.model.configure(&step(&q, &dir, H)).unwrap();
+        // Every arm beam, and three beams of each lidar.
+        let mut beams: Vec<usize> = tof.clone();
+        for l in &lidars {
+            for _ in 0..3 {
+                beams.push(l.beams.start + (rng.uniform() * l.beams.len() as f64) as usize);
+            }
+        }
+        for &beam in &beams {
+            let b = &r.suite.beams[beam];
+            let lidar = r.suite.sensors[b.sensor].kind == SensorKind::Lidar;
+            let d = b.safety_distance + rng.range(0.01, 0.08);
+            px.set_readings(&one_reading(&r.suite, beam, d)).unwrap();
+            let rows = fill(&mut px, &config);
+            let stats = px.stats();
+            assert_counts_add_up(&stats);
+            if stats.self_hits == 1 {
+                self_hits += 1;
+                continue;
+            }
+            assert_eq!((stats.rows, rows.len()), (1, 1), "sample {sample}, beam {}: {stats:?}", b.name);
+            let row = rows.row(0);
+            assert!((row.lo + 2.0 * (d - b.safety_distance)).abs() < 1e-15 && row.hi == f64::INFINITY);
+            // The fixed world point hit at q.
+            let (o, v) = r.beam_in_world(&config, beam);
+            let p_hit = o + v * d;
+            let dist = |c: &Configuration| (p_hit - r.beam_in_world(c, beam).0).norm();
+            assert!((dist(&config) - d).abs() < 1e-12);
+            let observed = (dist(&plus) - dist(&minus)) / (2.0 * H);
+            let predicted = row.dot(&dir);
+            worst = worst.max((predicted - observed).abs() / predicted.abs().max(observed.abs()).max(1e-3));
+            assert!(
+                close(predicted, observed),
+                "sample {sample}, beam {}: a·δq = {predicted:.12}, finite difference {observed:.12}",
+                b.name
+            );
+            let (left, right, base) = (r.model.left_arm(), r.model.right_arm(), r.model.base());
+            let live = |cols: std::ops::Range<usize>| cols.clone().any(|j| row.a[j] != 0.0);
+            if lidar {
+                // Base columns only.
+                assert!(row.a[..14].iter().all(|v| *v == 0.0), "{}: {:?}", b.name, row.a);
+                assert!(live(base.clone()), "{}: {:?}", b.name, row.a);
+                lidar_checked += 1;
+            } else {
+                // This arm and the base; the other arm's columns are zero.
+                let (own, other) = if b.name.ends_with("_l") { (left, right) } else { (right, left) };
+                assert!(live(own) && live(base), "{}: {:?}", b.name, row.a);
+                assert!(other.clone().all(|j| row.a[j] == 0.0), "{}: {:?}", b.name, row.a);
+                arm_checked += 1;
+            }
+        }
+    }
+    println!(
+        "proximity finite differences: {arm_checked} arm beams, {lidar_checked} lidar beams checked, {self_hits} self-hits skipped, worst relative error {worst:.2e}"
+    );
+    assert!(arm_checked >= 150 && lidar_checked >= 50, "{arm_checked} arm, {lidar_checked} lidar");
+}
+
+// ---------------------------------------------------------------------------
+// 1c. Joint limits, eq. (9), and the base's rotated speed rows.
+// ---------------------------------------------------------------------------
+
+#[test]
+fn finite_difference_joint_limit_rows_follow_eq_9() {
+    let r = robot();
+    let soft = soft_limits(&r.model);
+    let mut limits = r.limits.clone();
+    let eps = 0.5;
+    let mut rng = Rng(23);
+    let check = |rows: &Rows, q: &[f64], what: &str| {
+        assert_eq!(rows.len(), 17, "{what}");
+        for i in 0..14 {
+            let row = rows.row(i);
+            let mut unit = [0.0; 17];
+            unit[i] = 1.0;
+            assert_eq!(row.a, &unit[..], "{what}: row {i}");
+            let (lo_l, up_l, v) = (soft[i].lower, soft[i].upper, soft[i].velocity);
+            assert!(row.lo <= row.hi, "{what}: joint {i} bounds {} > {}", row.lo, row.hi);
+            assert!(row.lo >= -v && row.hi <= v, "{what}: joint {i} beyond ±{v}");
+            if q[i] >= lo_l && q[i] <= up_l {
+                // Inside: exactly eq. (9).
+                let lo = (eps * (lo_l - q[i])).max(-v);
+                let hi = (eps * (up_l - q[i])).min(v);
+                assert!((row.lo - lo).abs() < 1e-15 && (row.hi - hi).abs() < 1e-15, "{what}: joint {i}");
+                assert!(row.lo <= 0.0 && row.hi >= 0.0);
+            } else if q[i] > up_l {
+                // Above: both bounds point back inside (q̇ < 0), never faster than V.
+                assert!(row.hi < 0.0, "{what}: joint {i} at {} above {up_l}: hi {}", q[i], row.hi);
+                assert!((row.hi - (eps * (up_l - q[i])).max(-v)).abs() < 1e-15);
+                assert!((row.lo - (eps * (lo_l - q[i])).max(-v)).abs() < 1e-15);
+            } else {
+                assert!(row.lo > 0.0, "{what}: joint {i} at {} below {lo_l}: lo {}", q[i], row.lo);
+                assert!((row.lo - (eps * (lo_l - q[i])).min(v)).abs() < 1e-15);
+                assert!((row.hi - (eps * (up_l - q[i])).min(v)).abs() < 1e-15);
+            }
+        }
+        let (s, c) = q[16].sin_cos();
+        let expect: [([f64; 3], f64); 3] = [([c, s, 0.0], 1.1), ([-s, c, 0.0], 1.1), ([0.0, 0.0, 1.0], 2.0)];
+        for (k, (a, v)) in expect.iter().enumerate() {
+            let row = rows.row(14 + k);
+            assert!(row.a[..14].iter().all(|x| *x == 0.0), "{what}: base row {k}");
+            for (x, y) in row.a[14..].iter().zip(a) {
+                assert!((x - y).abs() < 1e-15, "{what}: base row {k}: {:?} vs {a:?}", &row.a[14..]);
+            }
+            assert_eq!((row.lo, row.hi), (-v, *v), "{what}: base row {k}");
+        }
+    };
+    for sample in 0..12 {
+        let q = random_q(&r.model, &mut rng);
+        let rows = fill(&mut limits, &r.model.configure(&q).unwrap());
+        check(&rows, &q, &format!("sample {sample}"));
+        // The base rows are the base's own velocity: (ẋ, ẏ) turned by −ψ.
+        let qdot: Vec<f64> = (0..17).map(|_| rng.range(-1.0, 1.0)).collect();
+        let (s, c) = q[16].sin_cos();
+        let forward = c * qdot[14] + s * qdot[15];
+        let sideways = -s * qdot[14] + c * qdot[15];
+        assert!((rows.row(14).dot(&qdot) - forward).abs() < 1e-15);
+        assert!((rows.row(15).dot(&qdot) - sideways).abs() < 1e-15);
+    }
+    // Joints outside their limits, a little and far, above and below (the
+    // URDF's hard limits are wider than the soft ones, so this happens).
+    let mut q = home_q(&r.model, [0.3, -0.2, 2.5]);
+    q[3] = soft[3].upper + 0.3; // hi = −0.15
+    q[5] = soft[5].lower - 0.1; // lo = +0.05
+    q[8] = soft[8].upper + 50.0; // hi clamps to −V
+    q[11] = soft[11].lower - 50.0; // lo clamps to +V
+    let rows = fill(&mut limits, &r.model.configure(&q).unwrap());
+    check(&rows, &q, "outside");
+    assert!((rows.row(3).hi - -0.15).abs() < 1e-12);
+    assert!((rows.row(5).lo - 0.05).abs() < 1e-12);
+    assert_eq!((rows.row(8).lo, rows.row(8).hi), (-soft[8].velocity, -soft[8].velocity));
+    assert_eq!((rows.row(11).lo, rows.row(11).hi), (soft[11].velocity, soft[11].velocity));
+}
+
+// ---------------------------------------------------------------------------
+// 2. The reading filters, each counted in `stats()`.
+// ---------------------------------------------------------------------------
+
+/// Arm bodies (links and grippers of both arms) of `shapes`.
+fn arm_bodies(b: &Bodies) -> Vec<BodyId> {
+    let mut v: Vec<BodyId> = b.links_l.iter().chain(&b.links_r).copied().collect();
+    v.push(b.gripper_l);
+    v.push(b.gripper_r);
+    v
+}
+
+#[test]
+fn filter_a_hit_on_the_robots_own_arm_adds_no_row() {
+    let r = robot();
+    let mut px = r.proximity(r.shapes.clone());
+    // Search seeded random configurations for a time-of-flight beam whose
+    // first hit is an arm body (any but the one the sensor sits on).
+    let arms = arm_bodies(&r.bodies);
+    let mut rng = Rng(31);
+    let mut placed = Vec::new();
+    let mut found = None;
+    'search: for _ in 0..400 {
+        let mut q = random_q(&r.model, &mut rng);
+        q[14..].copy_from_slice(&[0.0; 3]);
+        let config = r.model.configure(&q).unwrap();
+        r.shapes.in_world(&config, &mut placed);
+        for s in r.suite.sensors.iter().filter(|s| s.kind == SensorKind::TimeOfFlight) {
+            let beam = s.beams.start;
+            let mount = r.suite.beams[beam].frame;
+            let (o, v) = r.beam_in_world(&config, beam);
+            let targets: Vec<(usize, Shape)> = r
+                .shapes
+                .bodies()
+                .iter()
+                .enumerate()
+                .filter(|(_, b)| b.active && b.frame != mount)
+                .map(|(k, _)| (k, placed[k]))
+                .collect();
+            // Start past the own capsule's margin; the own capsule (convex,
+            // the beam looking out of it) cannot be hit again.
+            if let Some((k, t)) = sphere_trace(&targets, o, v, 0.011, TOF_RANGE)
+                && arms.contains(&BodyId(k))
+                && t > 0.05
+            {
+                found = Some((q, beam, k, t));
+                break 'search;
+            }
+        }
+    }
+    let (q, beam, body, t) = found.expect("some beam sees an arm in 400 configurations");
+    let config = r.model.configure(&q).unwrap();
+    println!(
+        "self-hit: beam {} sees {} at {t:.3} m",
+        r.suite.beams[beam].name,
+        r.shapes.body(BodyId(body)).name
+    );
+    px.set_readings(&one_reading(&r.suite, beam, t)).unwrap();
+    let rows = fill(&mut px, &config);
+    let s = px.stats();
+    assert_counts_add_up(&s);
+    assert_eq!((rows.len(), s.rows, s.self_hits), (0, 0, 1), "{s:?}");
+    // The same reading with that body switched off is an obstacle: one row
+    // (it is within d_s + 0.4 m, and a ToF row always binds, see below).
+    let mut shapes = r.shapes.clone();
+    shapes.set_active(BodyId(body), false);
+    let mut px = r.proximity(shapes);
+    px.set_readings(&one_reading(&r.suite, beam, t)).unwrap();
+    let rows = fill(&mut px, &config);
+    assert_eq!((rows.len(), px.stats().rows, px.stats().self_hits), (1, 1, 0), "{:?}", px.stats());
+}
+
+/// The home pose, base at the origin: no beam sees the robot itself.
+fn home(r: &Robot) -> Configuration {
+    r.model.configure(&home_q(&r.model, [0.0; 3])).unwrap()
+}
+
+#[test]
+fn filter_a_hit_on_the_held_object_adds_no_row() {
+    let r = robot();
+    let config = home(&r);
+    let beam = r.beam("f5_r");
+    let (o, v) = r.beam_in_world(&config, beam);
+    // A held object (attached to the right tool) sticking out into the beam:
+    // a 6 cm cube centred 0.15 m along it.
+    let tcp = config.world_from(r.frames.tcp_r);
+    let centre = tcp.inverse().transform_point(o + v * 0.15);
+    let object = Shape::Cuboid(Cuboid::new(Pose::from_translation(centre), Vec3::new(0.03, 0.03, 0.03)).unwrap());
+    let in_world = object.transformed(&tcp);
+    let (_, d) = sphere_trace(&[(0, in_world)], o, v, 0.0, TOF_RANGE).expect("the beam hits the object");
+    assert!(d > 0.11 && d < 0.15, "{d}");
+    let readings = one_reading(&r.suite, beam, d);
+
+    // Standalone: a RobotShapes with the held body active.
+    let mut px = r.proximity(r.shapes.clone());
+    px.set_readings(&readings).unwrap();
+    assert_eq!(fill(&mut px, &config).len(), 1, "not held: an obstacle");
+    let held = r.bodies.held_object;
+    px.shapes_mut().set_shape(held, r.frames.tcp_r, object);
+    px.shapes_mut().set_active(held, true);
+    let rows = fill(&mut px, &config);
+    let s = px.stats();
+    assert_counts_add_up(&s);
+    assert_eq!((rows.len(), s.rows, s.self_hits), (0, 0, 1), "{s:?}");
+
+    // Through the controller's `set_held_object`.
+    let mut c = Controller::new(ControllerParams {
+        period: 1.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let q = home_q(c.model(), [0.0; 3]);
+    let report = c.step(&q, &readings).unwrap();
+    assert_eq!((report.proximity.rows, report.proximity.self_hits), (1, 0), "{:?}", report.proximity);
+    c.set_held_object(Some(object));
+    let report = c.step(&q, &readings).unwrap();
+    assert_eq!((report.proximity.rows, report.proximity.self_hits), (0, 1), "{:?}", report.proximity);
+    c.set_held_object(None);
+    let report = c.step(&q, &readings).unwrap();
+    assert_eq!((report.proximity.rows, report.proximity.self_hits), (1, 0), "{:?}", report.proximity);
+}
+
+#[test]
+fn filter_a_known_object_is_ignored_only_by_its_sensors() {
+    let r = robot();
+    let config = home(&r);
+    let beam = r.beam("f6_r"); // right wrist, looking down
+    let (o, v) = r.beam_in_world(&config, beam);
+    // A box (say the table top of the object to grasp) 0.2 m along the beam.
+    let table = Shape::Cuboid(
+        Cuboid::new(Pose::from_translation(o + v * 0.25), Vec3::new(0.2, 0.2, 0.05)).unwrap(),
+    );
+    let (_, d) = sphere_trace(&[(0, table)], o, v, 0.0, TOF_RANGE).unwrap();
+    assert!((d - 0.2).abs() < 1e-3, "{d}");
+    let sensor = r.suite.beams[beam].sensor;
+    let other = r.suite.sensor("f6_l").unwrap();
+    let known = |sensors: Vec<usize>| KnownObject {
+        shape: table,
+        margin: 0.01,
+        sensors,
+    };
+    let mut px = r.proximity(r.shapes.clone());
+    px.set_readings(&one_reading(&r.suite, beam, d)).unwrap();
+
+    px.set_known_objects(vec![known(vec![sensor])]);
+    let rows = fill(&mut px, &config);
+    let s = px.stats();
+    assert_counts_add_up(&s);
+    assert_eq!((rows.len(), s.rows, s.known_object), (0, 0, 1), "{s:?}");
+
+    px.set_known_objects(vec![known(vec![other])]);
+    let rows = fill(&mut px, &config);
+    let s = px.stats();
+    assert_eq!((rows.len(), s.rows, s.known_object), (1, 1, 0), "{s:?}");
+
+    // A hit 2 cm short of the object is not on it (margin 1 cm): a row.
+    px.set_known_objects(vec![known(vec![sensor])]);
+    px.set_readings(&one_reading(&r.suite, beam, d - 0.02)).unwrap();
+    let rows = fill(&mut px, &config);
+    assert_eq!((rows.len(), px.stats().known_object), (1, 0), "{:?}", px.stats());
+}
+
+#[test]
+fn filter_far_readings_that_cannot_bind_add_no_row() {
+    let r = robot();
+    let config = home(&r);
+    let mut px = r.proximity(r.shapes.clone());
+    let speeds = r.speeds();
+    let yaw = config.q()[16];
+    // The front lidar's straight-ahead beam, a wall 5 m away: the base can
+    // close at most 1.1 m/s, far below ε_r (d − d_s) ≈ 9.4 m/s.
+    let lidar = r.suite.sensors[r.suite.sensor("lidar_front").unwrap()].beams.start + 540;
+    px.set_readings(&one_reading(&r.suite, lidar, 5.0)).unwrap();
+    let rows = fill(&mut px, &config);
+    let s = px.stats();
+    assert_counts_add_up(&s);
+    assert_eq!((rows.len(), s.rows, s.cannot_bind), (0, 0, 1), "{s:?}");
+    // The same wall at 0.4 m binds: one row.
+    px.set_readings(&one_reading(&r.suite, lidar, 0.4)).unwrap();
+    let rows = fill(&mut px, &config);
+    assert_eq!((rows.len(), px.stats().cannot_bind), (1, 0));
+    let max_rate = speeds.max_rate(rows.row(0).a, yaw);
+    println!("lidar_front[540]: max closing rate {max_rate:.3} m/s");
+    assert!((max_rate - 1.1).abs() < 1e-9, "{max_rate}");
+    // Exactly at the threshold ε_r (d − d_s) = max_rate: just binds; just beyond: screened.
+    let d_s = r.suite.beams[lidar].safety_distance;
+    let edge = d_s + max_rate / 2.0;
+    px.set_readings(&one_reading(&r.suite, lidar, edge - 1e-6)).unwrap();
+    assert_eq!(fill(&mut px, &config).len(), 1);
+    px.set_readings(&one_reading(&r.suite, lidar, edge + 1e-6)).unwrap();
+    assert_eq!((fill(&mut px, &config).len(), px.stats().cannot_bind), (0, 1));
+
+    // A wall 0.45 m from a wrist sensor: ε_r (d − d_s) = 0.7 m/s, but an arm
+    // can move the wrist faster than that (the YuMi's joints turn at up to
+    // 3.1–7 rad/s), so the screening — exact — keeps the row. No
+    // time-of-flight reading inside the 0.5 m range can be screened here.
+    for name in ["f5_r", "f6_r", "f1_l", "f2_l"] {
+        let beam = r.beam(name);
+        px.set_readings(&one_reading(&r.suite, beam, 0.45)).unwrap();
+        let rows = fill(&mut px, &config);
+        assert_eq!((rows.len(), px.stats().cannot_bind), (1, 0), "{name}");
+        let rate = speeds.max_rate(rows.row(0).a, yaw);
+        let d_s = r.suite.beams[beam].safety_distance;
+        println!("{name}: max closing rate {rate:.3} m/s vs ε_r (0.45 − d_s) = {:.3}", 2.0 * (0.45 - d_s));
+        assert!(rate >= 2.0 * (TOF_RANGE - d_s), "{name}: {rate}");
+    }
+}
+
+#[test]
+fn filter_a_near_person_adds_one_row() {
+    let r = robot();
+    let config = home(&r);
+    let mut px = r.proximity(r.shapes.clone());
+    let beam = r.beam("f1_r"); // right forearm
+    assert_eq!(r.suite.beams[beam].safety_distance, FOREARM_SAFETY);
+    px.set_readings(&one_reading(&r.suite, beam, 0.2)).unwrap();
+    let rows = fill(&mut px, &config);
+    let s = px.stats();
+    assert_counts_add_up(&s);
+    assert_eq!((rows.len(), s.rows), (1, 1), "{s:?}");
+    assert_eq!(s.nothing_seen, r.suite.beam_count() - 1);
+    let row = rows.row(0);
+    assert!((row.lo - -0.1).abs() < 1e-15 && row.hi == f64::INFINITY, "{} {}", row.lo, row.hi);
+    // Moving the sensor toward the person (along its view direction) makes
+    // the row's value negative; away, positive.
+    let mut jac = taskstack::kinematics::Jacobian::zeros(17);
+    let b = &r.suite.beams[beam];
+    config.jacobian_world(b.frame, b.origin, &mut jac).unwrap();
+    let (_, v) = r.beam_in_world(&config, beam);
+    for j in 0..17 {
+        assert!((row.a[j] - -v.dot(jac.linear(j))).abs() < 1e-15);
+    }
+    // The same person seen by two sensors at once: two rows.
+    let mut readings = one_reading(&r.suite, beam, 0.2);
+    readings.distances[r.beam("f5_r")] = 0.3;
+    px.set_readings(&readings).unwrap();
+    assert_eq!((fill(&mut px, &config).len(), px.stats().rows), (2, 2));
+    assert_eq!(WRIST_SAFETY, 0.10);
+}
+
+#[test]
+fn filter_invalid_readings_and_nothing_seen_add_no_row() {
+    let r = robot();
+    let config = home(&r);
+    let mut px = r.proximity(r.shapes.clone());
+    let mut readings = Readings::empty(r.suite.beam_count());
+    // Faulty: NaN, negative, −∞ (a positive zero is a valid, very near reading).
+    readings.distances[r.beam("f1_r")] = f64::NAN;
+    readings.distances[r.beam("f2_r")] = -0.05;
+    readings.distances[r.beam("f3_r")] = f64::NEG_INFINITY;
+    readings.distances[r.beam("f4_r")] = -0.0;
+    // At or beyond range: nothing seen (as are the +∞ of every other beam).
+    readings.distances[r.beam("f5_r")] = TOF_RANGE;
+    readings.distances[r.beam("f6_r")] = 0.7;
+    let lidar = r.suite.sensors[r.suite.sensor("lidar_rear").unwrap()].beams.start + 100;
+    readings.distances[lidar] = LIDAR_RANGE;
+    px.set_readings(&readings).unwrap();
+    let rows = fill(&mut px, &config);
+    let s = px.stats();
+    assert_counts_add_up(&s);
+    println!("faulty/out-of-range readings: {s:?}");
+    // −0.0 is not negative (`-0.0 < 0.0` is false): a reading of zero, right
+    // on the sensor — inside the forearm's own 1 cm margin, so a self-hit.
+    assert_eq!(s.invalid, 3, "{s:?}");
+    assert_eq!(s.self_hits, 1, "{s:?}");
+    assert_eq!(s.nothing_seen, r.suite.beam_count() - 4, "{s:?}");
+    assert_eq!((rows.len(), s.rows, s.known_object, s.cannot_bind), (0, 0, 0, 0), "{s:?}");
+    // Readings of the wrong length are refused.
+    assert!(px.set_readings(&Readings::empty(3)).is_err());
+}
+
+// ---------------------------------------------------------------------------
+// 3. The home pose.
+// ---------------------------------------------------------------------------
+
+#[test]
+fn collision_home_pose_satisfies_the_self_collision_level() {
+    let mut c = Controller::new(ControllerParams {
+        period: 1.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let q = home_q(c.model(), [0.4, -0.3, 0.7]);
+    let readings = Readings::empty(c.sensors().beam_count());
+    let report = c.step(&q, &readings).unwrap();
+    assert!(report.solution.complete, "{:?}", report.solution.levels);
+    let level = report.solution.level("collision").unwrap();
+    assert_eq!(level.slack_norm, 0.0, "{level:?}");
+    let h = c.handles();
+    let sc = c.stack().get(h.self_collision);
+    let shapes: &RobotShapes = sc.shapes();
+    let mut min = (f64::INFINITY, String::new());
+    let mut kept = 0;
+    for (&(a, b), &d) in sc.pairs().iter().zip(sc.distances()) {
+        let (ba, bb): (&Body, &Body) = (shapes.body(a), shapes.body(b));
+        if !(ba.active && bb.active) {
+            assert_eq!(d, f64::INFINITY);
+            continue;
+        }
+        kept += 1;
+        assert!(d >= 0.05, "{} – {} only {d:.4} m apart", ba.name, bb.name);
+        if d < min.0 {
+            min = (d, format!("{} – {}", ba.name, bb.name));
+        }
+    }
+    println!(
+        "home pose: {kept} active pairs, {} collision rows after screening, closest {} at {:.4} m",
+        level.rows, min.1, min.0
+    );
+    // Every assembled collision row holds with margin at q̇ = 0 (d > d_s).
+    let rows = c.stack().assembled().nth(1).unwrap().1;
+    assert_eq!(rows.len(), level.rows);
+    assert!(rows.iter().all(|r| r.lo < 0.0));
+}
