@@ -7,6 +7,7 @@ pub mod geometry;
 pub mod kinematics;
 pub mod reference;
 pub mod robots;
+pub mod scenarios;
 pub mod sensors;
 pub mod sim;
 pub mod spatial;

@@ -26,7 +26,7 @@ pub struct KnownObject {
 }
 
 /// What the last fill did with the readings.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ProximityStats {
     /// Readings looked at (one per beam).
     pub readings: usize,
@@ -42,6 +42,9 @@ pub struct ProximityStats {
     pub known_object: usize,
     /// Rows that cannot bind inside the velocity limits.
     pub cannot_bind: usize,
+    /// The smallest `d_i − d_si` over the readings that made rows `[m]`
+    /// (`+∞` without rows): negative inside a safety distance.
+    pub min_margin: f64,
 }
 
 /// For each beam i at `p_i(q)` looking along the unit `v_i(q)` and reading
@@ -212,6 +215,7 @@ impl Constraint<Configuration> for ProximityConstraint {
             }
             out.push(&self.row, bound, f64::INFINITY)?;
             stats.rows += 1;
+            stats.min_margin = stats.min_margin.min(d - beam.safety_distance);
         }
         self.stats = stats;
         Ok(())

@@ -41,8 +41,12 @@ pub struct ControllerParams {
     pub proximity_gain: f64,
     /// Configurations sampled to find the structural pairs. Default 600.
     pub pair_samples: usize,
-    /// Control period, the solve's deadline `[s]`. Default 0.008.
+    /// Control period `[s]`. Default 0.008.
     pub period: f64,
+    /// Wall-clock budget of one solve `[s]`, `None` for no deadline (for
+    /// reproducible runs on a loaded machine). Default `Some(0.008)`, the
+    /// control period.
+    pub deadline: Option<f64>,
 }
 
 impl Default for ControllerParams {
@@ -55,6 +59,7 @@ impl Default for ControllerParams {
             proximity_gain: DEFAULT_PROXIMITY_GAIN,
             pair_samples: 600,
             period: 0.008,
+            deadline: Some(0.008),
         }
     }
 }
@@ -251,6 +256,12 @@ impl Controller {
         &self.config
     }
 
+    /// The robot's bodies as the controller knows them (the held object
+    /// active once attached).
+    pub fn shapes(&self) -> &crate::constraints::RobotShapes {
+        self.stack.get(self.handles.self_collision).shapes()
+    }
+
     /// The sensor suite.
     pub fn sensors(&self) -> &SensorSuite {
         self.stack.get(self.handles.proximity).suite()
@@ -290,7 +301,10 @@ impl Controller {
     /// setters reject it).
     pub fn step(&mut self, q: &[f64], readings: &Readings) -> Result<CycleReport> {
         let t0 = Instant::now();
-        let options = SolveOptions::default().with_deadline(t0 + Duration::from_secs_f64(self.params.period));
+        let mut options = SolveOptions::default();
+        if let Some(budget) = self.params.deadline {
+            options = options.with_deadline(t0 + Duration::from_secs_f64(budget));
+        }
         self.config.update(&self.model, q)?;
         let px = self.handles.proximity;
         self.stack.get_mut(px).set_readings(readings)?;

@@ -173,6 +173,16 @@ pub const HOME_Q: [[f64; 7]; 2] = [
     [1.3605, -1.2136, -1.7180, -0.6684, 0.0345, 1.7624, 0.5710],
 ];
 
+/// Number of joints of `q` outside the model's hard (URDF) position limits.
+pub fn hard_limit_violations(model: &WholeBody, q: &[f64]) -> usize {
+    model
+        .joint_limits()
+        .iter()
+        .zip(q)
+        .filter(|(l, q)| **q < l.lower || **q > l.upper)
+        .count()
+}
+
 /// The whole-body joint vector with the arms at [`HOME_Q`] and the base at
 /// `(x, y, yaw)` `[m, m, rad]`.
 pub fn home_q(model: &WholeBody, base: [f64; 3]) -> Vec<f64> {

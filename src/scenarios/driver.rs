@@ -1,0 +1,405 @@
+//! The closed loop shared by the scenarios: the controller, the simulated
+//! world and sensors, a reference generator (eq. (11)) per task, and the
+//! per-cycle log and statistics.
+
+use crate::error::{Error, Result};
+use crate::geometry::{Cuboid, Shape};
+use crate::kinematics::Configuration;
+use crate::reference::{PlanarReferenceGenerator, ReferenceGenerator, ReferenceParams};
+use crate::robots::yumi_ridgeback::{Controller, ControllerParams};
+use crate::sensors::SensorKind;
+use crate::sim::{ObjectId, SensorNoise, SensorSim, World, ground_truth};
+use crate::spatial::Pose;
+
+use super::log::{CycleRecord, RunStats};
+
+/// Which arm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// The left arm `{l}`.
+    Left,
+    /// The right arm `{r}`.
+    Right,
+}
+
+/// One arm task's reference generator and whether the task is on.
+struct ArmTask {
+    on: bool,
+    generator: ReferenceGenerator,
+}
+
+/// The running closed loop.
+pub struct Driver {
+    /// The controller.
+    pub controller: Controller,
+    /// The simulated world.
+    pub world: World,
+    sensing: SensorSim,
+    /// Joint positions.
+    pub q: Vec<f64>,
+    /// Simulated time `[s]`.
+    pub t: f64,
+    /// Control period `[s]`.
+    pub dt: f64,
+    global: [ArmTask; 2],
+    local: [ArmTask; 2],
+    relative: ArmTask,
+    base: (bool, PlanarReferenceGenerator),
+    held: Option<(ObjectId, Pose)>,
+    /// Obstacles ground truth leaves out (the object being grasped or held,
+    /// its support while grasping or placing).
+    pub excluded: Vec<String>,
+    /// Statistics over the run.
+    pub stats: RunStats,
+    /// One record per cycle, if logging is on.
+    pub log: Option<Vec<CycleRecord>>,
+}
+
+fn idx(side: Side) -> usize {
+    match side {
+        Side::Left => 0,
+        Side::Right => 1,
+    }
+}
+
+impl Driver {
+    /// A loop over `world` with the robot at `q0`, control period `dt`.
+    ///
+    /// # Errors
+    /// Bad parameters, a non-finite `q0`.
+    pub fn new(
+        params: ControllerParams,
+        world: World,
+        q0: Vec<f64>,
+        noise: SensorNoise,
+        log: bool,
+    ) -> Result<Self> {
+        let dt = params.period;
+        let mut controller = Controller::new(params)?;
+        let config = controller.configure(&q0)?.clone();
+        let chassis = controller.bodies().chassis;
+        let sensing = SensorSim::new(controller.sensors(), vec![chassis], noise)?;
+        let f = *controller.frames();
+        let rp = ReferenceParams::default();
+        let arm = |pose: Pose| -> Result<ArmTask> {
+            Ok(ArmTask {
+                on: false,
+                generator: ReferenceGenerator::new(pose, rp)?,
+            })
+        };
+        let global = [arm(config.world_from(f.tcp_l))?, arm(config.world_from(f.tcp_r))?];
+        let local = [arm(config.base_from(f.tcp_l))?, arm(config.base_from(f.tcp_r))?];
+        let relative = arm(config.base_from(f.tcp_r).inverse() * config.base_from(f.tcp_l))?;
+        let bq = &q0[controller.model().base()];
+        let base = (false, PlanarReferenceGenerator::new([bq[0], bq[1], bq[2]], rp)?);
+        Ok(Driver {
+            controller,
+            world,
+            sensing,
+            q: q0,
+            t: 0.0,
+            dt,
+            global,
+            local,
+            relative,
+            base,
+            held: None,
+            excluded: Vec::new(),
+            stats: RunStats::default(),
+            log: log.then(Vec::new),
+        })
+    }
+
+    /// The configuration at the current `q`.
+    pub fn config(&self) -> &Configuration {
+        self.controller.configuration()
+    }
+
+    /// The sensor simulator (for fault injection).
+    pub fn sensing_mut(&mut self) -> &mut SensorSim {
+        &mut self.sensing
+    }
+
+    fn frame(&self, side: Side) -> crate::kinematics::FrameId {
+        let f = self.controller.frames();
+        match side {
+            Side::Left => f.tcp_l,
+            Side::Right => f.tcp_r,
+        }
+    }
+
+    /// The tool's pose in `{w}`.
+    pub fn tool_world(&self, side: Side) -> Pose {
+        self.config().world_from(self.frame(side))
+    }
+
+    /// The tool's pose in `{m}`.
+    pub fn tool_base(&self, side: Side) -> Pose {
+        self.config().base_from(self.frame(side))
+    }
+
+    /// The left tool's pose in the right tool's frame.
+    pub fn relative_pose(&self) -> Pose {
+        self.tool_base(Side::Right).inverse() * self.tool_base(Side::Left)
+    }
+
+    /// The base's `(x, y, yaw)`.
+    pub fn base_pose(&self) -> [f64; 3] {
+        let b = &self.q[self.controller.model().base()];
+        [b[0], b[1], b[2]]
+    }
+
+    /// Switches the global task of `side` on toward `target` (in `{w}`); a
+    /// task that was off starts its reference at the tool's pose, at rest.
+    ///
+    /// # Errors
+    /// A non-finite target.
+    pub fn global(&mut self, side: Side, target: Pose) -> Result<()> {
+        let current = self.tool_world(side);
+        start(&mut self.global[idx(side)], current, target)
+    }
+
+    /// Switches the local task of `side` on toward `target` (in `{m}`).
+    ///
+    /// # Errors
+    /// A non-finite target.
+    pub fn local(&mut self, side: Side, target: Pose) -> Result<()> {
+        let current = self.tool_base(side);
+        start(&mut self.local[idx(side)], current, target)
+    }
+
+    /// Switches the relative task on toward `target` (`r_from_l`).
+    ///
+    /// # Errors
+    /// A non-finite target.
+    pub fn relative(&mut self, target: Pose) -> Result<()> {
+        let current = self.relative_pose();
+        start(&mut self.relative, current, target)
+    }
+
+    /// Switches the mobile task on toward `target` (`x, y, yaw`).
+    ///
+    /// # Errors
+    /// A non-finite target.
+    pub fn base(&mut self, target: [f64; 3]) -> Result<()> {
+        if !self.base.0 {
+            let now = self.base_pose();
+            self.base.1.reset(now)?;
+            self.base.0 = true;
+        }
+        self.base.1.set_target(target)
+    }
+
+    /// Switches every task off.
+    pub fn all_off(&mut self) {
+        for t in self.global.iter_mut().chain(self.local.iter_mut()) {
+            t.on = false;
+        }
+        self.relative.on = false;
+        self.base.0 = false;
+    }
+
+    /// Switches the global task of `side` off.
+    pub fn global_off(&mut self, side: Side) {
+        self.global[idx(side)].on = false;
+    }
+
+    /// Switches the local task of `side` off.
+    pub fn local_off(&mut self, side: Side) {
+        self.local[idx(side)].on = false;
+    }
+
+    /// Switches the relative task off.
+    pub fn relative_off(&mut self) {
+        self.relative.on = false;
+    }
+
+    /// Attaches the world object `id` to the right tool, where it is now: it
+    /// leaves the world and becomes the robot's held body.
+    pub fn grasp(&mut self, id: ObjectId) {
+        let object = *self.world.object(id);
+        let tcp_from_object = self.tool_world(Side::Right).inverse() * object.frame_from_box;
+        let in_tcp = Cuboid {
+            frame_from_box: tcp_from_object,
+            half_extents: object.half_extents,
+        };
+        self.controller.set_held_object(Some(Shape::Cuboid(in_tcp)));
+        self.world.set_object_present(id, false);
+        self.held = Some((id, tcp_from_object));
+    }
+
+    /// Releases the held object where it is.
+    pub fn release(&mut self) {
+        if let Some((id, tcp_from_object)) = self.held.take() {
+            let pose = self.tool_world(Side::Right) * tcp_from_object;
+            self.world.set_object_pose(id, pose);
+            self.world.set_object_present(id, true);
+            self.controller.set_held_object(None);
+        }
+    }
+
+    /// The held object's pose in `{w}`, if one is held.
+    pub fn held_pose(&self) -> Option<Pose> {
+        self.held.map(|(_, p)| self.tool_world(Side::Right) * p)
+    }
+
+    /// The right tool's target position in `{w}`, if a global or local task
+    /// holds it.
+    pub fn right_target(&self) -> Option<crate::spatial::Vec3> {
+        let i = idx(Side::Right);
+        if self.global[i].on {
+            Some(self.global[i].generator.target().translation)
+        } else if self.local[i].on {
+            let world_from_base = self.config().world_from_base();
+            Some(world_from_base.transform_point(self.local[i].generator.target().translation))
+        } else {
+            None
+        }
+    }
+
+    /// The remaining error of each active arm task and the base task to its
+    /// final target: the largest position `[m]` and angle `[rad]` errors.
+    pub fn target_errors(&self) -> (f64, f64) {
+        let mut pos: f64 = 0.0;
+        let mut ang: f64 = 0.0;
+        let mut fold = |current: Pose, target: Pose| {
+            pos = pos.max((target.translation - current.translation).norm());
+            ang = ang.max((target.quat() * current.quat().conjugate()).angle());
+        };
+        for side in [Side::Left, Side::Right] {
+            let i = idx(side);
+            if self.global[i].on {
+                fold(self.tool_world(side), self.global[i].generator.target());
+            }
+            if self.local[i].on {
+                fold(self.tool_base(side), self.local[i].generator.target());
+            }
+        }
+        if self.relative.on {
+            fold(self.relative_pose(), self.relative.generator.target());
+        }
+        if self.base.0 {
+            let b = self.base_pose();
+            let t = self.base.1.target();
+            pos = pos.max((t[0] - b[0]).hypot(t[1] - b[1]));
+            ang = ang.max(crate::reference::wrap_angle(t[2] - b[2]).abs());
+        }
+        (pos, ang)
+    }
+
+    /// One control cycle: the world moves, the sensors read, the references
+    /// step, the controller solves, the robot integrates q̇ (and a held
+    /// object follows), ground truth is measured and logged.
+    ///
+    /// # Errors
+    /// A controller error (bad input), or a non-finite command (never
+    /// expected: the stack always returns a finite q̇).
+    pub fn step(&mut self, phase: usize) -> Result<()> {
+        self.t += self.dt;
+        self.world.step(self.dt);
+        let readings = {
+            let config = self.controller.configure(&self.q)?.clone();
+            self.sensing
+                .sense(self.t, &config, self.controller.shapes(), &self.world)
+                .clone()
+        };
+        self.push_references()?;
+        let report = self.controller.step(&self.q, &readings)?;
+        let qdot = &report.solution.qdot;
+        if qdot.iter().any(|v| !v.is_finite()) {
+            self.stats.nonfinite_commands += 1;
+            return Err(Error::NonFinite {
+                what: "commanded joint velocity".into(),
+            });
+        }
+        for (q, v) in self.q.iter_mut().zip(qdot) {
+            *q += v * self.dt;
+        }
+        self.controller.configure(&self.q)?;
+        let truth = {
+            let excluded: Vec<&str> = self.excluded.iter().map(String::as_str).collect();
+            ground_truth(self.config(), self.controller.shapes(), &self.world, &excluded)
+        };
+        let hard = crate::robots::yumi_ridgeback::hard_limit_violations(self.controller.model(), &self.q);
+        self.stats.record(
+            &report,
+            &readings,
+            self.controller.sensors(),
+            &truth,
+            hard,
+            self.dt,
+        );
+        if self.log.is_some() {
+            let record = CycleRecord::new(self.t, phase, &self.q, &readings, &report, &truth, self);
+            self.log.as_mut().expect("checked above").push(record);
+        }
+        Ok(())
+    }
+
+    fn push_references(&mut self) -> Result<()> {
+        let dt = self.dt;
+        let h = self.controller.handles();
+        let stack = self.controller.stack_mut();
+        for (k, handle) in [h.global_l, h.global_r].into_iter().enumerate() {
+            let task = &mut self.global[k];
+            stack.set_enabled(handle, task.on);
+            if task.on {
+                let r = task.generator.step(dt)?;
+                stack
+                    .get_mut(handle)
+                    .set_reference(r.pose(), r.linear_velocity, r.angular_velocity)?;
+            }
+        }
+        for (k, handle) in [h.local_l, h.local_r].into_iter().enumerate() {
+            let task = &mut self.local[k];
+            stack.set_enabled(handle, task.on);
+            if task.on {
+                let r = task.generator.step(dt)?;
+                stack
+                    .get_mut(handle)
+                    .set_reference(r.pose(), r.linear_velocity, r.angular_velocity)?;
+            }
+        }
+        stack.set_enabled(h.relative, self.relative.on);
+        if self.relative.on {
+            let r = self.relative.generator.step(dt)?;
+            stack
+                .get_mut(h.relative)
+                .set_reference(r.pose(), r.linear_velocity, r.angular_velocity)?;
+        }
+        stack.set_enabled(h.base, self.base.0);
+        if self.base.0 {
+            let r = self.base.1.step(dt)?;
+            stack.get_mut(h.base).set_reference(r.pose, r.velocity)?;
+        }
+        Ok(())
+    }
+
+    /// The minimum over the arm sensors' current readings and the minimum
+    /// lidar reading `[m]`.
+    pub fn sensor_minima(&self) -> (f64, f64) {
+        let suite = self.controller.sensors();
+        let r = self.sensing.readings();
+        let mut tof = f64::INFINITY;
+        let mut lidar = f64::INFINITY;
+        for s in &suite.sensors {
+            let m = r.distances[s.beams.clone()]
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            match s.kind {
+                SensorKind::TimeOfFlight => tof = tof.min(m),
+                SensorKind::Lidar => lidar = lidar.min(m),
+            }
+        }
+        (tof, lidar)
+    }
+}
+
+fn start(task: &mut ArmTask, current: Pose, target: Pose) -> Result<()> {
+    if !task.on {
+        task.generator.reset(current)?;
+        task.on = true;
+    }
+    task.generator.set_target(target)
+}

@@ -1,0 +1,270 @@
+//! What a run records: one [`CycleRecord`] per control cycle (written as
+//! `log.csv`) and [`RunStats`] over the whole run (the summary's figures).
+
+use std::io::Write;
+
+use serde::Serialize;
+
+use crate::robots::yumi_ridgeback::CycleReport;
+use crate::sensors::{Readings, SensorKind, SensorSuite};
+use crate::sim::GroundTruth;
+use crate::stack::LevelStatus;
+
+use super::driver::{Driver, Side};
+
+/// One control cycle, as logged.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CycleRecord {
+    /// Time `[s]`.
+    pub t: f64,
+    /// Index of the phase running.
+    pub phase: usize,
+    /// Joint positions after the cycle.
+    pub q: Vec<f64>,
+    /// Right tool position in `{w}` `[m]` and quaternion `[w, x, y, z]`.
+    pub right_tool: [f64; 7],
+    /// The right tool's target in `{w}` (position), NaN when no task holds it.
+    pub right_target: [f64; 3],
+    /// Left tool in the right tool's frame: position `[m]` and quaternion.
+    pub relative: [f64; 7],
+    /// Each time-of-flight sensor's reading `[m]` (+∞: nothing within range).
+    pub tof: Vec<f64>,
+    /// The smallest lidar reading `[m]`.
+    pub lidar_min: f64,
+    /// Rows per level.
+    pub rows: Vec<usize>,
+    /// The controller's cycle time `[µs]`.
+    pub cycle_us: f64,
+    /// Ground truth: the smallest robot–obstacle distance `[m]`.
+    pub clearance: f64,
+}
+
+fn pose7(p: crate::spatial::Pose) -> [f64; 7] {
+    let q = p.quat();
+    let t = p.translation;
+    [t.x, t.y, t.z, q.w, q.x, q.y, q.z]
+}
+
+impl CycleRecord {
+    pub(crate) fn new(
+        t: f64,
+        phase: usize,
+        q: &[f64],
+        readings: &Readings,
+        report: &CycleReport,
+        truth: &GroundTruth,
+        driver: &Driver,
+    ) -> Self {
+        let suite = driver.controller.sensors();
+        let tof = suite
+            .sensors
+            .iter()
+            .filter(|s| s.kind == SensorKind::TimeOfFlight)
+            .map(|s| readings.distances[s.beams.start])
+            .collect();
+        let lidar_min = suite
+            .sensors
+            .iter()
+            .filter(|s| s.kind == SensorKind::Lidar)
+            .flat_map(|s| readings.distances[s.beams.clone()].iter().copied())
+            .fold(f64::INFINITY, f64::min);
+        CycleRecord {
+            t,
+            phase,
+            q: q.to_vec(),
+            right_tool: pose7(driver.tool_world(Side::Right)),
+            right_target: driver.right_target().map_or([f64::NAN; 3], |p| p.to_array()),
+            relative: pose7(driver.relative_pose()),
+            tof,
+            lidar_min,
+            rows: report.solution.levels.iter().map(|l| l.rows).collect(),
+            cycle_us: report.cycle_time * 1e6,
+            clearance: truth.nearest.map_or(f64::INFINITY, |c| c.distance),
+        }
+    }
+}
+
+/// Writes `records` as CSV with a header row: time, phase, q by joint name,
+/// the right tool pose, its target, the relative pose, every arm sensor,
+/// the minimum lidar reading, rows per level, cycle time, clearance.
+///
+/// # Errors
+/// I/O errors.
+pub fn write_csv(
+    out: &mut impl Write,
+    records: &[CycleRecord],
+    joint_names: &[String],
+    sensor_names: &[String],
+    level_names: &[String],
+) -> std::io::Result<()> {
+    let mut header = vec!["t".to_string(), "phase".to_string()];
+    header.extend(joint_names.iter().map(|j| format!("q_{j}")));
+    for prefix in ["right", "relative"] {
+        for c in ["x", "y", "z", "qw", "qx", "qy", "qz"] {
+            header.push(format!("{prefix}_{c}"));
+        }
+        if prefix == "right" {
+            header.extend(["right_target_x", "right_target_y", "right_target_z"].map(String::from));
+        }
+    }
+    header.extend(sensor_names.iter().map(|s| format!("tof_{s}")));
+    header.push("lidar_min".into());
+    header.extend(
+        level_names
+            .iter()
+            .map(|l| format!("rows_{}", l.replace(' ', "_"))),
+    );
+    header.extend(["cycle_us".to_string(), "clearance".to_string()]);
+    writeln!(out, "{}", header.join(","))?;
+    for r in records {
+        let mut cols: Vec<String> = vec![format!("{:.3}", r.t), r.phase.to_string()];
+        cols.extend(r.q.iter().map(|v| format!("{v:.6}")));
+        cols.extend(r.right_tool.iter().map(|v| format!("{v:.6}")));
+        cols.extend(r.right_target.iter().map(|v| format!("{v:.6}")));
+        cols.extend(r.relative.iter().map(|v| format!("{v:.7}")));
+        cols.extend(r.tof.iter().map(|v| format!("{v:.4}")));
+        cols.push(format!("{:.4}", r.lidar_min));
+        cols.extend(r.rows.iter().map(|v| v.to_string()));
+        cols.push(format!("{:.1}", r.cycle_us));
+        cols.push(format!("{:.4}", r.clearance));
+        writeln!(out, "{}", cols.join(","))?;
+    }
+    Ok(())
+}
+
+/// Statistics over a run.
+#[derive(Clone, Debug, Default)]
+pub struct RunStats {
+    /// Control cycles run.
+    pub cycles: usize,
+    /// Each cycle's controller time `[s]`.
+    pub cycle_times: Vec<f64>,
+    /// Cycles over the control period.
+    pub over_budget_cycles: usize,
+    /// Cycles in which a level failed or was not reached.
+    pub failed_cycles: usize,
+    /// Commands that were not finite (must stay 0).
+    pub nonfinite_commands: usize,
+    /// Smallest ground-truth robot–obstacle distance `[m]`.
+    pub min_obstacle_distance: f64,
+    /// Cycles with ground-truth contact (distance ≤ 0).
+    pub collision_cycles: usize,
+    /// Time with some reading that made a row inside its safety distance `[s]`.
+    pub safety_violation_time: f64,
+    /// Deepest incursion into a safety distance `[m]`.
+    pub max_safety_violation: f64,
+    /// Cycles with some joint beyond its hard limit.
+    pub joint_limit_violations: usize,
+    /// Readings rejected as faulty (NaN, negative).
+    pub invalid_readings: usize,
+}
+
+impl RunStats {
+    pub(crate) fn record(
+        &mut self,
+        report: &CycleReport,
+        _readings: &Readings,
+        _suite: &SensorSuite,
+        truth: &GroundTruth,
+        hard_violations: usize,
+        period: f64,
+    ) {
+        if self.cycles == 0 {
+            self.min_obstacle_distance = f64::INFINITY;
+        }
+        self.cycles += 1;
+        self.cycle_times.push(report.cycle_time);
+        if report.cycle_time > period {
+            self.over_budget_cycles += 1;
+        }
+        if report
+            .solution
+            .levels
+            .iter()
+            .any(|l| matches!(l.status, LevelStatus::Failed | LevelStatus::NotReached))
+        {
+            self.failed_cycles += 1;
+        }
+        if let Some(c) = truth.nearest {
+            self.min_obstacle_distance = self.min_obstacle_distance.min(c.distance);
+            if c.distance <= 0.0 {
+                self.collision_cycles += 1;
+            }
+        }
+        let margin = report.proximity.min_margin;
+        if margin < 0.0 {
+            self.safety_violation_time += period;
+            self.max_safety_violation = self.max_safety_violation.max(-margin);
+        }
+        if hard_violations > 0 {
+            self.joint_limit_violations += 1;
+        }
+        self.invalid_readings += report.proximity.invalid;
+    }
+
+    /// Median, 99th percentile and maximum cycle time `[µs]`.
+    pub fn timing_us(&self) -> (f64, f64, f64) {
+        let mut t: Vec<f64> = self.cycle_times.iter().map(|s| s * 1e6).collect();
+        if t.is_empty() {
+            return (0.0, 0.0, 0.0);
+        }
+        t.sort_by(f64::total_cmp);
+        let pick = |q: f64| t[((t.len() - 1) as f64 * q).round() as usize];
+        (pick(0.5), pick(0.99), pick(1.0))
+    }
+
+    /// The summary's `clearance` block.
+    pub fn clearance(&self) -> Clearance {
+        Clearance {
+            min_obstacle_distance_m: self.min_obstacle_distance,
+            collisions: self.collision_cycles,
+            safety_violation_time_s: self.safety_violation_time,
+            max_safety_violation_m: self.max_safety_violation,
+        }
+    }
+
+    /// The summary's `solver` block.
+    pub fn solver(&self) -> SolverSummary {
+        let (median_us, p99_us, max_us) = self.timing_us();
+        SolverSummary {
+            cycles: self.cycles,
+            median_us,
+            p99_us,
+            max_us,
+            over_budget_cycles: self.over_budget_cycles,
+            failed_cycles: self.failed_cycles,
+        }
+    }
+}
+
+/// Ground-truth clearance over a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Clearance {
+    /// Smallest robot–obstacle distance `[m]` (the object and its support
+    /// while grasping or placing excluded).
+    pub min_obstacle_distance_m: f64,
+    /// Cycles in which it was ≤ 0.
+    pub collisions: usize,
+    /// Time with a row-making reading inside its safety distance `[s]`.
+    pub safety_violation_time_s: f64,
+    /// Deepest such incursion `[m]`.
+    pub max_safety_violation_m: f64,
+}
+
+/// The controller's cycle statistics (kinematics, rows, solve; not the
+/// simulator).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SolverSummary {
+    /// Cycles run.
+    pub cycles: usize,
+    /// Median cycle time `[µs]`.
+    pub median_us: f64,
+    /// 99th percentile `[µs]`.
+    pub p99_us: f64,
+    /// Maximum `[µs]`.
+    pub max_us: f64,
+    /// Cycles over the control period.
+    pub over_budget_cycles: usize,
+    /// Cycles with a level failed or not reached.
+    pub failed_cycles: usize,
+}

@@ -1,0 +1,15 @@
+//! The experiments of the paper, in the library so that the examples, the
+//! integration tests and the safety campaign all run the same code:
+//! [`run_pick_place`] (section IV.B) and, built on the same [`Driver`],
+//! the pose-maintenance scene (section IV.C).
+
+mod driver;
+mod log;
+mod pick_place;
+
+pub use driver::{Driver, Side};
+pub use log::{Clearance, CycleRecord, RunStats, SolverSummary, write_csv};
+pub use pick_place::{
+    PHASES, PhaseResult, PickPlaceOptions, PickPlaceResult, PickPlaceScene, PickPlaceSummary, PoseError,
+    build_world, run_pick_place,
+};

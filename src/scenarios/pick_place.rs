@@ -1,0 +1,543 @@
+//! The bimanual pick-and-place of the paper's section IV.B, with two people
+//! walking by (`shared/models/scenario.md`).
+//!
+//! The scene (world `{w}`, floor at z = 0, metres):
+//! - robot start: base at (0, 0), yaw 0, arms at the home pose;
+//! - pick table: x 2.0–2.6, y −0.5–0.5, 0.72 m high;
+//! - object: 0.20 (x) × 0.30 (y) × 0.20 m box standing on the table, its
+//!   centre 0.10 m beyond the near edge, held from its ±y faces;
+//! - container: 0.5 × 0.5 × 0.6 m centred at (1.0, 2.2); the object is
+//!   placed on its top, centred;
+//! - shelf corner: a box x 1.75–2.35, y 0.95–1.55, 1.8 m high, that the base
+//!   passes on its way from the table to the container.
+//!
+//! Phases: `approach_pick` (base to 0.75 m from the table; disturbance 1 at
+//! half way: a person crosses ahead at 1 m/s, 0.15 m from the outline had the
+//! robot stood still), `pregrasp` (both tools 0.08 m outside the object's
+//! faces), `grasp` (relative task closes onto the faces; the object becomes
+//! part of the robot), `lift` (local task: up 0.10 m, 0.10 m toward the body),
+//! `carry` (base to 0.75 m from the container; disturbance 2 at half way: a
+//! person walks at the right forearm, slowing to 0.3 m/s over the last half
+//! metre, stops 0.10 m from it, lingers 1 s and leaves), `prerelease` (0.10 m
+//! above the place pose), `place`, `open` (tools back 0.08 m outside the
+//! faces; the object is released), `withdraw` (arms back to the home pose).
+//! A phase ends when its targets are reached within tolerance, or fails
+//! after its timeout; a failed phase ends the run.
+
+use serde::Serialize;
+
+use crate::constraints::KnownObject;
+use crate::error::Result;
+use crate::geometry::{Cuboid, Shape};
+use crate::robots::yumi_ridgeback::{ControllerParams, home_q, home_tool_poses_in_body};
+use crate::sensors::SensorKind;
+use crate::sim::{ObjectId, Person, PersonId, SensorNoise, Walk, World};
+use crate::spatial::{Mat3, Pose, Vec3};
+
+use super::driver::{Driver, Side};
+use super::log::{Clearance, CycleRecord, RunStats, SolverSummary};
+
+/// The pick-and-place scene's numbers `[m]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PickPlaceScene {
+    /// Pick table corners (min, max).
+    pub table: ([f64; 3], [f64; 3]),
+    /// Object size (x, y, z).
+    pub object_size: [f64; 3],
+    /// Object centre at the start.
+    pub object_centre: [f64; 3],
+    /// Container corners (min, max).
+    pub container: ([f64; 3], [f64; 3]),
+    /// Shelf corners (min, max).
+    pub shelf: ([f64; 3], [f64; 3]),
+    /// Base pose `(x, y, yaw)` for picking.
+    pub pick_base: [f64; 3],
+    /// Base pose `(x, y, yaw)` for placing.
+    pub place_base: [f64; 3],
+    /// Distance of the tools outside the object's faces before grasping
+    /// and after releasing.
+    pub pregrasp_offset: f64,
+}
+
+impl Default for PickPlaceScene {
+    fn default() -> Self {
+        PickPlaceScene {
+            table: ([2.0, -0.5, 0.0], [2.6, 0.5, 0.72]),
+            object_size: [0.20, 0.30, 0.20],
+            object_centre: [2.10, 0.0, 0.82],
+            container: ([0.75, 1.95, 0.0], [1.25, 2.45, 0.6]),
+            shelf: ([1.75, 0.95, 0.0], [2.35, 1.55, 1.8]),
+            pick_base: [1.25, 0.0, 0.0],
+            place_base: [1.0, 1.2, std::f64::consts::FRAC_PI_2],
+            pregrasp_offset: 0.08,
+        }
+    }
+}
+
+/// How a pick-and-place run is set up.
+#[derive(Clone, Debug, Default)]
+pub struct PickPlaceOptions {
+    /// Controller gains and distances.
+    pub params: ControllerParams,
+    /// Sensor noise and dropouts (default none).
+    pub noise: SensorNoise,
+    /// Keep one record per cycle (for `log.csv` and the figures).
+    pub log: bool,
+    /// People to add instead of the two scripted disturbances: each walks
+    /// from the start (campaigns). `None`: the scripted disturbances.
+    pub people: Option<Vec<Person>>,
+}
+
+/// One phase as it went.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PhaseResult {
+    /// Its name.
+    pub name: String,
+    /// Start time `[s]`.
+    pub start_s: f64,
+    /// End time `[s]`.
+    pub end_s: f64,
+    /// True if its targets were reached within tolerance.
+    pub reached: bool,
+}
+
+/// Largest position and orientation errors.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct PoseError {
+    /// `[m]`
+    pub position_m: f64,
+    /// `[rad]`
+    pub orientation_rad: f64,
+}
+
+/// The outcome of a run, as measured.
+#[derive(Clone, Debug)]
+pub struct PickPlaceResult {
+    /// Every phase reached, the object placed within 0.01 m, no contact.
+    pub success: bool,
+    /// Simulated time `[s]`.
+    pub sim_time_s: f64,
+    /// The phases in order.
+    pub phases: Vec<PhaseResult>,
+    /// Horizontal distance of the released object's centre from the place
+    /// target `[m]` (NaN if never released).
+    pub object_place_error_m: f64,
+    /// Largest relative pose error while the object was held.
+    pub relative_error_while_held: PoseError,
+    /// Statistics of the run.
+    pub stats: RunStats,
+    /// Per-cycle records, if asked for.
+    pub log: Option<Vec<CycleRecord>>,
+    /// Times `[s]` the disturbances started.
+    pub disturbances: Vec<f64>,
+    /// Names of the phases, by index (as logged in [`CycleRecord::phase`]).
+    pub phase_names: Vec<String>,
+    /// Joint names, sensor names and level names (for the CSV header).
+    pub names: (Vec<String>, Vec<String>, Vec<String>),
+}
+
+/// The summary's JSON form.
+#[derive(Clone, Debug, Serialize)]
+pub struct PickPlaceSummary {
+    /// See [`PickPlaceResult::success`].
+    pub success: bool,
+    /// Simulated time `[s]`.
+    pub sim_time_s: f64,
+    /// The phases.
+    pub phases: Vec<PhaseResult>,
+    /// See [`PickPlaceResult::object_place_error_m`].
+    pub object_place_error_m: f64,
+    /// See [`PickPlaceResult::relative_error_while_held`].
+    pub relative_pose_max_error_while_held: PoseError,
+    /// Ground-truth clearance.
+    pub clearance: Clearance,
+    /// Cycles with some joint beyond its hard limit.
+    pub joint_limit_violations: usize,
+    /// Controller cycle statistics.
+    pub solver: SolverSummary,
+}
+
+impl PickPlaceResult {
+    /// The summary of the run.
+    pub fn summary(&self) -> PickPlaceSummary {
+        PickPlaceSummary {
+            success: self.success,
+            sim_time_s: self.sim_time_s,
+            phases: self.phases.clone(),
+            object_place_error_m: self.object_place_error_m,
+            relative_pose_max_error_while_held: self.relative_error_while_held,
+            clearance: self.stats.clearance(),
+            joint_limit_violations: self.stats.joint_limit_violations,
+            solver: self.stats.solver(),
+        }
+    }
+}
+
+/// The phases, in order.
+pub const PHASES: [&str; 9] = [
+    "approach_pick",
+    "pregrasp",
+    "grasp",
+    "lift",
+    "carry",
+    "prerelease",
+    "place",
+    "open",
+    "withdraw",
+];
+
+const TABLE: &str = "table";
+const CONTAINER: &str = "container";
+const OBJECT: &str = "object";
+
+fn corners(c: ([f64; 3], [f64; 3])) -> Result<Cuboid> {
+    Cuboid::from_corners(Pose::IDENTITY, Vec3::from_array(c.0), Vec3::from_array(c.1))
+}
+
+/// The world of the scene, with two idle people far away (the scripted
+/// disturbances get their walks when triggered) or the given people.
+pub fn build_world(
+    scene: &PickPlaceScene,
+    people: Option<Vec<Person>>,
+) -> Result<(World, ObjectId, Vec<PersonId>)> {
+    let mut world = World::new();
+    world.add_box(TABLE, corners(scene.table)?);
+    world.add_box(CONTAINER, corners(scene.container)?);
+    world.add_box("shelf", corners(scene.shelf)?);
+    let half = Vec3::from_array(scene.object_size) * 0.5;
+    let object = world.add_object(
+        OBJECT,
+        Cuboid::new(
+            Pose::from_translation(Vec3::from_array(scene.object_centre)),
+            half,
+        )?,
+    );
+    let people = match people {
+        Some(list) => list
+            .into_iter()
+            .enumerate()
+            .map(|(i, p)| world.add_person(format!("person_{i}"), p))
+            .collect(),
+        None => {
+            let idle = |x: f64| -> Result<Person> { Ok(Person::new(Walk::standing([x, -20.0])?)) };
+            vec![
+                world.add_person("person_1", idle(-20.0)?),
+                world.add_person("person_2", idle(-30.0)?),
+            ]
+        }
+    };
+    Ok((world, object, people))
+}
+
+/// Targets of the grasp: each tool's pose in `{w}` with its tool point
+/// `offset` outside the object's face, tool z axes horizontal and facing
+/// each other, x axes down.
+fn grasp_poses(object: &Cuboid, offset: f64) -> (Pose, Pose) {
+    let c = object.frame_from_box.translation;
+    let r = object.frame_from_box.rotation;
+    let (y, down) = (r.col(1), Vec3::new(0.0, 0.0, -1.0));
+    let w = object.half_extents.y + offset;
+    let (zl, zr) = (-y, y);
+    let left = Pose::new(Mat3::from_cols(down, zl.cross(down), zl), c + y * w);
+    let right = Pose::new(Mat3::from_cols(down, zr.cross(down), zr), c - y * w);
+    (left, right)
+}
+
+struct Run<'a> {
+    scene: &'a PickPlaceScene,
+    d: Driver,
+    object: ObjectId,
+    phases: Vec<PhaseResult>,
+    disturbances: Vec<f64>,
+    relative_held: PoseError,
+    grasp_relative: Option<Pose>,
+}
+
+impl Run<'_> {
+    fn known(&mut self, names: &[&str], object: bool) {
+        let tof: Vec<usize> = self
+            .d
+            .controller
+            .sensors()
+            .sensors
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.kind == SensorKind::TimeOfFlight)
+            .map(|(i, _)| i)
+            .collect();
+        let mut known = Vec::new();
+        for name in names {
+            let c = if *name == TABLE {
+                self.scene.table
+            } else {
+                self.scene.container
+            };
+            if let Ok(shape) = corners(c) {
+                known.push(KnownObject {
+                    shape: Shape::Cuboid(shape),
+                    margin: 0.01,
+                    sensors: tof.clone(),
+                });
+            }
+        }
+        if object {
+            known.push(KnownObject {
+                shape: Shape::Cuboid(*self.d.world.object(self.object)),
+                margin: 0.01,
+                sensors: tof,
+            });
+        }
+        self.d.controller.set_known_objects(known);
+        self.d.excluded = names
+            .iter()
+            .map(|s| s.to_string())
+            .chain([OBJECT.to_string()])
+            .collect();
+    }
+
+    /// Runs cycles until the phase's targets are reached (errors below
+    /// `tol`) or `timeout` passes; `during` is called every cycle.
+    fn run_phase(
+        &mut self,
+        index: usize,
+        tol: (f64, f64),
+        timeout: f64,
+        mut during: impl FnMut(&mut Driver) -> Result<()>,
+    ) -> Result<bool> {
+        let start = self.d.t;
+        let mut reached = false;
+        while self.d.t - start < timeout {
+            during(&mut self.d)?;
+            self.d.step(index)?;
+            if let Some(target) = self.grasp_relative.filter(|_| self.d.held_pose().is_some()) {
+                let rel = self.d.relative_pose();
+                let e = &mut self.relative_held;
+                e.position_m = e.position_m.max((rel.translation - target.translation).norm());
+                e.orientation_rad = e
+                    .orientation_rad
+                    .max((target.quat() * rel.quat().conjugate()).angle());
+            }
+            let (p, a) = self.d.target_errors();
+            if p < tol.0 && a < tol.1 {
+                reached = true;
+                break;
+            }
+        }
+        self.phases.push(PhaseResult {
+            name: PHASES[index].into(),
+            start_s: start,
+            end_s: self.d.t,
+            reached,
+        });
+        Ok(reached)
+    }
+}
+
+const ARM_TOL: (f64, f64) = (1e-3, 1e-2);
+const BASE_TOL: (f64, f64) = (1e-2, 2e-2);
+const TIMEOUT: f64 = 30.0;
+
+/// Runs the pick-and-place.
+///
+/// # Errors
+/// Only for bad options or an internal failure of the loop; a run that
+/// fails to reach a phase is a result with `success == false`.
+pub fn run_pick_place(scene: &PickPlaceScene, options: &PickPlaceOptions) -> Result<PickPlaceResult> {
+    let scripted = options.people.is_none();
+    let (mut world, object, people) = build_world(scene, options.people.clone())?;
+    if !scripted {
+        for &p in &people {
+            world.person_mut(p).start();
+        }
+    }
+    let model = crate::robots::yumi_ridgeback::whole_body()?;
+    let q0 = home_q(&model, [0.0; 3]);
+    let d = Driver::new(options.params.clone(), world, q0, options.noise, options.log)?;
+    let mut run = Run {
+        scene,
+        d,
+        object,
+        phases: Vec::new(),
+        disturbances: Vec::new(),
+        relative_held: PoseError::default(),
+        grasp_relative: None,
+    };
+    let ok = sequence(&mut run, scripted, &people)?;
+    let place_error = match run.phases.iter().any(|p| p.name == "open" && p.reached) {
+        true => {
+            let o = run.d.world.object(object).frame_from_box.translation;
+            let c = (Vec3::from_array(scene.container.0) + Vec3::from_array(scene.container.1)) * 0.5;
+            (o.x - c.x).hypot(o.y - c.y)
+        }
+        false => f64::NAN,
+    };
+    let contact = run.d.stats.collision_cycles > 0;
+    let success = ok && !contact && place_error <= 0.01;
+    let c = &run.d.controller;
+    let names = (
+        c.model().joint_names().to_vec(),
+        c.sensors()
+            .sensors
+            .iter()
+            .filter(|s| s.kind == SensorKind::TimeOfFlight)
+            .map(|s| s.name.clone())
+            .collect(),
+        c.stack().level_names().map(String::from).collect(),
+    );
+    Ok(PickPlaceResult {
+        success,
+        sim_time_s: run.d.t,
+        phases: run.phases,
+        object_place_error_m: place_error,
+        relative_error_while_held: run.relative_held,
+        stats: run.d.stats.clone(),
+        log: run.d.log.take(),
+        disturbances: run.disturbances,
+        phase_names: PHASES.iter().map(|s| s.to_string()).collect(),
+        names,
+    })
+}
+
+fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bool> {
+    let scene = run.scene.clone();
+    let (body_l, body_r) = home_tool_poses_in_body();
+    let base_from_body = run.d.controller.model().base_from_body();
+    let (home_l, home_r) = (base_from_body * body_l, base_from_body * body_r);
+
+    // 1. Approach: base to the table; arms held in the base frame.
+    run.known(&[], false);
+    run.d.local(Side::Left, home_l)?;
+    run.d.local(Side::Right, home_r)?;
+    run.d.base(scene.pick_base)?;
+    let half = scene.pick_base[0] * 0.5;
+    let mut triggered = !scripted;
+    let mut starts = Vec::new();
+    let ok = run.run_phase(0, BASE_TOL, TIMEOUT, |d| {
+        if !triggered && d.base_pose()[0] >= half {
+            triggered = true;
+            let b = d.base_pose();
+            let front = [b[0] + 0.48 * b[2].cos(), b[1] + 0.48 * b[2].sin()];
+            // Crossing ahead, right to left as seen from the robot: its
+            // centre 0.15 m + radius from the outline had the robot stood still.
+            let walk = Walk::passing(front, [0.0, -1.0], 0.15 + Person::DEFAULT_RADIUS, 1.0, 3.0)?;
+            *d.world.person_mut(people[0]) = Person::new(walk);
+            d.world.person_mut(people[0]).start();
+            starts.push(d.t);
+        }
+        Ok(())
+    })?;
+    run.disturbances.extend(starts);
+    if !ok {
+        return Ok(false);
+    }
+
+    // 2. Pre-grasp: both tools 0.08 m outside the faces (global tasks).
+    run.known(&[TABLE], true);
+    let object = *run.d.world.object(run.object);
+    let (pre_l, pre_r) = grasp_poses(&object, scene.pregrasp_offset);
+    run.d.all_off();
+    run.d.base(scene.pick_base)?;
+    run.d.global(Side::Left, pre_l)?;
+    run.d.global(Side::Right, pre_r)?;
+    if !run.run_phase(1, ARM_TOL, TIMEOUT, |_| Ok(()))? {
+        return Ok(false);
+    }
+
+    // 3. Grasp: the relative task closes onto the faces and is kept until
+    // release; the right tool moves onto its face.
+    let (grasp_l, grasp_r) = grasp_poses(&object, 0.0);
+    let relative_grasp = grasp_r.inverse() * grasp_l;
+    run.d.global_off(Side::Left);
+    run.d.relative(relative_grasp)?;
+    run.d.global(Side::Right, grasp_r)?;
+    if !run.run_phase(2, ARM_TOL, TIMEOUT, |_| Ok(()))? {
+        return Ok(false);
+    }
+    run.d.grasp(run.object);
+    run.grasp_relative = Some(relative_grasp);
+
+    // 4. Lift 0.10 m and draw 0.10 m toward the body (local task).
+    let now = run.d.tool_base(Side::Right);
+    let lifted = Pose::new(now.rotation, now.translation + Vec3::new(-0.10, 0.0, 0.10));
+    run.d.global_off(Side::Right);
+    run.d.local(Side::Right, lifted)?;
+    if !run.run_phase(3, ARM_TOL, TIMEOUT, |_| Ok(()))? {
+        return Ok(false);
+    }
+
+    // 5. Carry to the container; disturbance 2 at half way.
+    run.known(&[], false);
+    run.d.base(scene.place_base)?;
+    let start = run.d.base_pose();
+    let total = (scene.place_base[0] - start[0]).hypot(scene.place_base[1] - start[1]);
+    let mut triggered = !scripted;
+    let mut starts = Vec::new();
+    let forearm = run.d.controller.frames().links_r[4];
+    let ok = run.run_phase(4, BASE_TOL, TIMEOUT, |d| {
+        let b = d.base_pose();
+        let covered = (b[0] - start[0]).hypot(b[1] - start[1]);
+        if !triggered && covered >= 0.5 * total {
+            triggered = true;
+            let p = d.config().world_from(forearm).translation;
+            // From the robot's right side (its −y axis), 2.5 m out.
+            let right = [b[2].sin(), -b[2].cos()];
+            let from = [p.x + 2.5 * right[0], p.y + 2.5 * right[1]];
+            let stop = Person::DEFAULT_RADIUS + 0.053 + 0.10;
+            let walk = Walk::approach(from, [p.x, p.y], stop, 1.0, 0.3, 1.0)?;
+            *d.world.person_mut(people[1]) = Person::new(walk);
+            d.world.person_mut(people[1]).start();
+            starts.push(d.t);
+        }
+        Ok(())
+    })?;
+    run.disturbances.extend(starts);
+    if !ok {
+        return Ok(false);
+    }
+
+    // 6.–7. Pre-release 0.10 m above the place pose, then the place pose.
+    run.known(&[CONTAINER], false);
+    let held = run.d.held_pose().unwrap_or(Pose::IDENTITY);
+    let tcp_from_object = run.d.tool_world(Side::Right).inverse() * held;
+    let top = scene.container.1[2] + 0.5 * scene.object_size[2];
+    let centre = |z: f64| {
+        let (a, b) = (
+            Vec3::from_array(scene.container.0),
+            Vec3::from_array(scene.container.1),
+        );
+        Vec3::new(0.5 * (a.x + b.x), 0.5 * (a.y + b.y), z)
+    };
+    // Level the object, keep its yaw.
+    let yaw = held.rotation.col(0).y.atan2(held.rotation.col(0).x);
+    let object_at = |z: f64| Pose::new(Mat3::rot_z(yaw), centre(z));
+    run.d.local_off(Side::Right);
+    run.d
+        .global(Side::Right, object_at(top + 0.10) * tcp_from_object.inverse())?;
+    if !run.run_phase(5, ARM_TOL, TIMEOUT, |_| Ok(()))? {
+        return Ok(false);
+    }
+    run.d
+        .global(Side::Right, object_at(top) * tcp_from_object.inverse())?;
+    if !run.run_phase(6, ARM_TOL, TIMEOUT, |_| Ok(()))? {
+        return Ok(false);
+    }
+
+    // 8. Open: release, tools back 0.08 m outside the faces.
+    run.d.release();
+    run.grasp_relative = None;
+    run.known(&[CONTAINER], true);
+    let placed = *run.d.world.object(run.object);
+    let (open_l, open_r) = grasp_poses(&placed, scene.pregrasp_offset);
+    run.d.relative(open_r.inverse() * open_l)?;
+    run.d.global(Side::Right, open_r)?;
+    if !run.run_phase(7, ARM_TOL, TIMEOUT, |_| Ok(()))? {
+        return Ok(false);
+    }
+
+    // 9. Withdraw: arms back to the home pose in the base frame.
+    run.d.all_off();
+    run.d.base(run.d.base_pose())?;
+    run.d.local(Side::Left, home_l)?;
+    run.d.local(Side::Right, home_r)?;
+    run.run_phase(8, ARM_TOL, TIMEOUT, |_| Ok(()))
+}
