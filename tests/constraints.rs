@@ -184,7 +184,7 @@ fn finite_difference_self_collision_rows_predict_pair_distances() {
     let r = robot();
     // The controller's pairs (structural ones removed, the held object's added).
     let controller = Controller::new(ControllerParams {
-        period: 1.0,
+        deadline: None,
         ..Default::default()
     })
     .unwrap();
@@ -193,7 +193,11 @@ fn finite_difference_self_collision_rows_predict_pair_distances() {
     // A held object on the right tool, so its rows are checked too.
     let mut shapes = r.shapes.clone();
     let held = Shape::Cuboid(
-        Cuboid::new(Pose::from_translation(Vec3::new(0.0, 0.0, 0.06)), Vec3::new(0.03, 0.04, 0.05)).unwrap(),
+        Cuboid::new(
+            Pose::from_translation(Vec3::new(0.0, 0.0, 0.06)),
+            Vec3::new(0.03, 0.04, 0.05),
+        )
+        .unwrap(),
     );
     shapes.set_shape(r.bodies.held_object, r.frames.tcp_r, held);
     shapes.set_active(r.bodies.held_object, true);
@@ -221,7 +225,11 @@ fn finite_difference_self_collision_rows_predict_pair_distances() {
             assert!((sc.distances()[k] - d).abs() < 1e-15);
             assert!((row.lo - (-0.5 * (d - 0.03))).abs() < 1e-15 && row.hi == f64::INFINITY);
             // Base columns are zero: the rows are relative to the base.
-            assert!(row.a[14..].iter().all(|v| *v == 0.0), "pair {k}: base columns {:?}", &row.a[14..]);
+            assert!(
+                row.a[14..].iter().all(|v| *v == 0.0),
+                "pair {k}: base columns {:?}",
+                &row.a[14..]
+            );
             if d <= 0.0 || nearly_parallel(&placed[a.0], &placed[b.0]) {
                 skipped += 1;
                 continue;
@@ -252,7 +260,10 @@ fn finite_difference_self_collision_rows_predict_pair_distances() {
     println!(
         "self-collision finite differences: {checked} rows checked ({checked_box} with a box), {skipped} skipped, worst relative error {worst:.2e}"
     );
-    assert!(checked >= 10 * pairs.len(), "only {checked} rows checked, {skipped} skipped");
+    assert!(
+        checked >= 10 * pairs.len(),
+        "only {checked} rows checked, {skipped} skipped"
+    );
     assert!(checked_box >= 50, "only {checked_box} box rows checked");
 }
 
@@ -273,7 +284,12 @@ fn finite_difference_proximity_rows_predict_the_distance_to_the_sensed_point() {
         .filter(|s| s.kind == SensorKind::TimeOfFlight)
         .map(|s| s.beams.start)
         .collect();
-    let lidars: Vec<&_> = r.suite.sensors.iter().filter(|s| s.kind == SensorKind::Lidar).collect();
+    let lidars: Vec<&_> = r
+        .suite
+        .sensors
+        .iter()
+        .filter(|s| s.kind == SensorKind::Lidar)
+        .collect();
     let (mut arm_checked, mut lidar_checked, mut self_hits) = (0, 0, 0);
     let mut worst = 0.0f64;
     for sample in 0..12 {
@@ -301,7 +317,12 @@ fn finite_difference_proximity_rows_predict_the_distance_to_the_sensed_point() {
                 self_hits += 1;
                 continue;
             }
-            assert_eq!((stats.rows, rows.len()), (1, 1), "sample {sample}, beam {}: {stats:?}", b.name);
+            assert_eq!(
+                (stats.rows, rows.len()),
+                (1, 1),
+                "sample {sample}, beam {}: {stats:?}",
+                b.name
+            );
             let row = rows.row(0);
             assert!((row.lo + 2.0 * (d - b.safety_distance)).abs() < 1e-15 && row.hi == f64::INFINITY);
             // The fixed world point hit at q.
@@ -326,7 +347,11 @@ fn finite_difference_proximity_rows_predict_the_distance_to_the_sensed_point() {
                 lidar_checked += 1;
             } else {
                 // This arm and the base; the other arm's columns are zero.
-                let (own, other) = if b.name.ends_with("_l") { (left, right) } else { (right, left) };
+                let (own, other) = if b.name.ends_with("_l") {
+                    (left, right)
+                } else {
+                    (right, left)
+                };
                 assert!(live(own) && live(base), "{}: {:?}", b.name, row.a);
                 assert!(other.clone().all(|j| row.a[j] == 0.0), "{}: {:?}", b.name, row.a);
                 arm_checked += 1;
@@ -336,7 +361,10 @@ fn finite_difference_proximity_rows_predict_the_distance_to_the_sensed_point() {
     println!(
         "proximity finite differences: {arm_checked} arm beams, {lidar_checked} lidar beams checked, {self_hits} self-hits skipped, worst relative error {worst:.2e}"
     );
-    assert!(arm_checked >= 150 && lidar_checked >= 50, "{arm_checked} arm, {lidar_checked} lidar");
+    assert!(
+        arm_checked >= 150 && lidar_checked >= 50,
+        "{arm_checked} arm, {lidar_checked} lidar"
+    );
 }
 
 // ---------------------------------------------------------------------------
@@ -358,21 +386,39 @@ fn finite_difference_joint_limit_rows_follow_eq_9() {
             unit[i] = 1.0;
             assert_eq!(row.a, &unit[..], "{what}: row {i}");
             let (lo_l, up_l, v) = (soft[i].lower, soft[i].upper, soft[i].velocity);
-            assert!(row.lo <= row.hi, "{what}: joint {i} bounds {} > {}", row.lo, row.hi);
+            assert!(
+                row.lo <= row.hi,
+                "{what}: joint {i} bounds {} > {}",
+                row.lo,
+                row.hi
+            );
             assert!(row.lo >= -v && row.hi <= v, "{what}: joint {i} beyond ±{v}");
             if q[i] >= lo_l && q[i] <= up_l {
                 // Inside: exactly eq. (9).
                 let lo = (eps * (lo_l - q[i])).max(-v);
                 let hi = (eps * (up_l - q[i])).min(v);
-                assert!((row.lo - lo).abs() < 1e-15 && (row.hi - hi).abs() < 1e-15, "{what}: joint {i}");
+                assert!(
+                    (row.lo - lo).abs() < 1e-15 && (row.hi - hi).abs() < 1e-15,
+                    "{what}: joint {i}"
+                );
                 assert!(row.lo <= 0.0 && row.hi >= 0.0);
             } else if q[i] > up_l {
                 // Above: both bounds point back inside (q̇ < 0), never faster than V.
-                assert!(row.hi < 0.0, "{what}: joint {i} at {} above {up_l}: hi {}", q[i], row.hi);
+                assert!(
+                    row.hi < 0.0,
+                    "{what}: joint {i} at {} above {up_l}: hi {}",
+                    q[i],
+                    row.hi
+                );
                 assert!((row.hi - (eps * (up_l - q[i])).max(-v)).abs() < 1e-15);
                 assert!((row.lo - (eps * (lo_l - q[i])).max(-v)).abs() < 1e-15);
             } else {
-                assert!(row.lo > 0.0, "{what}: joint {i} at {} below {lo_l}: lo {}", q[i], row.lo);
+                assert!(
+                    row.lo > 0.0,
+                    "{what}: joint {i} at {} below {lo_l}: lo {}",
+                    q[i],
+                    row.lo
+                );
                 assert!((row.lo - (eps * (lo_l - q[i])).min(v)).abs() < 1e-15);
                 assert!((row.hi - (eps * (up_l - q[i])).min(v)).abs() < 1e-15);
             }
@@ -383,7 +429,11 @@ fn finite_difference_joint_limit_rows_follow_eq_9() {
             let row = rows.row(14 + k);
             assert!(row.a[..14].iter().all(|x| *x == 0.0), "{what}: base row {k}");
             for (x, y) in row.a[14..].iter().zip(a) {
-                assert!((x - y).abs() < 1e-15, "{what}: base row {k}: {:?} vs {a:?}", &row.a[14..]);
+                assert!(
+                    (x - y).abs() < 1e-15,
+                    "{what}: base row {k}: {:?} vs {a:?}",
+                    &row.a[14..]
+                );
             }
             assert_eq!((row.lo, row.hi), (-v, *v), "{what}: base row {k}");
         }
@@ -411,8 +461,14 @@ fn finite_difference_joint_limit_rows_follow_eq_9() {
     check(&rows, &q, "outside");
     assert!((rows.row(3).hi - -0.15).abs() < 1e-12);
     assert!((rows.row(5).lo - 0.05).abs() < 1e-12);
-    assert_eq!((rows.row(8).lo, rows.row(8).hi), (-soft[8].velocity, -soft[8].velocity));
-    assert_eq!((rows.row(11).lo, rows.row(11).hi), (soft[11].velocity, soft[11].velocity));
+    assert_eq!(
+        (rows.row(8).lo, rows.row(8).hi),
+        (-soft[8].velocity, -soft[8].velocity)
+    );
+    assert_eq!(
+        (rows.row(11).lo, rows.row(11).hi),
+        (soft[11].velocity, soft[11].velocity)
+    );
 }
 
 // ---------------------------------------------------------------------------
@@ -442,7 +498,12 @@ fn filter_a_hit_on_the_robots_own_arm_adds_no_row() {
         q[14..].copy_from_slice(&[0.0; 3]);
         let config = r.model.configure(&q).unwrap();
         r.shapes.in_world(&config, &mut placed);
-        for s in r.suite.sensors.iter().filter(|s| s.kind == SensorKind::TimeOfFlight) {
+        for s in r
+            .suite
+            .sensors
+            .iter()
+            .filter(|s| s.kind == SensorKind::TimeOfFlight)
+        {
             let beam = s.beams.start;
             let mount = r.suite.beams[beam].frame;
             let (o, v) = r.beam_in_world(&config, beam);
@@ -484,7 +545,12 @@ fn filter_a_hit_on_the_robots_own_arm_adds_no_row() {
     let mut px = r.proximity(shapes);
     px.set_readings(&one_reading(&r.suite, beam, t)).unwrap();
     let rows = fill(&mut px, &config);
-    assert_eq!((rows.len(), px.stats().rows, px.stats().self_hits), (1, 1, 0), "{:?}", px.stats());
+    assert_eq!(
+        (rows.len(), px.stats().rows, px.stats().self_hits),
+        (1, 1, 0),
+        "{:?}",
+        px.stats()
+    );
 }
 
 /// The home pose, base at the origin: no beam sees the robot itself.
@@ -502,7 +568,8 @@ fn filter_a_hit_on_the_held_object_adds_no_row() {
     // a 6 cm cube centred 0.15 m along it.
     let tcp = config.world_from(r.frames.tcp_r);
     let centre = tcp.inverse().transform_point(o + v * 0.15);
-    let object = Shape::Cuboid(Cuboid::new(Pose::from_translation(centre), Vec3::new(0.03, 0.03, 0.03)).unwrap());
+    let object =
+        Shape::Cuboid(Cuboid::new(Pose::from_translation(centre), Vec3::new(0.03, 0.03, 0.03)).unwrap());
     let in_world = object.transformed(&tcp);
     let (_, d) = sphere_trace(&[(0, in_world)], o, v, 0.0, TOF_RANGE).expect("the beam hits the object");
     assert!(d > 0.11 && d < 0.15, "{d}");
@@ -522,19 +589,34 @@ fn filter_a_hit_on_the_held_object_adds_no_row() {
 
     // Through the controller's `set_held_object`.
     let mut c = Controller::new(ControllerParams {
-        period: 1.0,
+        deadline: None,
         ..Default::default()
     })
     .unwrap();
     let q = home_q(c.model(), [0.0; 3]);
     let report = c.step(&q, &readings).unwrap();
-    assert_eq!((report.proximity.rows, report.proximity.self_hits), (1, 0), "{:?}", report.proximity);
+    assert_eq!(
+        (report.proximity.rows, report.proximity.self_hits),
+        (1, 0),
+        "{:?}",
+        report.proximity
+    );
     c.set_held_object(Some(object));
     let report = c.step(&q, &readings).unwrap();
-    assert_eq!((report.proximity.rows, report.proximity.self_hits), (0, 1), "{:?}", report.proximity);
+    assert_eq!(
+        (report.proximity.rows, report.proximity.self_hits),
+        (0, 1),
+        "{:?}",
+        report.proximity
+    );
     c.set_held_object(None);
     let report = c.step(&q, &readings).unwrap();
-    assert_eq!((report.proximity.rows, report.proximity.self_hits), (1, 0), "{:?}", report.proximity);
+    assert_eq!(
+        (report.proximity.rows, report.proximity.self_hits),
+        (1, 0),
+        "{:?}",
+        report.proximity
+    );
 }
 
 #[test]
@@ -544,9 +626,8 @@ fn filter_a_known_object_is_ignored_only_by_its_sensors() {
     let beam = r.beam("f6_r"); // right wrist, looking down
     let (o, v) = r.beam_in_world(&config, beam);
     // A box (say the table top of the object to grasp) 0.2 m along the beam.
-    let table = Shape::Cuboid(
-        Cuboid::new(Pose::from_translation(o + v * 0.25), Vec3::new(0.2, 0.2, 0.05)).unwrap(),
-    );
+    let table =
+        Shape::Cuboid(Cuboid::new(Pose::from_translation(o + v * 0.25), Vec3::new(0.2, 0.2, 0.05)).unwrap());
     let (_, d) = sphere_trace(&[(0, table)], o, v, 0.0, TOF_RANGE).unwrap();
     assert!((d - 0.2).abs() < 1e-3, "{d}");
     let sensor = r.suite.beams[beam].sensor;
@@ -586,7 +667,10 @@ fn filter_far_readings_that_cannot_bind_add_no_row() {
     let yaw = config.q()[16];
     // The front lidar's straight-ahead beam, a wall 5 m away: the base can
     // close at most 1.1 m/s, far below ε_r (d − d_s) ≈ 9.4 m/s.
-    let lidar = r.suite.sensors[r.suite.sensor("lidar_front").unwrap()].beams.start + 540;
+    let lidar = r.suite.sensors[r.suite.sensor("lidar_front").unwrap()]
+        .beams
+        .start
+        + 540;
     px.set_readings(&one_reading(&r.suite, lidar, 5.0)).unwrap();
     let rows = fill(&mut px, &config);
     let s = px.stats();
@@ -602,9 +686,11 @@ fn filter_far_readings_that_cannot_bind_add_no_row() {
     // Exactly at the threshold ε_r (d − d_s) = max_rate: just binds; just beyond: screened.
     let d_s = r.suite.beams[lidar].safety_distance;
     let edge = d_s + max_rate / 2.0;
-    px.set_readings(&one_reading(&r.suite, lidar, edge - 1e-6)).unwrap();
+    px.set_readings(&one_reading(&r.suite, lidar, edge - 1e-6))
+        .unwrap();
     assert_eq!(fill(&mut px, &config).len(), 1);
-    px.set_readings(&one_reading(&r.suite, lidar, edge + 1e-6)).unwrap();
+    px.set_readings(&one_reading(&r.suite, lidar, edge + 1e-6))
+        .unwrap();
     assert_eq!((fill(&mut px, &config).len(), px.stats().cannot_bind), (0, 1));
 
     // A wall 0.45 m from a wrist sensor: ε_r (d − d_s) = 0.7 m/s, but an arm
@@ -618,7 +704,10 @@ fn filter_far_readings_that_cannot_bind_add_no_row() {
         assert_eq!((rows.len(), px.stats().cannot_bind), (1, 0), "{name}");
         let rate = speeds.max_rate(rows.row(0).a, yaw);
         let d_s = r.suite.beams[beam].safety_distance;
-        println!("{name}: max closing rate {rate:.3} m/s vs ε_r (0.45 − d_s) = {:.3}", 2.0 * (0.45 - d_s));
+        println!(
+            "{name}: max closing rate {rate:.3} m/s vs ε_r (0.45 − d_s) = {:.3}",
+            2.0 * (0.45 - d_s)
+        );
         assert!(rate >= 2.0 * (TOF_RANGE - d_s), "{name}: {rate}");
     }
 }
@@ -637,7 +726,12 @@ fn filter_a_near_person_adds_one_row() {
     assert_eq!((rows.len(), s.rows), (1, 1), "{s:?}");
     assert_eq!(s.nothing_seen, r.suite.beam_count() - 1);
     let row = rows.row(0);
-    assert!((row.lo - -0.1).abs() < 1e-15 && row.hi == f64::INFINITY, "{} {}", row.lo, row.hi);
+    assert!(
+        (row.lo - -0.1).abs() < 1e-15 && row.hi == f64::INFINITY,
+        "{} {}",
+        row.lo,
+        row.hi
+    );
     // Moving the sensor toward the person (along its view direction) makes
     // the row's value negative; away, positive.
     let mut jac = taskstack::kinematics::Jacobian::zeros(17);
@@ -681,7 +775,11 @@ fn filter_invalid_readings_and_nothing_seen_add_no_row() {
     assert_eq!(s.invalid, 3, "{s:?}");
     assert_eq!(s.self_hits, 1, "{s:?}");
     assert_eq!(s.nothing_seen, r.suite.beam_count() - 4, "{s:?}");
-    assert_eq!((rows.len(), s.rows, s.known_object, s.cannot_bind), (0, 0, 0, 0), "{s:?}");
+    assert_eq!(
+        (rows.len(), s.rows, s.known_object, s.cannot_bind),
+        (0, 0, 0, 0),
+        "{s:?}"
+    );
     // Readings of the wrong length are refused.
     assert!(px.set_readings(&Readings::empty(3)).is_err());
 }
@@ -693,7 +791,7 @@ fn filter_invalid_readings_and_nothing_seen_add_no_row() {
 #[test]
 fn collision_home_pose_satisfies_the_self_collision_level() {
     let mut c = Controller::new(ControllerParams {
-        period: 1.0,
+        deadline: None,
         ..Default::default()
     })
     .unwrap();
