@@ -183,20 +183,13 @@ fn closed_loop_local_left_tool_converges() {
         c.stack().get(h.local_l).error(c.configuration()).to_vec()
     });
     assert!(run.time <= 3.0, "{}", run.time);
-    // A local task leaves the base where it is (its base columns are zero)
-    // and the right arm too (minimal norm).
+    // A local task leaves the base where it is (its base columns are zero).
+    // (The right arm may still move: the self-collision level can ask it to.)
     let qf = c.configuration().q();
     assert!(
         qf[14..].iter().zip(&base0).all(|(a, b)| (a - b).abs() < 1e-9),
         "{:?}",
         &qf[14..]
-    );
-    let home = home_q(c.model(), [0.0; 3]);
-    assert!(
-        qf[7..14]
-            .iter()
-            .zip(&home[7..14])
-            .all(|(a, b)| (a - b).abs() < 1e-9)
     );
 }
 

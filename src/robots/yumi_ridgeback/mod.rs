@@ -137,8 +137,9 @@ impl Frames {
 }
 
 /// The tool poses of the home pose in `{w}` for a robot at configuration
-/// `config`: both tool points 0.40 m in front of `yumi_body`, 0.25 m either
-/// side of its centre plane and 0.10 m above its origin, tool z axes
+/// `config`: both tool points 0.30 m in front of `yumi_body`, 0.25 m either
+/// side of its centre plane and 0.20 m above its origin (clear of a 0.72 m
+/// table top when the base stops 0.75 m from its edge), tool z axes
 /// horizontal and facing each other (left along −y, right along +y of the
 /// body), tool x axes pointing down.
 pub fn home_tool_poses(config: &crate::kinematics::Configuration, frames: &Frames) -> (Pose, Pose) {
@@ -154,8 +155,8 @@ pub fn home_tool_poses_in_body() -> (Pose, Pose) {
     let left = Mat3::from_cols(down, Vec3::X, -Vec3::Y);
     let right = Mat3::from_cols(down, -Vec3::X, Vec3::Y);
     (
-        Pose::new(left, Vec3::new(0.40, 0.25, 0.10)),
-        Pose::new(right, Vec3::new(0.40, -0.25, 0.10)),
+        Pose::new(left, Vec3::new(0.30, 0.25, 0.20)),
+        Pose::new(right, Vec3::new(0.30, -0.25, 0.20)),
     )
 }
 
@@ -169,8 +170,8 @@ pub fn home_tool_poses_in_body() -> (Pose, Pose) {
 /// this pose every self-collision pair that gets a row is at least 0.05 m
 /// apart and every joint is inside its soft limits (checked by tests).
 pub const HOME_Q: [[f64; 7]; 2] = [
-    [-1.3856, -1.1490, 1.8539, -0.6850, -0.1559, 1.7790, -0.5137],
-    [1.3605, -1.2136, -1.7180, -0.6684, 0.0345, 1.7624, 0.5710],
+    [-0.7852, -0.9521, 1.7916, 0.0713, -0.2472, 1.6236, -0.2678],
+    [0.7690, -1.0155, -1.7329, 0.0775, 0.1893, 1.6033, 0.3213],
 ];
 
 /// Number of joints of `q` outside the model's hard (URDF) position limits.
