@@ -257,9 +257,10 @@ impl Driver {
         }
     }
 
-    /// The remaining error of each active arm task and the base task to its
-    /// final target: the largest position `[m]` and angle `[rad]` errors.
-    pub fn target_errors(&self) -> (f64, f64) {
+    /// The remaining error of each active arm task (and, with `base`, of the
+    /// base task) to its final target: the largest position `[m]` and angle
+    /// `[rad]` errors.
+    pub fn target_errors(&self, base: bool) -> (f64, f64) {
         let mut pos: f64 = 0.0;
         let mut ang: f64 = 0.0;
         let mut fold = |current: Pose, target: Pose| {
@@ -278,7 +279,7 @@ impl Driver {
         if self.relative.on {
             fold(self.relative_pose(), self.relative.generator.target());
         }
-        if self.base.0 {
+        if base && self.base.0 {
             let b = self.base_pose();
             let t = self.base.1.target();
             pos = pos.max((t[0] - b[0]).hypot(t[1] - b[1]));
@@ -331,7 +332,9 @@ impl Driver {
         );
         if self.log.is_some() {
             let record = CycleRecord::new(self.t, phase, &self.q, &readings, &report, &truth, self);
-            self.log.as_mut().expect("checked above").push(record);
+            if let Some(log) = self.log.as_mut() {
+                log.push(record);
+            }
         }
         Ok(())
     }

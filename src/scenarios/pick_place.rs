@@ -317,7 +317,12 @@ impl Run<'_> {
                     .orientation_rad
                     .max((target.quat() * rel.quat().conjugate()).angle());
             }
-            let (p, a) = self.d.target_errors();
+            // A phase that moves the base is judged on the base; one that
+            // moves the arms on the arms (the base then only helps).
+            let (p, a) = self.d.target_errors(tol == BASE_TOL);
+            if std::env::var("PP_DEBUG").is_ok() && (self.d.t * 125.0).round() as i64 % 125 == 0 {
+                eprintln!("t {:.2} phase {index} err {p:.5} {a:.5}", self.d.t);
+            }
             if p < tol.0 && a < tol.1 {
                 reached = true;
                 break;
