@@ -44,7 +44,12 @@ pub struct GroundTruth {
 ///
 /// # Panics
 /// If `config` and `robot` come from different models.
-pub fn ground_truth(config: &Configuration, robot: &RobotShapes, world: &World, exclude: &[&str]) -> GroundTruth {
+pub fn ground_truth(
+    config: &Configuration,
+    robot: &RobotShapes,
+    world: &World,
+    exclude: &[&str],
+) -> GroundTruth {
     let mut placed = Vec::new();
     robot.in_world(config, &mut placed);
     let bodies: Vec<(BodyId, Shape, (Vec3, f64))> = robot

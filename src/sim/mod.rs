@@ -29,7 +29,7 @@ pub use people::{Person, SLOW_STRETCH, Walk};
 pub use raycast::{Target, ray_capsule, ray_cuboid, ray_shape};
 pub use rng::Rng;
 pub use sensing::{SensorNoise, SensorSim, TOF_HALF_ANGLE, TOF_RING_RAYS};
-pub use world::{BoxId, Obstacle, ObjectId, PersonId, World};
+pub use world::{BoxId, ObjectId, Obstacle, PersonId, World};
 
 use crate::error::{Error, Result};
 

@@ -26,7 +26,10 @@ fn invalid(name: &str, reason: impl Into<String>) -> Error {
 fn unit_2d(v: [f64; 2], name: &str) -> Result<[f64; 2]> {
     let n = v[0].hypot(v[1]);
     if !(n.is_finite() && n > 0.0) {
-        return Err(invalid(name, format!("must be a finite non-zero vector, got {v:?}")));
+        return Err(invalid(
+            name,
+            format!("must be a finite non-zero vector, got {v:?}"),
+        ));
     }
     Ok([v[0] / n, v[1] / n])
 }
@@ -49,14 +52,22 @@ impl Walk {
         if speeds.len() + 1 != points.len() {
             return Err(invalid(
                 "speeds",
-                format!("need one per segment ({}), got {}", points.len() - 1, speeds.len()),
+                format!(
+                    "need one per segment ({}), got {}",
+                    points.len() - 1,
+                    speeds.len()
+                ),
             ));
         }
         if let Some(s) = speeds.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
             return Err(invalid("speeds", format!("must be finite and positive, got {s}")));
         }
         let pauses = vec![0.0; points.len()];
-        Ok(Walk { points, speeds, pauses })
+        Ok(Walk {
+            points,
+            speeds,
+            pauses,
+        })
     }
 
     /// Standing still at `at` (one waypoint, no segment).
@@ -77,7 +88,11 @@ impl Walk {
         if pauses.len() != self.points.len() {
             return Err(invalid(
                 "pauses",
-                format!("need one per waypoint ({}), got {}", self.points.len(), pauses.len()),
+                format!(
+                    "need one per waypoint ({}), got {}",
+                    self.points.len(),
+                    pauses.len()
+                ),
             ));
         }
         if let Some(p) = pauses.iter().find(|p| !(p.is_finite() && **p >= 0.0)) {
@@ -222,7 +237,10 @@ impl Person {
     /// [`Error::InvalidParameter`] unless `0 < radius` and `2 radius ≤ height`.
     pub fn with_size(mut self, radius: f64, height: f64) -> Result<Person> {
         if !(radius.is_finite() && height.is_finite() && radius > 0.0 && 2.0 * radius <= height) {
-            return Err(invalid("radius, height", format!("need 0 < 2·{radius} ≤ {height}")));
+            return Err(invalid(
+                "radius, height",
+                format!("need 0 < 2·{radius} ≤ {height}"),
+            ));
         }
         self.radius = radius;
         self.height = height;
@@ -270,7 +288,10 @@ impl Person {
                 Phase::Waiting | Phase::Finished => return,
                 Phase::Pausing { at, left: rest } => {
                     if rest > left {
-                        self.phase = Phase::Pausing { at, left: rest - left };
+                        self.phase = Phase::Pausing {
+                            at,
+                            left: rest - left,
+                        };
                         return;
                     }
                     left -= rest;

@@ -219,7 +219,11 @@ mod tests {
 
     #[test]
     fn hand_worked_box_and_capsule_hits() {
-        let b = Cuboid::new(Pose::from_translation(Vec3::new(2.0, 0.0, 0.0)), Vec3::new(0.5, 1.0, 1.0)).unwrap();
+        let b = Cuboid::new(
+            Pose::from_translation(Vec3::new(2.0, 0.0, 0.0)),
+            Vec3::new(0.5, 1.0, 1.0),
+        )
+        .unwrap();
         assert_eq!(ray_cuboid(Vec3::ZERO, Vec3::X, &b, 10.0), Some(1.5));
         assert_eq!(ray_cuboid(Vec3::ZERO, Vec3::X, &b, 1.4), None);
         assert_eq!(ray_cuboid(Vec3::ZERO, -Vec3::X, &b, 10.0), None);

@@ -150,7 +150,10 @@ impl SensorSim {
         let mut sim = SensorSim {
             sensors: Vec::with_capacity(suite.sensors.len()),
             beams: Vec::with_capacity(suite.beams.len()),
-            ignored: ignore_for_lidar.into_iter().map(|b| (SensorKind::Lidar, b)).collect(),
+            ignored: ignore_for_lidar
+                .into_iter()
+                .map(|b| (SensorKind::Lidar, b))
+                .collect(),
             noise,
             rng: Rng::new(noise.seed),
             held: vec![f64::INFINITY; suite.beams.len()],
@@ -248,10 +251,13 @@ impl SensorSim {
     /// [`Error::InvalidParameter`] for a sensor index out of range.
     pub fn freeze(&mut self, sensor: usize, frozen: bool) -> Result<()> {
         let n = self.sensors.len();
-        let s = self.sensors.get_mut(sensor).ok_or_else(|| Error::InvalidParameter {
-            name: "sensor".into(),
-            reason: format!("index {sensor} out of range ({n} sensors)"),
-        })?;
+        let s = self
+            .sensors
+            .get_mut(sensor)
+            .ok_or_else(|| Error::InvalidParameter {
+                name: "sensor".into(),
+                reason: format!("index {sensor} out of range ({n} sensors)"),
+            })?;
         s.frozen = frozen;
         Ok(())
     }
@@ -367,7 +373,11 @@ impl SensorSim {
                     }
                 }
             }
-            let mut value = if hit && best < beam.range { best } else { f64::INFINITY };
+            let mut value = if hit && best < beam.range {
+                best
+            } else {
+                f64::INFINITY
+            };
             if value.is_finite() && sigma > 0.0 {
                 value = (value + sigma * self.rng.gaussian()).max(0.0);
                 if value >= beam.range {

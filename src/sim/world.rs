@@ -153,7 +153,11 @@ impl World {
     }
 
     fn obstacle_names(&self) -> impl Iterator<Item = (Obstacle, &str)> + '_ {
-        let boxes = self.boxes.iter().enumerate().map(|(i, b)| (Obstacle::Box(BoxId(i)), b.0.as_str()));
+        let boxes = self
+            .boxes
+            .iter()
+            .enumerate()
+            .map(|(i, b)| (Obstacle::Box(BoxId(i)), b.0.as_str()));
         let objects = self
             .objects
             .iter()
