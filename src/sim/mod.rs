@@ -17,6 +17,7 @@
 //! The simulator sits above the robot model and the constraints; nothing
 //! below imports it (the constraints take readings, never the world).
 
+mod beams;
 mod ground_truth;
 mod people;
 pub mod raycast;

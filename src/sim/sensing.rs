@@ -1,35 +1,13 @@
-//! Simulated distance sensors: fills [`Readings`] for a [`SensorSuite`] by
-//! casting rays into the [`World`] and at the robot's own bodies.
-//!
-//! - Every sensor updates on its own period ([`Sensor::period`]: 40 ms for
-//!   the time-of-flight sensors, 25 ms for the lidars) on a fixed schedule
-//!   (due times `t₀ + k·period`, taken at the first call after each); its
-//!   readings are held in between and `age` counts the time since its last
-//!   update.
-//! - A time-of-flight beam is a narrow cone: the axis ray and a ring of
-//!   [`TOF_RING_RAYS`] rays at [`TOF_HALF_ANGLE`] (25° full angle); it
-//!   reports the nearest hit, measured along the ray that hit.
-//! - A lidar beam is one ray.
-//! - Rays see the world (static boxes, objects present, people) and the
-//!   robot's active bodies in `{w}`, except the bodies ignored for the
-//!   sensor's kind (the lidars look out through a clear slot in the
-//!   chassis). A ray starting inside a shape ignores it (see
-//!   [`super::raycast`]).
-//! - Readings at or beyond a beam's range are `+∞` (nothing seen).
-//!
-//! Speed: the shapes are placed in `{w}` once per call and only if some
-//! sensor is due; each sensor first keeps the shapes whose bounding sphere
-//! is within its range of its origin (and, for a lidar, cuts its scan
-//! plane), then every ray tests only those, with a bounding-sphere early out
-//! and the nearest hit so far as its range.
+//! Simulated distance sensors: [`SensorSim`].
 
 use crate::constraints::{BodyId, RobotShapes};
 use crate::error::{Error, Result};
 use crate::geometry::Shape;
 use crate::kinematics::{Configuration, FrameId};
 use crate::sensors::{Readings, SensorKind, SensorSuite};
-use crate::spatial::{Mat3, Vec3};
+use crate::spatial::Vec3;
 
+use super::beams::{Fan, cone, in_cone};
 use super::raycast::Target;
 use super::rng::Rng;
 use super::world::World;
@@ -73,8 +51,10 @@ struct SimSensor {
     beams: std::ops::Range<usize>,
     /// Frame and origin shared by all beams, if they share one.
     common: Option<(FrameId, Vec3)>,
-    /// Normal of the plane holding all rays (in the frame), for a lidar.
-    plane: Option<Vec3>,
+    /// The rays as a sorted planar fan, for a lidar.
+    fan: Option<Fan>,
+    /// Half angle of each beam's cone of rays `[rad]` (0 for one ray).
+    half_angle: f64,
     max_range: f64,
     next_due: Option<f64>,
     last_update: Option<f64>,
@@ -90,7 +70,32 @@ struct SimBeam {
     rays: Vec<Vec3>,
 }
 
-/// Simulates a [`SensorSuite`]; see the [module docs](self).
+/// Simulates a [`SensorSuite`]: fills [`Readings`] by casting rays into
+/// the [`World`] and at the robot's own bodies.
+///
+/// - Every sensor updates on its own period ([`Sensor::period`](crate::sensors::Sensor::period): 40 ms for
+///   the time-of-flight sensors, 25 ms for the lidars) on a fixed schedule
+///   (due times `t₀ + k·period`, taken at the first call after each); its
+///   readings are held in between and `age` counts the time since its last
+///   update.
+/// - A time-of-flight beam is a narrow cone: the axis ray and a ring of
+///   [`TOF_RING_RAYS`] rays at [`TOF_HALF_ANGLE`] (25° full angle); it
+///   reports the nearest hit, measured along the ray that hit.
+/// - A lidar beam is one ray.
+/// - Rays see the world (static boxes, objects present, people) and the
+///   robot's active bodies in `{w}`, except the bodies ignored for the
+///   sensor's kind (the lidars look out through a clear slot in the
+///   chassis). A ray starting inside a shape ignores it (see
+///   [`raycast`](super::raycast)).
+/// - Readings at or beyond a beam's range are `+∞` (nothing seen).
+///
+/// Speed: the shapes are placed in `{w}` once per call and only if some
+/// sensor is due. Each sensor first keeps the shapes whose bounding sphere
+/// is within its range of its origin, cuts a lidar's scan plane, or meets a
+/// time-of-flight beam's cone. A lidar's rays form a sorted planar fan, so
+/// each shape is tested only against the rays inside its angular window
+/// (found by binary search); every test has a bounding-sphere early out
+/// and the nearest hit so far as its range.
 #[derive(Clone, Debug)]
 pub struct SensorSim {
     sensors: Vec<SimSensor>,
@@ -104,25 +109,7 @@ pub struct SensorSim {
     placed: Vec<Shape>,
     targets: Vec<(Option<BodyId>, Target)>,
     candidates: Vec<usize>,
-}
-
-/// Two unit vectors completing the unit `d` to an orthonormal basis.
-fn perpendiculars(d: Vec3) -> (Vec3, Vec3) {
-    let helper = if d.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
-    let u = d.cross(helper).try_normalize().unwrap_or(Vec3::Y);
-    (u, d.cross(u))
-}
-
-/// The normal of a plane holding every direction, if there is one and the
-/// directions span it.
-fn common_plane(dirs: impl Iterator<Item = Vec3> + Clone) -> Option<Vec3> {
-    let first = dirs.clone().next()?;
-    let normal = dirs
-        .clone()
-        .map(|d| first.cross(d))
-        .max_by(|a, b| a.norm_squared().total_cmp(&b.norm_squared()))?
-        .try_normalize()?;
-    dirs.clone().all(|d| normal.dot(d).abs() < 1e-9).then_some(normal)
+    dirs: Vec<Vec3>,
 }
 
 impl SensorSim {
@@ -162,6 +149,7 @@ impl SensorSim {
             placed: Vec::new(),
             targets: Vec::new(),
             candidates: Vec::new(),
+            dirs: Vec::new(),
         };
         for s in &suite.sensors {
             let beams = &suite.beams[s.beams.clone()];
@@ -169,16 +157,18 @@ impl SensorSim {
             let common = first
                 .filter(|f| beams.iter().all(|b| b.frame == f.frame && b.origin == f.origin))
                 .map(|f| (f.frame, f.origin));
-            let plane = match s.kind {
-                SensorKind::Lidar => common.and_then(|_| common_plane(beams.iter().map(|b| b.direction))),
-                SensorKind::TimeOfFlight => None,
+            let dirs: Vec<Vec3> = beams.iter().map(|b| b.direction).collect();
+            let (fan, half_angle) = match s.kind {
+                SensorKind::Lidar => (common.and_then(|_| Fan::new(&dirs)), 0.0),
+                SensorKind::TimeOfFlight => (None, TOF_HALF_ANGLE),
             };
             sim.sensors.push(SimSensor {
                 kind: s.kind,
                 period: s.period,
                 beams: s.beams.clone(),
                 common,
-                plane,
+                fan,
+                half_angle,
                 max_range: beams.iter().map(|b| b.range).fold(0.0, f64::max),
                 next_due: None,
                 last_update: None,
@@ -221,7 +211,12 @@ impl SensorSim {
                 reason: format!("must be in [0, π/2), got {half_angle}"),
             });
         }
-        for s in self.sensors.iter().filter(|s| s.kind == SensorKind::TimeOfFlight) {
+        for s in self
+            .sensors
+            .iter_mut()
+            .filter(|s| s.kind == SensorKind::TimeOfFlight)
+        {
+            s.half_angle = half_angle;
             for b in &mut self.beams[s.beams.clone()] {
                 b.rays = cone(b.rays[0], half_angle, ring);
             }
@@ -332,55 +327,81 @@ impl SensorSim {
     fn update_sensor(&mut self, k: usize, config: &Configuration) {
         let s = &self.sensors[k];
         let kind = s.kind;
-        // Keep the targets this sensor can see at all.
+        // Keep the targets this sensor can see at all: within range of its
+        // origin, crossing a lidar's plane, inside a single beam's cone.
         self.candidates.clear();
-        let origin_plane = s.common.map(|(frame, origin)| {
-            let pose = config.world_from(frame);
-            (
-                pose.transform_point(origin),
-                s.plane.map(|n| pose.transform_vector(n)),
-            )
-        });
+        let placed = s.common.map(|(frame, origin)| (config.world_from(frame), origin));
+        let origin = placed.map(|(pose, origin)| pose.transform_point(origin));
+        let normal = placed.and_then(|(pose, _)| s.fan.as_ref().map(|f| pose.rotation * f.normal()));
+        let axis = match (placed, s.beams.len()) {
+            (Some((pose, _)), 1) => Some(pose.rotation * self.beams[s.beams.start].rays[0]),
+            _ => None,
+        };
         for (j, (owner, target)) in self.targets.iter().enumerate() {
             if owner.is_some_and(|b| self.ignored.contains(&(kind, b))) {
                 continue;
             }
-            if let Some((o, plane)) = origin_plane {
+            if let Some(o) = origin {
                 let (c, r) = target.bounding_sphere();
                 let w = c - o;
-                if w.norm() - r > s.max_range || plane.is_some_and(|n| n.dot(w).abs() > r) {
+                if w.norm() - r > s.max_range
+                    || normal.is_some_and(|n| n.dot(w).abs() > r)
+                    || axis.is_some_and(|a| !in_cone(o, a, s.half_angle, c, r))
+                {
                     continue;
                 }
             }
             self.candidates.push(j);
         }
+        let beams = s.beams.clone();
+        for i in beams.clone() {
+            self.held[i] = self.beams[i].range;
+        }
+        if let (Some(fan), Some((pose, _)), Some(o)) = (&s.fan, placed, origin) {
+            self.dirs.clear();
+            self.dirs.extend(
+                self.beams[beams.clone()]
+                    .iter()
+                    .map(|b| pose.rotation * b.rays[0]),
+            );
+            let best = &mut self.held[beams.clone()];
+            fan.cast(
+                o,
+                &pose.rotation,
+                &self.dirs,
+                &self.targets,
+                &self.candidates,
+                best,
+            );
+        } else {
+            for i in beams.clone() {
+                let beam = &self.beams[i];
+                let pose = config.world_from(beam.frame);
+                let o = pose.transform_point(beam.origin);
+                let mut best = beam.range;
+                for &ray in &beam.rays {
+                    let d = pose.rotation * ray;
+                    for &j in &self.candidates {
+                        if let Some(t) = self.targets[j].1.cast(o, d, best) {
+                            best = t;
+                        }
+                    }
+                }
+                self.held[i] = best;
+            }
+        }
         let sigma = match kind {
             SensorKind::Lidar => self.noise.lidar_sigma,
             SensorKind::TimeOfFlight => self.noise.tof_sigma,
         };
-        for i in s.beams.clone() {
-            let beam = &self.beams[i];
-            let pose = config.world_from(beam.frame);
-            let o = pose.transform_point(beam.origin);
-            let mut best = beam.range;
-            let mut hit = false;
-            for &ray in &beam.rays {
-                let d = pose.rotation * ray;
-                for &j in &self.candidates {
-                    if let Some(t) = self.targets[j].1.cast(o, d, best) {
-                        best = t;
-                        hit = true;
-                    }
-                }
-            }
-            let mut value = if hit && best < beam.range {
-                best
-            } else {
-                f64::INFINITY
-            };
-            if value.is_finite() && sigma > 0.0 {
+        for i in beams {
+            let range = self.beams[i].range;
+            let mut value = self.held[i];
+            if value >= range {
+                value = f64::INFINITY;
+            } else if sigma > 0.0 {
                 value = (value + sigma * self.rng.gaussian()).max(0.0);
-                if value >= beam.range {
+                if value >= range {
                     value = f64::INFINITY;
                 }
             }
@@ -392,15 +413,22 @@ impl SensorSim {
     }
 }
 
-/// The axis `d` and `ring` rays at `half_angle` around it.
-fn cone(d: Vec3, half_angle: f64, ring: usize) -> Vec<Vec3> {
-    let (u, w) = perpendiculars(d);
-    let basis = Mat3::from_cols(u, w, d);
-    let mut rays = vec![d];
-    let (s, c) = half_angle.sin_cos();
-    for k in 0..ring {
-        let phi = std::f64::consts::TAU * k as f64 / ring as f64;
-        rays.push(basis * Vec3::new(s * phi.cos(), s * phi.sin(), c));
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robots::yumi_ridgeback::{robot_shapes, sensor_suite, whole_body};
+
+    #[test]
+    fn the_yumi_lidars_are_cast_as_fans_and_its_cones_one_by_one() {
+        let model = whole_body().unwrap();
+        let (_, bodies) = robot_shapes(&model).unwrap();
+        let suite = sensor_suite(&model).unwrap();
+        let sim = SensorSim::new(&suite, vec![bodies.chassis], SensorNoise::default()).unwrap();
+        for (s, ours) in suite.sensors.iter().zip(&sim.sensors) {
+            assert_eq!(ours.fan.is_some(), s.kind == SensorKind::Lidar, "{}", s.name);
+        }
+        let rays: Vec<usize> = sim.beams.iter().map(|b| b.rays.len()).collect();
+        assert_eq!(rays.iter().filter(|&&n| n == 1 + TOF_RING_RAYS).count(), 16);
+        assert_eq!(rays.iter().sum::<usize>(), 2 * 1081 + 16 * 7);
     }
-    rays
 }
