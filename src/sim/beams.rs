@@ -151,6 +151,11 @@ mod tests {
             let c = Capsule::new(Vec3::new(x, y, -1.0), Vec3::new(x, y, 1.0), 0.1 + 0.05 * k as f64).unwrap();
             targets.push((None, Target::new(&Shape::Capsule(c))));
         }
+        // Balls are their own bounding spheres: the windows must be exact.
+        for (x, y, z) in [(2.0, 0.3, 0.0), (-0.2, 1.5, 0.1), (-1.4, -1.45, -0.2)] {
+            let ball = Capsule::new(Vec3::new(x, y, z), Vec3::new(x, y, z), 0.3).unwrap();
+            targets.push((None, Target::new(&Shape::Capsule(ball))));
+        }
         let candidates: Vec<usize> = (0..targets.len()).collect();
         let mut best = vec![10.0; dirs.len()];
         fan.cast(

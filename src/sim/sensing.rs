@@ -431,4 +431,36 @@ mod tests {
         assert_eq!(rays.iter().filter(|&&n| n == 1 + TOF_RING_RAYS).count(), 16);
         assert_eq!(rays.iter().sum::<usize>(), 2 * 1081 + 16 * 7);
     }
+
+    #[test]
+    fn fans_and_culling_read_what_casting_every_ray_at_everything_reads() {
+        use crate::geometry::Cuboid;
+        use crate::sim::{Person, Walk};
+        use crate::spatial::Pose;
+        let model = whole_body().unwrap();
+        let (robot, bodies) = robot_shapes(&model).unwrap();
+        let suite = sensor_suite(&model).unwrap();
+        let aabb = |min: [f64; 3], max: [f64; 3]| {
+            Cuboid::from_corners(Pose::IDENTITY, Vec3::from_array(min), Vec3::from_array(max)).unwrap()
+        };
+        let mut world = World::new();
+        world.add_box("table", aabb([1.2, -0.5, 0.0], [1.8, 0.5, 0.72]));
+        world.add_box("shelf", aabb([-0.3, 0.6, 0.0], [0.3, 1.0, 1.8]));
+        world.add_box("low", aabb([-1.5, -1.5, 0.0], [1.5, -1.2, 0.2]));
+        world.add_person("p", Person::new(Walk::standing([-1.0, -0.5]).unwrap()));
+        let mut q = vec![0.3; model.dof()];
+        q[model.base()][2] = 0.7;
+        let config = model.configure(&q).unwrap();
+        let mut fast = SensorSim::new(&suite, vec![bodies.chassis], SensorNoise::default()).unwrap();
+        let mut slow = fast.clone();
+        for s in &mut slow.sensors {
+            s.fan = None;
+            s.common = None;
+        }
+        let a = fast.sense(0.0, &config, &robot, &world).clone();
+        let b = slow.sense(0.0, &config, &robot, &world);
+        assert_eq!(&a, b);
+        let seen = a.distances.iter().filter(|d| d.is_finite()).count();
+        assert!(seen > 500, "only {seen} beams see something");
+    }
 }
