@@ -17,6 +17,7 @@
 //! The simulator sits above the robot model and the constraints; nothing
 //! below imports it (the constraints take readings, never the world).
 
+mod beams;
 mod ground_truth;
 mod people;
 pub mod raycast;
@@ -29,7 +30,7 @@ pub use people::{Person, SLOW_STRETCH, Walk};
 pub use raycast::{Target, ray_capsule, ray_cuboid, ray_shape};
 pub use rng::Rng;
 pub use sensing::{SensorNoise, SensorSim, TOF_HALF_ANGLE, TOF_RING_RAYS};
-pub use world::{BoxId, Obstacle, ObjectId, PersonId, World};
+pub use world::{BoxId, ObjectId, Obstacle, PersonId, World};
 
 use crate::error::{Error, Result};
 
