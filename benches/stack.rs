@@ -4,91 +4,57 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use taskstack::stack::{Problem, ProblemLevel, Row, SolveOptions};
+use taskstack::stack::{Method, SolveOptions};
 
-/// SplitMix64: a tiny seeded generator, so the bench needs no extra crate.
-struct Rng(u64);
+#[path = "common/paper_shaped.rs"]
+mod paper_shaped;
+use paper_shaped::paper_shaped;
 
-impl Rng {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
-    fn vector(&mut self, n: usize, scale: f64) -> Vec<f64> {
-        (0..n).map(|_| self.range(-scale, scale)).collect()
-    }
-}
-
-/// The paper-shaped stack with `m` inequality rows, seeded.
-pub fn paper_shaped(m: usize, seed: u64) -> Problem {
-    let n = 17;
-    let mut rng = Rng(seed);
-    let unit = |j: usize| {
-        (0..n)
-            .map(|k| if k == j { 1.0 } else { 0.0 })
-            .collect::<Vec<f64>>()
-    };
-    let limits = (0..n)
-        .map(|j| {
-            let v = rng.range(1.0, 3.0);
-            Row::new(unit(j), -v, v)
-        })
-        .collect();
-    // Obstacle-like dampers n·J·q̇ ≥ −ε(d − d_s): mostly far (slack at 0),
-    // a few inside their safety distance (violated at q̇ = 0).
-    let dampers = (0..m)
-        .map(|_| {
-            let a = rng.vector(n, 1.0);
-            let margin = if rng.next_f64() < 0.03 {
-                rng.range(-0.05, 0.0)
-            } else {
-                rng.range(0.05, 2.0)
-            };
-            Row::new(a, -margin, f64::INFINITY)
-        })
-        .collect();
-    let mut equalities = |rows: usize| -> Vec<Row> {
-        (0..rows)
-            .map(|_| {
-                let b = rng.range(-0.5, 0.5);
-                Row::new(rng.vector(n, 1.0), b, b)
-            })
-            .collect()
-    };
-    let (relative, global, mobile) = (equalities(6), equalities(12), equalities(3));
-    let level = |name: &str, rows| ProblemLevel {
-        name: name.into(),
-        rows,
-    };
-    Problem {
-        n,
-        weights: None,
-        levels: vec![
-            level("joint limits", limits),
-            level("collision", dampers),
-            level("relative", relative),
-            level("global", global),
-            level("mobile", mobile),
-        ],
-    }
+/// Largest difference between two answers, relative with a floor of 1, over
+/// q̇ and every level's slack norm.
+fn difference(a: &taskstack::stack::Solution, b: &taskstack::stack::Solution) -> f64 {
+    let rel = |x: f64, y: f64| (x - y).abs() / (1.0 + x.abs().max(y.abs()));
+    let q = a.qdot.iter().zip(&b.qdot).map(|(x, y)| rel(*x, *y));
+    let s = a
+        .levels
+        .iter()
+        .zip(&b.levels)
+        .map(|(x, y)| rel(x.slack_norm, y.slack_norm));
+    q.chain(s).fold(0.0, f64::max)
 }
 
 fn full_solve(c: &mut Criterion) {
     let mut group = c.benchmark_group("stack_solve");
     group.sample_size(20);
+    let fast = SolveOptions::default().with_method(Method::ActiveSet);
+    let reference = SolveOptions::default().with_method(Method::Clarabel);
     for m in [20, 100, 500, 2178] {
         let problem = paper_shaped(m, 7);
-        let opts = SolveOptions::default();
-        let s = problem.solve(&opts).expect("the synthetic problem is valid");
-        assert!(s.complete, "m = {m}: {:?}", s.levels);
+        let a = problem.solve(&fast).expect("the synthetic problem is valid");
+        let r = problem.solve(&reference).expect("the synthetic problem is valid");
+        assert!(
+            a.complete && r.complete,
+            "m = {m}: {:?} / {:?}",
+            a.levels,
+            r.levels
+        );
+        assert!(
+            a.levels.iter().all(|l| l.method == Method::ActiveSet),
+            "m = {m}: the active-set path fell back: {:?}",
+            a.levels
+        );
+        // The cascade's widening δ moves its answer by about δ·(conditioning):
+        // tests/fast_path.rs compares the two paths properly.
+        let diff = difference(&a, &r);
+        assert!(diff < 1e-5, "m = {m}: the two paths differ by {diff:e}");
+        group.bench_with_input(BenchmarkId::new("active_set", m), &problem, |b, p| {
+            b.iter(|| black_box(p.solve(&fast).unwrap()))
+        });
+        if m == 2178 {
+            group.sample_size(10);
+        }
         group.bench_with_input(BenchmarkId::new("clarabel_cascade", m), &problem, |b, p| {
-            b.iter(|| black_box(p.solve(&opts).unwrap()))
+            b.iter(|| black_box(p.solve(&reference).unwrap()))
         });
     }
     group.finish();

@@ -1,8 +1,10 @@
 //! Solves a dumped stack problem and prints the answer as JSON.
 //!
 //! ```text
-//! cargo run --release --example solve_stack -- PROBLEM.json [--deadline-us N] [--repeat N]
+//! cargo run --release --example solve_stack -- PROBLEM.json [--deadline-us N] [--repeat N] [--method active-set|clarabel] [--delta D]
 //! ```
+//!
+//! `--repeat N` times N independent cold solves of the same problem.
 //!
 //! On bad input it exits with status 1 and one line on stderr that names the
 //! file and what is wrong.
@@ -11,18 +13,24 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use serde_json::json;
-use taskstack::stack::{Problem, SolveOptions};
+use taskstack::stack::{Method, Problem, SolveOptions};
 
 struct Args {
     path: String,
     deadline_us: Option<u64>,
     repeat: usize,
+    method: Method,
+    delta: Option<f64>,
 }
+
+const USAGE: &str = "usage: solve_stack PROBLEM.json [--deadline-us N] [--repeat N] [--method active-set|clarabel] [--delta D]";
 
 fn parse_args() -> Result<Args, String> {
     let mut path = None;
     let mut deadline_us = None;
     let mut repeat = 1;
+    let mut method = Method::default();
+    let mut delta = None;
     let mut it = std::env::args().skip(1);
     while let Some(arg) = it.next() {
         let mut value = |flag: &str| it.next().ok_or_else(|| format!("{flag} needs a value"));
@@ -43,27 +51,48 @@ fn parse_args() -> Result<Args, String> {
                     return Err("--repeat must be at least 1".into());
                 }
             }
-            "-h" | "--help" => {
-                return Err("usage: solve_stack PROBLEM.json [--deadline-us N] [--repeat N]".into());
+            "--method" => {
+                method = match value("--method")?.as_str() {
+                    "active-set" => Method::ActiveSet,
+                    "clarabel" => Method::Clarabel,
+                    other => return Err(format!("--method: `{other}` is not active-set or clarabel")),
+                };
             }
+            "--delta" => {
+                let v = value("--delta")?;
+                delta = Some(
+                    v.parse::<f64>()
+                        .ok()
+                        .filter(|d| d.is_finite() && *d >= 0.0)
+                        .ok_or_else(|| format!("--delta: `{v}` is not a nonnegative number"))?,
+                );
+            }
+            "-h" | "--help" => return Err(USAGE.into()),
             other if other.starts_with("--") => return Err(format!("unknown option `{other}`")),
             other if path.is_none() => path = Some(other.to_string()),
             other => return Err(format!("unexpected argument `{other}`")),
         }
     }
-    let path = path.ok_or("usage: solve_stack PROBLEM.json [--deadline-us N] [--repeat N]")?;
+    let path = path.ok_or(USAGE)?;
     Ok(Args {
         path,
         deadline_us,
         repeat,
+        method,
+        delta,
     })
 }
 
-fn options(deadline_us: Option<u64>) -> SolveOptions {
-    match deadline_us {
+fn options(args: &Args) -> SolveOptions {
+    let mut opts = match args.deadline_us {
         Some(us) => SolveOptions::within(Duration::from_micros(us)),
         None => SolveOptions::default(),
     }
+    .with_method(args.method);
+    if let Some(delta) = args.delta {
+        opts.delta = delta;
+    }
+    opts
 }
 
 fn run() -> Result<serde_json::Value, String> {
@@ -75,7 +104,7 @@ fn run() -> Result<serde_json::Value, String> {
     let mut times = Vec::with_capacity(args.repeat);
     let mut solution = None;
     for _ in 0..args.repeat {
-        let opts = options(args.deadline_us);
+        let opts = options(&args);
         let t0 = Instant::now();
         let s = problem.solve(&opts).map_err(|e| format!("{}: {e}", args.path))?;
         times.push(t0.elapsed().as_secs_f64() * 1e6);

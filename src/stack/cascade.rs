@@ -30,7 +30,7 @@ use clarabel::solver::{
 };
 
 use super::rows::{Rows, violation};
-use super::solution::{LevelReport, LevelStatus, Solution, SolveOptions};
+use super::solution::{LevelReport, LevelStatus, Method, Solution, SolveOptions};
 
 /// One level handed to the solver: a name for the report and its rows.
 pub(crate) struct LevelInput<'a> {
@@ -75,6 +75,7 @@ pub(crate) fn solve_levels(
             status: LevelStatus::NotReached,
             iterations: 0,
             time_us: 0.0,
+            method: Method::Clarabel,
         };
         let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
         if stopped || out_of_time {

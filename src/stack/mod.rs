@@ -10,7 +10,10 @@
 //! answer is unique, so two correct implementations agree number for
 //! number.
 
+mod active_set;
+mod backend;
 mod cascade;
+mod dense;
 mod problem;
 mod rows;
 mod solution;
@@ -19,5 +22,5 @@ mod stack;
 
 pub use problem::{Problem, ProblemLevel, Row};
 pub use rows::{RowRef, Rows};
-pub use solution::{LevelReport, LevelStatus, Solution, SolveOptions};
+pub use solution::{LevelReport, LevelStatus, Method, Solution, SolveOptions};
 pub use stack::{Constraint, Handle, LevelId, Stack, Task, TaskRows};

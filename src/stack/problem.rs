@@ -14,7 +14,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::cascade::{LevelInput, solve_levels};
+use super::active_set::Workspace;
+use super::backend::solve_levels;
+use super::cascade::LevelInput;
 use super::rows::Rows;
 use super::solution::{Solution, SolveOptions};
 use crate::error::{Error, Result};
@@ -134,7 +136,7 @@ impl Problem {
         Ok(())
     }
 
-    fn level_rows(&self, level: &ProblemLevel) -> Rows {
+    pub(crate) fn level_rows(&self, level: &ProblemLevel) -> Rows {
         let mut rows = Rows::new(self.n);
         for row in &level.rows {
             let (lo, hi) = row.bounds();
@@ -170,7 +172,13 @@ impl Problem {
                 &ones
             }
         };
-        Ok(solve_levels(self.n, weights, &inputs, options))
+        Ok(solve_levels(
+            self.n,
+            weights,
+            &inputs,
+            options,
+            &mut Workspace::new(),
+        ))
     }
 }
 

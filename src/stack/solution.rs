@@ -17,8 +17,27 @@ pub struct SolveOptions {
     /// level. It keeps the fixed problem numerically feasible for the
     /// interior-point solver. Default: `1e-7`.
     pub delta: f64,
-    /// Interior-point iteration limit per level. Default: `200`.
+    /// Interior-point iteration limit per level of the Clarabel cascade.
+    /// Default: `200`.
     pub max_iterations: u32,
+    /// Which solver solves the levels. Default: [`Method::ActiveSet`].
+    pub method: Method,
+}
+
+/// The solver behind a solve, or behind one level of it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// The dense hierarchical active-set solver: exact (no widening δ), for
+    /// stacks of up to 128 variables. A solve that it cannot finish (a level
+    /// that does not converge within its iteration limit, a number turning
+    /// non-finite, or more variables) is redone whole by the Clarabel
+    /// cascade, and its levels then report [`Method::Clarabel`].
+    #[default]
+    ActiveSet,
+    /// The reference cascade: one Clarabel interior-point QP per level, the
+    /// earlier rows widened by δ (see [`SolveOptions::delta`]).
+    Clarabel,
 }
 
 impl Default for SolveOptions {
@@ -27,6 +46,7 @@ impl Default for SolveOptions {
             deadline: None,
             delta: 1e-7,
             max_iterations: 200,
+            method: Method::ActiveSet,
         }
     }
 }
@@ -39,6 +59,11 @@ impl SolveOptions {
             deadline: Some(Instant::now() + budget),
             ..Default::default()
         }
+    }
+    /// These options with the solver `method`.
+    pub fn with_method(mut self, method: Method) -> Self {
+        self.method = method;
+        self
     }
     /// These options with the deadline `at`.
     pub fn with_deadline(mut self, at: Instant) -> Self {
@@ -84,10 +109,14 @@ pub struct LevelReport {
     pub slack_norm: f64,
     /// How the level ended.
     pub status: LevelStatus,
-    /// Solver iterations spent on this level (0 if no QP was needed).
+    /// Solver iterations spent on this level (0 if no QP was needed):
+    /// interior-point iterations, or active-set iterations.
     pub iterations: u32,
     /// Wall time spent on this level `[µs]`.
     pub time_us: f64,
+    /// The solver that handled this level.
+    #[serde(default)]
+    pub method: Method,
 }
 
 /// The answer of a solve.

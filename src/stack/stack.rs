@@ -3,7 +3,9 @@
 use std::any::Any;
 use std::marker::PhantomData;
 
-use super::cascade::{LevelInput, solve_levels};
+use super::active_set::Workspace;
+use super::backend::solve_levels;
+use super::cascade::LevelInput;
 use super::problem::{Problem, ProblemLevel, Row, validate_weights};
 use super::rows::Rows;
 use super::solution::{Solution, SolveOptions};
@@ -132,6 +134,7 @@ pub struct Stack<C> {
     weights: Vec<f64>,
     levels: Vec<Level<C>>,
     scratch: TaskScratch,
+    workspace: Workspace,
 }
 
 #[derive(Default)]
@@ -158,6 +161,7 @@ impl<C: 'static> Stack<C> {
             weights: vec![1.0; n],
             levels: Vec::new(),
             scratch: TaskScratch::default(),
+            workspace: Workspace::new(),
         })
     }
 
@@ -379,7 +383,13 @@ impl<C: 'static> Stack<C> {
                 rows: &l.rows,
             })
             .collect();
-        Ok(solve_levels(self.n, &self.weights, &inputs, options))
+        Ok(solve_levels(
+            self.n,
+            &self.weights,
+            &inputs,
+            options,
+            &mut self.workspace,
+        ))
     }
 
     /// Assembles the rows for `ctx` into a serialisable [`Problem`], to dump

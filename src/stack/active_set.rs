@@ -1,0 +1,977 @@
+//! The dense hierarchical active-set solver (DESIGN §2, exact form).
+//!
+//! Level k minimises the convex, continuously differentiable, piecewise
+//! quadratic `f(q̇) = ½ Σᵢ dist(aᵢ·q̇, [loᵢ, hiᵢ])²` of its own rows over the
+//! set that keeps every earlier level at its optimum. That set is described
+//! exactly, without the widening δ of the interior-point cascade:
+//! - rows *pinned* by earlier levels — equalities, and inequalities violated
+//!   at their level's optimum — hold their optimal value `r*` (their optimal
+//!   residual is unique). They are eliminated: `q̇ = q̇₀ + Z y` with `Z` an
+//!   orthonormal basis of the directions they leave free. A level with no
+//!   free direction left needs no solve;
+//! - every other earlier row is a hard inequality
+//!   `min(lo, r*) ≤ a·q̇ ≤ max(hi, r*)` (its bounds, or a band that includes
+//!   a value violated by no more than the pinning tolerance).
+//!
+//! Each level is solved by a primal active-set method on the hard
+//! inequalities (a working set of rows held at a bound, with Lagrange
+//! multiplier tests for dropping one), combined with a Newton step on the
+//! level's own piecewise quadratic: the rows currently violated form a
+//! least-squares problem in the free directions, solved to minimal norm
+//! by a rank-revealing QR, and an exact line search over the breakpoints of
+//! the piecewise quadratic (rows entering or leaving violation) goes as far
+//! along it as is optimal, up to the first hard row that blocks. The final
+//! step, `min Σ wᵢ q̇ᵢ²`, is one more such level with rows `√wᵢ q̇ᵢ = 0`.
+//!
+//! The solver works in a [`Workspace`] whose buffers are reused from solve
+//! to solve. It gives up — and the caller falls back to the Clarabel
+//! cascade — when a level does not converge within its iteration limit or a
+//! number turns non-finite.
+
+use std::time::Instant;
+
+use super::cascade::LevelInput;
+use super::dense::{LsScratch, Qr, dot, min_norm_least_squares, norm, qr_in_place};
+use super::rows::{Rows, violation};
+use super::solution::{LevelReport, LevelStatus, Method, Solution, SolveOptions};
+
+/// Largest `n` handled by the dense active-set solver; larger stacks go to
+/// the Clarabel cascade.
+pub(crate) const MAX_DENSE_N: usize = 128;
+/// As in the cascade: a violation below this (relative to the bound) counts
+/// as satisfied when deciding whether a level needs a solve.
+const SATISFIED_TOL: f64 = 1e-10;
+/// As in the cascade: an inequality row whose optimal violation exceeds this
+/// (relative) is pinned at its optimal value.
+const PINNED_TOL: f64 = 1e-9;
+/// A pinned row adds a direction when the part of its unit vector outside
+/// the directions already pinned is longer than this (the cascade's rank
+/// tracker uses the same threshold).
+const RANK_TOL: f64 = 1e-9;
+/// Rank threshold of the least-squares problems, relative to the norm of
+/// their rows before projection onto the free directions.
+const LS_RANK_TOL: f64 = 1e-11;
+/// A working-set row is kept after new pins only if its projection onto the
+/// free directions keeps this much of its norm (after removing the other
+/// working rows' directions).
+const WORK_RANK_TOL: f64 = 1e-9;
+/// A step shorter than this (relative to `1 + ‖q̇‖`) counts as no step.
+const STEP_TOL: f64 = 1e-14;
+/// A row blocks a step only if it changes faster than this relative to
+/// `‖a‖ ‖d‖`.
+const BLOCK_TOL: f64 = 1e-12;
+/// Along a line search, a slope (curvature) smaller than this fraction of
+/// the initial (largest) one is rounding noise.
+const SLOPE_TOL: f64 = 1e-12;
+/// A multiplier counts as negative below `−MULT_TOL · ‖g‖` (normalised by
+/// the row's norm).
+const MULT_TOL: f64 = 1e-10;
+
+/// How a level's solve ended.
+enum LevelEnd {
+    Solved { iterations: u32 },
+    Deadline,
+    NotConverged,
+}
+
+/// A row of the working set: hard row `row` held at its upper (or lower)
+/// bound.
+#[derive(Clone, Copy, Debug)]
+struct Active {
+    row: usize,
+    upper: bool,
+}
+
+/// The earlier levels' rows kept as hard inequalities.
+#[derive(Default)]
+struct HardRows {
+    n: usize,
+    a: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    norm: Vec<f64>,
+    /// `a·q̇` at the current point, updated along every step.
+    alpha: Vec<f64>,
+    beta: Vec<f64>,
+    in_work: Vec<bool>,
+}
+
+impl HardRows {
+    fn clear(&mut self, n: usize) {
+        self.n = n;
+        self.a.clear();
+        self.lo.clear();
+        self.hi.clear();
+        self.norm.clear();
+        self.alpha.clear();
+        self.beta.clear();
+        self.in_work.clear();
+    }
+    fn len(&self) -> usize {
+        self.lo.len()
+    }
+    fn row(&self, j: usize) -> &[f64] {
+        &self.a[j * self.n..(j + 1) * self.n]
+    }
+    fn push(&mut self, a: &[f64], lo: f64, hi: f64, alpha: f64, norm: f64) {
+        self.a.extend_from_slice(a);
+        self.lo.push(lo);
+        self.hi.push(hi);
+        self.norm.push(norm);
+        self.alpha.push(alpha);
+        self.beta.push(0.0);
+        self.in_work.push(false);
+    }
+}
+
+/// Reusable buffers of the active-set solver. Once grown to a stack's size,
+/// a solve allocates nothing in it.
+#[derive(Default)]
+pub struct Workspace {
+    n: usize,
+    x: Vec<f64>,
+    x_saved: Vec<f64>,
+    /// Orthonormal pinned directions, row-major `n_pinned × n`.
+    pinned: Vec<f64>,
+    n_pinned: usize,
+    /// Basis of the free directions, column-major `n × p`.
+    z: Vec<f64>,
+    p: usize,
+    /// True while nothing is pinned (`Z = I`, projections are copies).
+    z_identity: bool,
+    hard: HardRows,
+    work: Vec<Active>,
+    /// Working rows projected onto `Z`, row-major `h × p`.
+    work_proj: Vec<f64>,
+    // The level being solved.
+    soft: Vec<usize>,
+    soft_alpha: Vec<f64>,
+    soft_norm2: Vec<f64>,
+    soft_beta: Vec<f64>,
+    soft_proj: Vec<f64>,
+    soft_proj_ok: Vec<bool>,
+    /// Rows of the current least-squares problem: index into `soft` and
+    /// target bound.
+    active: Vec<(usize, f64)>,
+    // Factorisations and vectors.
+    cwt: Vec<f64>,
+    tau_c: Vec<f64>,
+    norms_c: Vec<f64>,
+    bmat: Vec<f64>,
+    rhs: Vec<f64>,
+    zsol: Vec<f64>,
+    dy: Vec<f64>,
+    dx: Vec<f64>,
+    g: Vec<f64>,
+    tmp: Vec<f64>,
+    gs: Vec<f64>,
+    ls: LsScratch,
+    events: Vec<(f64, f64)>,
+    final_rows: Rows,
+}
+
+impl Workspace {
+    /// An empty workspace; it grows on first use.
+    pub fn new() -> Self {
+        Workspace::default()
+    }
+
+    fn reset(&mut self, n: usize, weights: &[f64]) {
+        self.n = n;
+        self.x.clear();
+        self.x.resize(n, 0.0);
+        self.pinned.clear();
+        self.n_pinned = 0;
+        self.z.clear();
+        self.p = n;
+        self.z_identity = true;
+        self.hard.clear(n);
+        self.work.clear();
+        self.work_proj.clear();
+        self.tmp.resize(n, 0.0);
+        self.dx.resize(n, 0.0);
+        self.dy.resize(n, 0.0);
+        self.g.resize(n, 0.0);
+        self.zsol.resize(n, 0.0);
+        self.gs.resize(n, 0.0);
+        if self.final_rows.n() != n {
+            self.final_rows = Rows::new(n);
+        }
+        self.final_rows.clear();
+        for (i, w) in weights.iter().enumerate() {
+            let s = w.sqrt();
+            self.final_rows.push_with(0.0, 0.0, |a| a[i] = s);
+        }
+    }
+
+    /// `u ← a Z` (length `p`).
+    fn project(z: &[f64], n: usize, p: usize, identity: bool, a: &[f64], u: &mut [f64]) {
+        if identity {
+            u[..n].copy_from_slice(a);
+        } else {
+            for j in 0..p {
+                u[j] = dot(a, &z[j * n..(j + 1) * n]);
+            }
+        }
+    }
+
+    /// `dx ← Z dy`.
+    fn lift(&mut self) {
+        let (n, p) = (self.n, self.p);
+        if self.z_identity {
+            self.dx[..n].copy_from_slice(&self.dy[..n]);
+            return;
+        }
+        self.dx.iter_mut().for_each(|v| *v = 0.0);
+        for j in 0..p {
+            let c = self.dy[j];
+            if c != 0.0 {
+                let col = &self.z[j * n..(j + 1) * n];
+                self.dx.iter_mut().zip(col).for_each(|(d, z)| *d += c * z);
+            }
+        }
+    }
+
+    /// The projection of soft row `k` (cached for this level).
+    fn soft_projection(&mut self, rows: &Rows, k: usize) -> &[f64] {
+        let p = self.p;
+        if !self.soft_proj_ok[k] {
+            let a = rows.row(self.soft[k]).a;
+            Self::project(
+                &self.z,
+                self.n,
+                p,
+                self.z_identity,
+                a,
+                &mut self.soft_proj[k * p..(k + 1) * p],
+            );
+            self.soft_proj_ok[k] = true;
+        }
+        &self.soft_proj[k * p..(k + 1) * p]
+    }
+
+    /// Solves one level (its rows are soft, everything earlier is fixed).
+    fn solve_level(&mut self, rows: &Rows, deadline: Option<Instant>) -> LevelEnd {
+        let n = self.n;
+        self.soft.clear();
+        self.soft_alpha.clear();
+        self.soft_norm2.clear();
+        let mut satisfied = true;
+        for i in 0..rows.len() {
+            let r = rows.row(i);
+            if r.lo == f64::NEG_INFINITY && r.hi == f64::INFINITY {
+                continue;
+            }
+            let alpha = dot(r.a, &self.x);
+            if violation(alpha, r.lo, r.hi) > SATISFIED_TOL * (1.0 + r.lo.abs().min(r.hi.abs())) {
+                satisfied = false;
+            }
+            if r.a.iter().all(|v| *v == 0.0) {
+                continue;
+            }
+            self.soft.push(i);
+            self.soft_alpha.push(alpha);
+            self.soft_norm2.push(dot(r.a, r.a));
+        }
+        if satisfied || self.p == 0 || self.soft.is_empty() {
+            return LevelEnd::Solved { iterations: 0 };
+        }
+        let m = self.soft.len();
+        let p = self.p;
+        self.soft_beta.clear();
+        self.soft_beta.resize(m, 0.0);
+        self.soft_proj.resize(m * p, 0.0);
+        self.soft_proj_ok.clear();
+        self.soft_proj_ok.resize(m, false);
+        let max_iterations = 100 + 5 * (n + m);
+        for iteration in 1..=max_iterations {
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                return LevelEnd::Deadline;
+            }
+            // Rows in the least-squares model: equalities and violated rows.
+            self.active.clear();
+            for k in 0..m {
+                let r = rows.row(self.soft[k]);
+                let alpha = self.soft_alpha[k];
+                if r.lo == r.hi || alpha < r.lo {
+                    self.active.push((k, r.lo));
+                } else if alpha > r.hi {
+                    self.active.push((k, r.hi));
+                }
+            }
+            if self.active.is_empty() {
+                return LevelEnd::Solved {
+                    iterations: iteration as u32 - 1,
+                };
+            }
+            let h = self.work.len();
+            self.factor_working_set();
+            // Newton direction in the free directions of the working set.
+            let r = p - h;
+            self.dy[..p].iter_mut().for_each(|v| *v = 0.0);
+            if r > 0 {
+                let s = self.active.len();
+                self.bmat.resize(s * r, 0.0);
+                self.rhs.resize(s, 0.0);
+                let mut scale2 = 0.0;
+                for i in 0..s {
+                    let (k, target) = self.active[i];
+                    let alpha = self.soft_alpha[k];
+                    self.soft_projection(rows, k);
+                    self.tmp[..p].copy_from_slice(&self.soft_proj[k * p..(k + 1) * p]);
+                    working_qr(&self.cwt, &self.tau_c, p).apply_qt(&mut self.tmp[..p], h);
+                    for j in 0..r {
+                        self.bmat[j * s + i] = self.tmp[h + j];
+                    }
+                    self.rhs[i] = target - alpha;
+                    scale2 += self.soft_norm2[k];
+                }
+                min_norm_least_squares(
+                    &mut self.bmat,
+                    s,
+                    r,
+                    &self.rhs,
+                    &mut self.zsol,
+                    LS_RANK_TOL * scale2.sqrt(),
+                    &mut self.ls,
+                );
+                self.dy[h..p].copy_from_slice(&self.zsol[..r]);
+                working_qr(&self.cwt, &self.tau_c, p).apply_q(&mut self.dy[..p], h);
+            }
+            self.lift();
+            let xnorm = norm(&self.x);
+            let dnorm = norm(&self.dx);
+            if !dnorm.is_finite() {
+                return LevelEnd::NotConverged;
+            }
+            if dnorm <= STEP_TOL * (1.0 + xnorm) {
+                match self.check_multipliers(rows) {
+                    None => {
+                        return LevelEnd::Solved {
+                            iterations: iteration as u32,
+                        };
+                    }
+                    Some(_) => continue,
+                }
+            }
+            // Ratio test on the hard rows outside the working set.
+            let mut t_hard = f64::INFINITY;
+            let mut block: Option<Active> = None;
+            for j in 0..self.hard.len() {
+                let beta = dot(self.hard.row(j), &self.dx);
+                self.hard.beta[j] = beta;
+                if self.hard.in_work[j] {
+                    continue;
+                }
+                let thr = BLOCK_TOL * self.hard.norm[j] * dnorm;
+                let alpha = self.hard.alpha[j];
+                if beta > thr && self.hard.hi[j] < f64::INFINITY {
+                    let t = ((self.hard.hi[j] - alpha) / beta).max(0.0);
+                    if t < t_hard {
+                        t_hard = t;
+                        block = Some(Active { row: j, upper: true });
+                    }
+                } else if beta < -thr && self.hard.lo[j] > f64::NEG_INFINITY {
+                    let t = ((self.hard.lo[j] - alpha) / beta).max(0.0);
+                    if t < t_hard {
+                        t_hard = t;
+                        block = Some(Active { row: j, upper: false });
+                    }
+                }
+            }
+            // Exact line search on the piecewise quadratic.
+            let mut slope = 0.0;
+            let mut curv = 0.0;
+            self.events.clear();
+            for k in 0..m {
+                let r = rows.row(self.soft[k]);
+                let mut beta = dot(r.a, &self.dx);
+                if beta.abs() <= BLOCK_TOL * self.soft_norm2[k].sqrt() * dnorm {
+                    // Rounding noise of a row whose direction is pinned.
+                    beta = 0.0;
+                }
+                self.soft_beta[k] = beta;
+                let alpha = self.soft_alpha[k];
+                let b2 = beta * beta;
+                if r.lo == r.hi {
+                    slope += beta * (alpha - r.lo);
+                    curv += b2;
+                    continue;
+                }
+                if beta == 0.0 {
+                    continue;
+                }
+                let mut event = |t: f64, dc: f64| {
+                    if t < t_hard {
+                        self.events.push((t.max(0.0), dc));
+                    }
+                };
+                if alpha < r.lo {
+                    slope += beta * (alpha - r.lo);
+                    curv += b2;
+                    if beta > 0.0 {
+                        event((r.lo - alpha) / beta, -b2);
+                        if r.hi < f64::INFINITY {
+                            event((r.hi - alpha) / beta, b2);
+                        }
+                    }
+                } else if alpha > r.hi {
+                    slope += beta * (alpha - r.hi);
+                    curv += b2;
+                    if beta < 0.0 {
+                        event((r.hi - alpha) / beta, -b2);
+                        if r.lo > f64::NEG_INFINITY {
+                            event((r.lo - alpha) / beta, b2);
+                        }
+                    }
+                } else if beta > 0.0 && r.hi < f64::INFINITY {
+                    event((r.hi - alpha) / beta, b2);
+                } else if beta < 0.0 && r.lo > f64::NEG_INFINITY {
+                    event((r.lo - alpha) / beta, b2);
+                }
+            }
+            if slope >= 0.0 {
+                // No descent left along the Newton direction (rounding).
+                match self.check_multipliers(rows) {
+                    None => {
+                        return LevelEnd::Solved {
+                            iterations: iteration as u32,
+                        };
+                    }
+                    Some(_) => continue,
+                }
+            }
+            self.events.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            // Slope and curvature below these are rounding noise.
+            let flat_slope = -SLOPE_TOL * slope;
+            let mut flat_curv = SLOPE_TOL * curv;
+            let mut t_cur = 0.0;
+            let mut step = None;
+            let mut crossed = 0usize;
+            for &(te, dc) in &self.events {
+                if curv > 0.0 {
+                    let root = t_cur - slope / curv;
+                    if root <= te {
+                        step = Some(root);
+                        break;
+                    }
+                }
+                slope += curv * (te - t_cur);
+                t_cur = te;
+                curv += dc;
+                flat_curv = flat_curv.max(SLOPE_TOL * curv);
+                if curv <= flat_curv {
+                    curv = 0.0;
+                }
+                crossed += 1;
+                if slope >= -flat_slope {
+                    step = Some(t_cur);
+                    break;
+                }
+            }
+            let (t, blocked) = match step {
+                Some(t) => (t, false),
+                None => {
+                    let root = if curv > 0.0 {
+                        t_cur - slope / curv
+                    } else {
+                        f64::INFINITY
+                    };
+                    if root < t_hard {
+                        (root, false)
+                    } else {
+                        (t_hard, true)
+                    }
+                }
+            };
+            if !t.is_finite() {
+                return LevelEnd::NotConverged;
+            }
+            // Take the step.
+            for (x, d) in self.x.iter_mut().zip(&self.dx) {
+                *x += t * d;
+            }
+            for k in 0..m {
+                self.soft_alpha[k] += t * self.soft_beta[k];
+            }
+            for j in 0..self.hard.len() {
+                self.hard.alpha[j] += t * self.hard.beta[j];
+            }
+            if blocked {
+                let b = block.expect("a finite blocking step has a blocking row");
+                self.add_to_working_set(b);
+            } else if crossed == 0 {
+                // A full Newton step on an unchanged piece: stationary.
+                match self.check_multipliers(rows) {
+                    None => {
+                        return LevelEnd::Solved {
+                            iterations: iteration as u32,
+                        };
+                    }
+                    Some(_) => continue,
+                }
+            }
+        }
+        LevelEnd::NotConverged
+    }
+
+    fn factor_working_set(&mut self) {
+        let (p, h) = (self.p, self.work.len());
+        self.cwt.clear();
+        self.cwt.extend_from_slice(&self.work_proj[..h * p]);
+        self.tau_c.resize(h.max(1), 0.0);
+        self.norms_c.resize(h.max(1), 0.0);
+        qr_in_place(&mut self.cwt, p, h, &mut self.tau_c, None, &mut self.norms_c, 0.0);
+    }
+
+    fn add_to_working_set(&mut self, b: Active) {
+        let p = self.p;
+        let start = self.work_proj.len();
+        self.work_proj.resize(start + p, 0.0);
+        let a = &self.hard.a[b.row * self.n..(b.row + 1) * self.n];
+        Self::project(
+            &self.z,
+            self.n,
+            p,
+            self.z_identity,
+            a,
+            &mut self.work_proj[start..start + p],
+        );
+        self.hard.in_work[b.row] = true;
+        self.work.push(b);
+    }
+
+    fn remove_from_working_set(&mut self, i: usize) {
+        let p = self.p;
+        let b = self.work.remove(i);
+        self.hard.in_work[b.row] = false;
+        self.work_proj.drain(i * p..(i + 1) * p);
+    }
+
+    /// At a stationary point of the working subspace: drops the working row
+    /// with the most negative multiplier and returns its index, or returns
+    /// `None` if every multiplier is nonnegative (the level is optimal).
+    /// The working set must have been factored at this working set.
+    fn check_multipliers(&mut self, rows: &Rows) -> Option<usize> {
+        let h = self.work.len();
+        if h == 0 {
+            return None;
+        }
+        let p = self.p;
+        // Gradient in the free directions: Σ uᵢ ρᵢ over the model rows.
+        self.g[..p].iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..self.active.len() {
+            let (k, target) = self.active[i];
+            let rho = self.soft_alpha[k] - target;
+            self.soft_projection(rows, k);
+            let u = &self.soft_proj[k * p..(k + 1) * p];
+            self.g[..p].iter_mut().zip(u).for_each(|(g, u)| *g += rho * u);
+        }
+        let gnorm = norm(&self.g[..p]);
+        if gnorm == 0.0 {
+            return None;
+        }
+        self.tmp[..p].copy_from_slice(&self.g[..p]);
+        let qc = working_qr(&self.cwt, &self.tau_c, p);
+        qc.apply_qt(&mut self.tmp[..p], h);
+        qc.solve_r(&mut self.tmp[..h], h);
+        let mut worst = None;
+        let mut worst_value = -MULT_TOL * gnorm;
+        for (i, b) in self.work.iter().enumerate() {
+            let nu = self.tmp[i];
+            let lambda = if b.upper { -nu } else { nu };
+            let scaled = lambda * norm(&self.work_proj[i * p..(i + 1) * p]);
+            if scaled < worst_value {
+                worst_value = scaled;
+                worst = Some(i);
+            }
+        }
+        if let Some(i) = worst {
+            self.remove_from_working_set(i);
+        }
+        worst
+    }
+
+    /// Fixes a solved level: pins its equalities and violated rows, keeps the
+    /// others as hard rows, and updates the free directions.
+    fn fix_level(&mut self, rows: &Rows) {
+        let n = self.n;
+        let pinned_before = self.n_pinned;
+        for row in rows.iter() {
+            if row.lo == f64::NEG_INFINITY && row.hi == f64::INFINITY {
+                continue;
+            }
+            let r = dot(row.a, &self.x);
+            let a_norm = norm(row.a);
+            if a_norm == 0.0 {
+                continue;
+            }
+            if row.is_equality() || violation(r, row.lo, row.hi) > PINNED_TOL * (1.0 + r.abs()) {
+                self.add_pin(row.a, a_norm);
+            } else {
+                self.hard.push(row.a, row.lo.min(r), row.hi.max(r), r, a_norm);
+            }
+        }
+        if self.n_pinned == pinned_before {
+            return;
+        }
+        // New free directions: the complement of the pinned ones.
+        let k = self.n_pinned;
+        self.p = n - k;
+        self.z_identity = false;
+        self.cwt.clear();
+        self.cwt.extend_from_slice(&self.pinned[..k * n]);
+        self.tau_c.resize(k.max(1), 0.0);
+        self.norms_c.resize(k.max(1), 0.0);
+        qr_in_place(&mut self.cwt, n, k, &mut self.tau_c, None, &mut self.norms_c, 0.0);
+        let qp = Qr {
+            a: &self.cwt,
+            m: n,
+            tau: &self.tau_c,
+        };
+        self.z.clear();
+        self.z.resize(n * self.p, 0.0);
+        for j in 0..self.p {
+            let col = &mut self.z[j * n..(j + 1) * n];
+            col[k + j] = 1.0;
+            qp.apply_q(col, k);
+        }
+        // Re-project the working set; drop rows now dependent.
+        let old: Vec<Active> = std::mem::take(&mut self.work);
+        self.work_proj.clear();
+        for b in old {
+            self.hard.in_work[b.row] = false;
+            if self.p == 0 {
+                continue;
+            }
+            let p = self.p;
+            let start = self.work_proj.len();
+            self.work_proj.resize(start + p, 0.0);
+            let a = &self.hard.a[b.row * n..(b.row + 1) * n];
+            Self::project(&self.z, n, p, false, a, &mut self.work_proj[start..start + p]);
+            // Gram–Schmidt against the kept rows' directions.
+            self.gs[..p].copy_from_slice(&self.work_proj[start..start + p]);
+            let full = norm(&self.gs[..p]);
+            let kept = self.work.len();
+            for _ in 0..2 {
+                for i in 0..kept {
+                    let e = &self.work_proj[i * p..(i + 1) * p];
+                    let en = dot(e, e);
+                    if en > 0.0 {
+                        let c = dot(e, &self.gs[..p]) / en;
+                        self.gs[..p].iter_mut().zip(e).for_each(|(g, e)| *g -= c * e);
+                    }
+                }
+            }
+            let indep = kept < p && norm(&self.gs[..p]) > WORK_RANK_TOL * self.hard.norm[b.row].max(full);
+            if indep && full > 0.0 {
+                self.hard.in_work[b.row] = true;
+                self.work.push(b);
+            } else {
+                self.work_proj.truncate(start);
+            }
+        }
+    }
+
+    /// Adds `a` to the orthonormal pinned directions if it is independent
+    /// of them.
+    fn add_pin(&mut self, a: &[f64], a_norm: f64) {
+        let n = self.n;
+        if self.n_pinned >= n {
+            return;
+        }
+        self.gs.clear();
+        self.gs.extend(a.iter().map(|v| v / a_norm));
+        for _ in 0..2 {
+            for e in self.pinned.chunks_exact(n) {
+                let d = dot(e, &self.gs);
+                self.gs.iter_mut().zip(e).for_each(|(g, e)| *g -= d * e);
+            }
+        }
+        let rest = norm(&self.gs);
+        if rest > RANK_TOL {
+            self.gs.iter_mut().for_each(|v| *v /= rest);
+            self.pinned.extend_from_slice(&self.gs);
+            self.n_pinned += 1;
+        }
+    }
+}
+
+/// The QR factorisation of the working rows' projections (as the columns of
+/// a `p × h` matrix; callers pass `h` to each use).
+fn working_qr<'a>(cwt: &'a [f64], tau: &'a [f64], p: usize) -> Qr<'a> {
+    Qr { a: cwt, m: p, tau }
+}
+
+/// Solves the stack with the active-set method, or returns `None` if a
+/// level did not converge (the caller then falls back to the cascade).
+pub(crate) fn solve_levels(
+    n: usize,
+    weights: &[f64],
+    levels: &[LevelInput<'_>],
+    opts: &SolveOptions,
+    ws: &mut Workspace,
+) -> Option<Solution> {
+    let start = Instant::now();
+    ws.reset(n, weights);
+    let mut reports: Vec<LevelReport> = Vec::with_capacity(levels.len());
+    let mut stopped = false;
+    let mut any_solve = false;
+    for level in levels {
+        let t0 = Instant::now();
+        let mut report = LevelReport {
+            name: level.name.to_string(),
+            rows: level.rows.len(),
+            slack_norm: 0.0,
+            status: LevelStatus::NotReached,
+            iterations: 0,
+            time_us: 0.0,
+            method: Method::ActiveSet,
+        };
+        let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
+        if stopped || out_of_time {
+            stopped = true;
+            reports.push(report);
+            continue;
+        }
+        ws.x_saved.clone_from(&ws.x);
+        match ws.solve_level(level.rows, opts.deadline) {
+            LevelEnd::Solved { iterations } => {
+                report.status = LevelStatus::Solved;
+                report.iterations = iterations;
+                any_solve |= iterations > 0;
+                if ws.p > 0 {
+                    ws.fix_level(level.rows);
+                }
+            }
+            LevelEnd::Deadline => {
+                ws.x.clone_from(&ws.x_saved);
+                stopped = true;
+            }
+            LevelEnd::NotConverged => return None,
+        }
+        report.time_us = t0.elapsed().as_secs_f64() * 1e6;
+        reports.push(report);
+    }
+    let mut complete = !stopped;
+    if any_solve && ws.p > 0 {
+        let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
+        if out_of_time {
+            complete = false;
+        } else {
+            ws.x_saved.clone_from(&ws.x);
+            let final_rows = std::mem::take(&mut ws.final_rows);
+            let end = ws.solve_level(&final_rows, opts.deadline);
+            ws.final_rows = final_rows;
+            match end {
+                LevelEnd::Solved { .. } => {}
+                LevelEnd::Deadline => {
+                    ws.x.clone_from(&ws.x_saved);
+                    complete = false;
+                }
+                LevelEnd::NotConverged => return None,
+            }
+        }
+    }
+    if ws.x.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    for (report, level) in reports.iter_mut().zip(levels) {
+        report.slack_norm = level.rows.violation_norm(&ws.x);
+    }
+    Some(Solution {
+        qdot: ws.x.clone(),
+        levels: reports,
+        time_us: start.elapsed().as_secs_f64() * 1e6,
+        complete,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::stack::{Method, Problem, ProblemLevel, Row, Solution, SolveOptions};
+
+    fn problem(n: usize, levels: Vec<Vec<Row>>) -> Problem {
+        Problem {
+            n,
+            weights: None,
+            levels: levels
+                .into_iter()
+                .enumerate()
+                .map(|(i, rows)| ProblemLevel {
+                    name: format!("l{i}"),
+                    rows,
+                })
+                .collect(),
+        }
+    }
+
+    fn solve(p: &Problem) -> Solution {
+        let s = p.solve(&SolveOptions::default()).unwrap();
+        assert!(s.complete, "{:?}", s.levels);
+        assert!(
+            s.levels.iter().all(|l| l.method == Method::ActiveSet),
+            "{:?}",
+            s.levels
+        );
+        s
+    }
+
+    fn assert_close(x: &[f64], want: &[f64]) {
+        for (a, b) in x.iter().zip(want) {
+            assert!((a - b).abs() < 1e-12, "{x:?} vs {want:?}");
+        }
+    }
+
+    #[test]
+    fn a_box_above_a_task_wins_exactly() {
+        let p = problem(
+            2,
+            vec![
+                vec![Row::new(vec![1.0, 0.0], -1.0, 1.0)],
+                vec![Row::new(vec![1.0, 1.0], 3.0, 3.0)],
+            ],
+        );
+        let s = solve(&p);
+        assert_close(&s.qdot, &[1.0, 2.0]);
+        assert_eq!(s.levels[0].iterations, 0, "q̇ = 0 satisfies the box");
+    }
+
+    #[test]
+    fn infeasible_equalities_in_one_level_meet_halfway_and_are_pinned() {
+        // x0 = 1 and x0 = 2 in one level → 1.5; below, x0 = 0 cannot move it,
+        // x1 = 1 is reached; the duplicate and the zero row change nothing.
+        let p = problem(
+            2,
+            vec![
+                vec![
+                    Row::new(vec![1.0, 0.0], 1.0, 1.0),
+                    Row::new(vec![1.0, 0.0], 2.0, 2.0),
+                    Row::new(vec![1.0, 0.0], 2.0, 2.0),
+                    Row::new(vec![0.0, 0.0], -1.0, 1.0),
+                ],
+                vec![
+                    Row::new(vec![1.0, 0.0], 0.0, 0.0),
+                    Row::new(vec![0.0, 1.0], 1.0, 1.0),
+                ],
+            ],
+        );
+        let s = solve(&p);
+        // Duplicates weigh twice: (1 + 2·2) / 3.
+        assert_close(&s.qdot, &[5.0 / 3.0, 1.0]);
+        assert!((s.levels[1].slack_norm - 5.0 / 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_violated_inequality_is_pinned_at_its_optimal_residual() {
+        // Level 0: x0 ≥ 2 and x0 ≤ 1 conflict → x0 = 1.5 (both violated by
+        // 0.5). Level 1 wants x0 = 0: it may not move x0.
+        let p = problem(
+            2,
+            vec![
+                vec![
+                    Row::new(vec![1.0, 0.0], 2.0, f64::INFINITY),
+                    Row::new(vec![1.0, 0.0], f64::NEG_INFINITY, 1.0),
+                ],
+                vec![Row::new(vec![1.0, 1.0], 0.0, 0.0)],
+            ],
+        );
+        let s = solve(&p);
+        assert_close(&s.qdot, &[1.5, -1.5]);
+        assert!((s.levels[0].slack_norm - 0.5f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_satisfied_inequality_binds_later_levels() {
+        // x0 + x1 ≤ 1 above x0 = 2, x1 = 2 (one level): the least-squares
+        // point on the half-plane is (0.5, 0.5) + ... = projection of (2, 2).
+        let p = problem(
+            2,
+            vec![
+                vec![Row::new(vec![1.0, 1.0], f64::NEG_INFINITY, 1.0)],
+                vec![
+                    Row::new(vec![1.0, 0.0], 2.0, 2.0),
+                    Row::new(vec![0.0, 1.0], 2.0, 2.0),
+                ],
+            ],
+        );
+        let s = solve(&p);
+        assert_close(&s.qdot, &[0.5, 0.5]);
+    }
+
+    #[test]
+    fn the_final_step_takes_the_weighted_minimal_norm_point() {
+        // x0 + x1 = 2 with weights (1, 3): minimise x0² + 3 x1² → (1.5, 0.5).
+        let mut p = problem(2, vec![vec![Row::new(vec![1.0, 1.0], 2.0, 2.0)]]);
+        p.weights = Some(vec![1.0, 3.0]);
+        let s = solve(&p);
+        assert_close(&s.qdot, &[1.5, 0.5]);
+    }
+
+    #[test]
+    fn once_every_direction_is_pinned_later_levels_are_only_evaluated() {
+        let p = problem(
+            2,
+            vec![
+                vec![
+                    Row::new(vec![1.0, 0.0], 1.0, 1.0),
+                    Row::new(vec![0.0, 1.0], -1.0, -1.0),
+                ],
+                vec![Row::new(vec![1.0, 1.0], 5.0, 5.0)],
+            ],
+        );
+        let s = solve(&p);
+        assert_close(&s.qdot, &[1.0, -1.0]);
+        assert_eq!(s.levels[1].iterations, 0);
+        assert!((s.levels[1].slack_norm - 5.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_passed_deadline_reaches_no_level() {
+        let p = problem(1, vec![vec![Row::new(vec![1.0], 1.0, 1.0)]]);
+        let opts = SolveOptions::default().with_deadline(std::time::Instant::now());
+        let s = p.solve(&opts).unwrap();
+        assert!(!s.complete);
+        assert_eq!(s.levels[0].status, crate::stack::LevelStatus::NotReached);
+        assert_eq!(s.qdot, vec![0.0]);
+    }
+
+    #[test]
+    fn the_reference_path_reports_clarabel() {
+        let p = problem(1, vec![vec![Row::new(vec![1.0], 1.0, 1.0)]]);
+        let s = p
+            .solve(&SolveOptions::default().with_method(Method::Clarabel))
+            .unwrap();
+        assert_eq!(s.levels[0].method, Method::Clarabel);
+        assert!((s.qdot[0] - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_reused_workspace_gives_the_same_cold_answer() {
+        let p = problem(
+            3,
+            vec![
+                vec![Row::new(vec![1.0, 0.0, 0.0], -0.5, 0.5)],
+                vec![Row::new(vec![1.0, 1.0, 1.0], 2.0, f64::INFINITY)],
+                vec![Row::new(vec![1.0, -1.0, 0.0], 0.0, 0.0)],
+            ],
+        );
+        let rows: Vec<_> = p.levels.iter().map(|l| p.level_rows(l)).collect();
+        let inputs: Vec<_> = p
+            .levels
+            .iter()
+            .zip(&rows)
+            .map(|(l, r)| super::LevelInput {
+                name: &l.name,
+                rows: r,
+            })
+            .collect();
+        let mut ws = super::Workspace::new();
+        let opts = SolveOptions::default();
+        let w = [1.0; 3];
+        let first = super::solve_levels(3, &w, &inputs, &opts, &mut ws).unwrap();
+        let second = super::solve_levels(3, &w, &inputs, &opts, &mut ws).unwrap();
+        assert_eq!(first.qdot, second.qdot);
+        assert_close(&first.qdot, &[0.5, 0.5, 1.0]);
+    }
+}

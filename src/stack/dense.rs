@@ -1,0 +1,337 @@
+//! Small dense linear algebra for the active-set solver: Householder QR
+//! (with optional column pivoting), minimal-norm least squares through a
+//! complete orthogonal decomposition, and dot products.
+//!
+//! Matrices are column-major with the leading dimension equal to the number
+//! of rows. Every routine works in caller-provided buffers and allocates
+//! nothing.
+
+/// `a·b` with four independent accumulators (the sum is not reordered
+/// inside one accumulator, so this is as accurate as the naive loop).
+#[inline]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut s = [0.0f64; 4];
+    let chunks = n / 4;
+    for k in 0..chunks {
+        let i = 4 * k;
+        s[0] += a[i] * b[i];
+        s[1] += a[i + 1] * b[i + 1];
+        s[2] += a[i + 2] * b[i + 2];
+        s[3] += a[i + 3] * b[i + 3];
+    }
+    let mut tail = 0.0;
+    for i in 4 * chunks..n {
+        tail += a[i] * b[i];
+    }
+    (s[0] + s[1]) + (s[2] + s[3]) + tail
+}
+
+/// `‖a‖₂`.
+#[inline]
+pub(crate) fn norm(a: &[f64]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// Builds the Householder reflector `I − τ v vᵀ` (with `v[0] = 1`) that maps
+/// `x` to `(β, 0, …, 0)`. Overwrites `x[1..]` with `v[1..]` and `x[0]` with
+/// `β`; returns `τ` (0 when `x` is already of that form).
+fn householder(x: &mut [f64]) -> f64 {
+    let alpha = x[0];
+    let tail = dot(&x[1..], &x[1..]);
+    if tail == 0.0 {
+        return 0.0;
+    }
+    let norm = (alpha * alpha + tail).sqrt();
+    let beta = if alpha >= 0.0 { -norm } else { norm };
+    let scale = 1.0 / (alpha - beta);
+    x[1..].iter_mut().for_each(|v| *v *= scale);
+    x[0] = beta;
+    (beta - alpha) / beta
+}
+
+/// Applies the reflector stored in column `j` of the QR factor `a`
+/// (`m` rows, `v` below the diagonal) to the vector `y[j..m]`.
+#[inline]
+fn apply_reflector(v_tail: &[f64], tau: f64, y: &mut [f64]) {
+    if tau == 0.0 {
+        return;
+    }
+    let s = (y[0] + dot(v_tail, &y[1..])) * tau;
+    y[0] -= s;
+    y[1..].iter_mut().zip(v_tail).for_each(|(y, v)| *y -= s * v);
+}
+
+/// A Householder QR factorisation `A Π = Q R` held in place.
+pub(crate) struct Qr<'a> {
+    /// The factor: `R` on and above the diagonal, reflectors below.
+    pub a: &'a [f64],
+    /// Rows.
+    pub m: usize,
+    /// Reflector scalars (one per factored column).
+    pub tau: &'a [f64],
+}
+
+/// Factorises the `m × c` column-major matrix `a` in place. With `perm`,
+/// columns are pivoted by largest remaining norm and the factorisation stops
+/// once every remaining column has norm `≤ tol` (absolute): the returned rank
+/// is then the number of kept columns and `perm[j]` the original index of
+/// column `j`. Without pivoting the rank is `min(m, c)`, reduced to the
+/// first `j` whose diagonal falls to `≤ tol`.
+pub(crate) fn qr_in_place(
+    a: &mut [f64],
+    m: usize,
+    c: usize,
+    tau: &mut [f64],
+    mut perm: Option<&mut [usize]>,
+    col_norms: &mut [f64],
+    tol: f64,
+) -> usize {
+    let steps = m.min(c);
+    if let Some(p) = perm.as_deref_mut() {
+        for (j, v) in p.iter_mut().enumerate().take(c) {
+            *v = j;
+        }
+    }
+    for j in 0..c {
+        col_norms[j] = dot(&a[j * m..(j + 1) * m], &a[j * m..(j + 1) * m]);
+    }
+    let mut rank = steps;
+    for j in 0..steps {
+        if let Some(p) = perm.as_deref_mut() {
+            // Column of largest remaining norm (recomputed, not downdated:
+            // these matrices are tiny and exactness matters more).
+            let mut best = j;
+            let mut best_norm = -1.0;
+            for k in j..c {
+                let col = &a[k * m + j..(k + 1) * m];
+                let s = dot(col, col);
+                col_norms[k] = s;
+                if s > best_norm {
+                    best_norm = s;
+                    best = k;
+                }
+            }
+            if best_norm.sqrt() <= tol {
+                rank = j;
+                break;
+            }
+            if best != j {
+                for i in 0..m {
+                    a.swap(j * m + i, best * m + i);
+                }
+                p.swap(j, best);
+                col_norms.swap(j, best);
+            }
+        }
+        let (left, right) = a.split_at_mut((j + 1) * m);
+        let col = &mut left[j * m + j..(j + 1) * m];
+        tau[j] = householder(col);
+        if perm.is_none() && col[0].abs() <= tol {
+            rank = j;
+            // Finish nothing more: callers only use the leading `rank`.
+            break;
+        }
+        let v_tail = &col[1..];
+        for k in 0..c - j - 1 {
+            apply_reflector(v_tail, tau[j], &mut right[k * m + j..(k + 1) * m]);
+        }
+    }
+    rank
+}
+
+impl Qr<'_> {
+    /// `y ← Qᵀ y` (length `m`), using the first `k` reflectors.
+    pub fn apply_qt(&self, y: &mut [f64], k: usize) {
+        let m = self.m;
+        for j in 0..k {
+            apply_reflector(&self.a[j * m + j + 1..(j + 1) * m], self.tau[j], &mut y[j..m]);
+        }
+    }
+    /// `y ← Q y` (length `m`), using the first `k` reflectors.
+    pub fn apply_q(&self, y: &mut [f64], k: usize) {
+        let m = self.m;
+        for j in (0..k).rev() {
+            apply_reflector(&self.a[j * m + j + 1..(j + 1) * m], self.tau[j], &mut y[j..m]);
+        }
+    }
+    /// `R[i, j]`.
+    #[inline]
+    pub fn r(&self, i: usize, j: usize) -> f64 {
+        self.a[j * self.m + i]
+    }
+    /// Solves `R[..k, ..k] x = b[..k]` in place (back substitution).
+    pub fn solve_r(&self, b: &mut [f64], k: usize) {
+        for i in (0..k).rev() {
+            let mut s = b[i];
+            for j in i + 1..k {
+                s -= self.r(i, j) * b[j];
+            }
+            b[i] = s / self.r(i, i);
+        }
+    }
+}
+
+/// Scratch buffers for [`min_norm_least_squares`].
+#[derive(Default)]
+pub(crate) struct LsScratch {
+    tau: Vec<f64>,
+    perm: Vec<usize>,
+    norms: Vec<f64>,
+    rhs: Vec<f64>,
+    w: Vec<f64>,
+    tau2: Vec<f64>,
+    norms2: Vec<f64>,
+    sol: Vec<f64>,
+}
+
+/// The minimal-norm minimiser `z` of `‖B z − b‖₂` for the `s × r`
+/// column-major `b_mat` (overwritten), written to `z` (length `r`). Columns
+/// of the pivoted QR whose remaining norm is `≤ tol` (absolute: the caller
+/// knows the scale of the rows before any projection) are treated as
+/// dependent. Returns the numerical rank.
+pub(crate) fn min_norm_least_squares(
+    b_mat: &mut [f64],
+    s: usize,
+    r: usize,
+    b: &[f64],
+    z: &mut [f64],
+    tol: f64,
+    ws: &mut LsScratch,
+) -> usize {
+    z[..r].iter_mut().for_each(|v| *v = 0.0);
+    if s == 0 || r == 0 {
+        return 0;
+    }
+    let steps = s.min(r);
+    ws.tau.resize(steps.max(1), 0.0);
+    ws.perm.resize(r, 0);
+    ws.norms.resize(r, 0.0);
+    let rank = qr_in_place(b_mat, s, r, &mut ws.tau, Some(&mut ws.perm), &mut ws.norms, tol);
+    if rank == 0 {
+        return 0;
+    }
+    let qr = Qr {
+        a: b_mat,
+        m: s,
+        tau: &ws.tau,
+    };
+    ws.rhs.clear();
+    ws.rhs.extend_from_slice(&b[..s]);
+    qr.apply_qt(&mut ws.rhs, rank);
+    ws.sol.clear();
+    ws.sol.resize(r, 0.0);
+    if rank == r {
+        ws.sol[..r].copy_from_slice(&ws.rhs[..r]);
+        qr.solve_r(&mut ws.sol, r);
+    } else {
+        // Complete orthogonal decomposition: [R11 R12]ᵀ = Q₂ T, so the
+        // minimal-norm w with [R11 R12] w = c is Q₂ [T⁻ᵀ c; 0].
+        let k = rank;
+        ws.w.clear();
+        ws.w.resize(r * k, 0.0);
+        for i in 0..k {
+            for j in i..r {
+                ws.w[i * r + j] = qr.r(i, j);
+            }
+        }
+        ws.tau2.resize(k, 0.0);
+        ws.norms2.resize(k, 0.0);
+        qr_in_place(&mut ws.w, r, k, &mut ws.tau2, None, &mut ws.norms2, 0.0);
+        let t = Qr {
+            a: &ws.w,
+            m: r,
+            tau: &ws.tau2,
+        };
+        // Forward substitution with Tᵀ (lower triangular).
+        for i in 0..k {
+            let mut v = ws.rhs[i];
+            for j in 0..i {
+                v -= t.r(j, i) * ws.sol[j];
+            }
+            ws.sol[i] = v / t.r(i, i);
+        }
+        t.apply_q(&mut ws.sol, k);
+    }
+    for j in 0..r {
+        z[ws.perm[j]] = ws.sol[j];
+    }
+    rank
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn matvec(a: &[f64], m: usize, c: usize, x: &[f64]) -> Vec<f64> {
+        (0..m)
+            .map(|i| (0..c).map(|j| a[j * m + i] * x[j]).sum())
+            .collect()
+    }
+
+    #[test]
+    fn full_rank_least_squares_matches_the_normal_equations() {
+        // 4×2: columns (1,1,1,1) and (0,1,2,3); fit b = (1,2,2,4).
+        let a = vec![1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 2.0, 3.0];
+        let b = [1.0, 2.0, 2.0, 4.0];
+        let mut m = a.clone();
+        let mut z = [0.0; 2];
+        let rank = min_norm_least_squares(&mut m, 4, 2, &b, &mut z, 1e-12, &mut LsScratch::default());
+        assert_eq!(rank, 2);
+        // Normal equations: [4 6; 6 14] z = [9; 18].
+        let det = 4.0 * 14.0 - 36.0;
+        let z0 = (14.0 * 9.0 - 6.0 * 18.0) / det;
+        let z1 = (4.0 * 18.0 - 6.0 * 9.0) / det;
+        assert!((z[0] - z0).abs() < 1e-14 && (z[1] - z1).abs() < 1e-14, "{z:?}");
+    }
+
+    #[test]
+    fn rank_deficient_least_squares_gives_the_minimal_norm_solution() {
+        // Two equal columns: x + y = 2 (twice) → minimal norm (1, 1); a zero
+        // third column gets 0.
+        let a = vec![1.0, 1.0, 1.0, 1.0, 0.0, 0.0];
+        let b = [2.0, 2.0];
+        let mut m = a.clone();
+        let mut z = [9.0; 3];
+        let rank = min_norm_least_squares(&mut m, 2, 3, &b, &mut z, 1e-12, &mut LsScratch::default());
+        assert_eq!(rank, 1);
+        assert!(
+            (z[0] - 1.0).abs() < 1e-14 && (z[1] - 1.0).abs() < 1e-14 && z[2] == 0.0,
+            "{z:?}"
+        );
+        let r = matvec(&a, 2, 3, &z);
+        assert!((r[0] - 2.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn qr_reflectors_reproduce_the_matrix() {
+        let a = vec![2.0, -1.0, 0.5, 3.0, 1.0, 4.0, -2.0, 0.0, 1.0];
+        let mut f = a.clone();
+        let mut tau = [0.0; 3];
+        let mut norms = [0.0; 3];
+        let rank = qr_in_place(&mut f, 3, 3, &mut tau, None, &mut norms, 0.0);
+        assert_eq!(rank, 3);
+        let qr = Qr {
+            a: &f,
+            m: 3,
+            tau: &tau,
+        };
+        for j in 0..3 {
+            let mut col: Vec<f64> = (0..3).map(|i| if i <= j { qr.r(i, j) } else { 0.0 }).collect();
+            qr.apply_q(&mut col, 3);
+            for i in 0..3 {
+                assert!((col[i] - a[j * 3 + i]).abs() < 1e-14);
+            }
+        }
+    }
+
+    #[test]
+    fn dot_handles_every_length() {
+        for n in 0..11 {
+            let a: Vec<f64> = (0..n).map(|i| i as f64 + 1.0).collect();
+            let expect: f64 = a.iter().map(|v| v * v).sum();
+            assert_eq!(dot(&a, &a), expect);
+        }
+    }
+}

@@ -1,0 +1,298 @@
+//! The active-set fast path against the reference Clarabel cascade: both
+//! must give the same answer (DESIGN §2) on random stacks, binding
+//! inequalities, duplicate and zero rows and infeasible levels included, and
+//! on the paper-shaped stacks of the bench.
+//!
+//! The active-set path is exact; the cascade keeps every earlier row within
+//! `δ' = δ(1 + |r*|)` of its optimum, so its answer moves away from the exact
+//! one by about `δ'` times the conditioning of the stack — linearly in δ
+//! (halving δ halves the gap). On well-conditioned stacks that is far
+//! below 1e-6; on some random stacks (nearly parallel rows from different
+//! levels, large multipliers) it reaches 1e-5. The random-stack test
+//! therefore allows, on top of 1e-6, the cascade's own measured sensitivity
+//! to δ (the change of its answer when δ is divided by 10), and checks that
+//! most cases agree within 1e-6 outright.
+
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use taskstack::stack::{Method, Problem, ProblemLevel, Row, Solution, SolveOptions};
+
+/// SplitMix64, as in the bench: seeded, no extra crate.
+struct Rng(u64);
+
+impl Rng {
+    fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+    fn below(&mut self, k: usize) -> usize {
+        ((self.next_f64() * k as f64) as usize).min(k - 1)
+    }
+    fn chance(&mut self, p: f64) -> bool {
+        self.next_f64() < p
+    }
+    fn vector(&mut self, n: usize) -> Vec<f64> {
+        (0..n).map(|_| self.range(-1.0, 1.0)).collect()
+    }
+}
+
+/// A random stack: n ≤ 8 or n = 17, up to 5 levels mixing equalities,
+/// one- and two-sided inequalities (some binding, some violated at q̇ = 0),
+/// box rows, duplicate rows, zero rows and mutually infeasible equalities.
+fn random_problem(seed: u64) -> Problem {
+    let mut rng = Rng(seed);
+    let n = if rng.chance(0.3) { 17 } else { 1 + rng.below(8) };
+    let n_levels = 1 + rng.below(5);
+    let mut levels = Vec::new();
+    // Joint limits first, as in every robot stack (this also keeps the
+    // reference's interior-point iterates bounded, see the module docs).
+    let limits = (0..n)
+        .map(|j| {
+            let v = rng.range(0.3, 3.0);
+            let mut e = vec![0.0; n];
+            e[j] = 1.0;
+            Row::new(e, -v, v)
+        })
+        .collect();
+    levels.push(ProblemLevel {
+        name: "limits".into(),
+        rows: limits,
+    });
+    for l in 1..n_levels {
+        let mut rows: Vec<Row> = Vec::new();
+        let count = 1 + rng.below(if n == 17 { 8 } else { n + 2 });
+        for _ in 0..count {
+            let kind = rng.below(10);
+            let sparse = rng.chance(0.3);
+            let mut a = rng.vector(n);
+            if sparse {
+                let keep = rng.below(n);
+                a.iter_mut().enumerate().for_each(|(j, v)| {
+                    if j != keep {
+                        *v = 0.0
+                    }
+                });
+            }
+            let row = match kind {
+                // Equality.
+                0..=2 => {
+                    let b = rng.range(-1.0, 1.0);
+                    Row::new(a, b, b)
+                }
+                // One-sided inequality, often violated at 0 (binding).
+                3 | 4 => {
+                    let b = rng.range(-0.5, 1.0);
+                    if rng.chance(0.5) {
+                        Row::new(a, b, f64::INFINITY)
+                    } else {
+                        Row::new(a, f64::NEG_INFINITY, -b)
+                    }
+                }
+                // Two-sided inequality (sometimes narrow, sometimes off 0).
+                5 | 6 => {
+                    let c = rng.range(-1.0, 1.0);
+                    let w = if rng.chance(0.3) {
+                        rng.range(0.0, 0.05)
+                    } else {
+                        rng.range(0.1, 1.5)
+                    };
+                    Row::new(a, c - w, c + w)
+                }
+                // A box row on one joint.
+                7 => {
+                    let j = rng.below(n);
+                    let v = rng.range(0.05, 1.0);
+                    let mut e = vec![0.0; n];
+                    e[j] = 1.0;
+                    Row::new(e, -v, v)
+                }
+                // A duplicate of an earlier row of this level (or a zero row).
+                8 => {
+                    if let Some(r) = rows.last().cloned() {
+                        r
+                    } else {
+                        Row::new(vec![0.0; n], -1.0, 1.0)
+                    }
+                }
+                // A zero row, satisfiable or not; or an equality contradicting
+                // the previous row of the level.
+                _ => {
+                    if rng.chance(0.5) {
+                        let lo = rng.range(-0.5, 0.5);
+                        Row::new(vec![0.0; n], lo, lo.max(0.0) + 0.1)
+                    } else if let Some(r) = rows.last().cloned() {
+                        let b = rng.range(-1.0, 1.0);
+                        Row::new(r.a, b, b)
+                    } else {
+                        Row::new(a, 0.3, 0.3)
+                    }
+                }
+            };
+            rows.push(row);
+        }
+        levels.push(ProblemLevel {
+            name: format!("level {l}"),
+            rows,
+        });
+    }
+    let weights = rng
+        .chance(0.3)
+        .then(|| (0..n).map(|_| rng.range(0.2, 3.0)).collect());
+    Problem { n, weights, levels }
+}
+
+/// The problem as one line of JSON, also written to the temp folder for
+/// replaying with `solve_stack`.
+fn dump(p: &Problem) -> String {
+    let text = serde_json::to_string(p).unwrap();
+    let path = std::env::temp_dir().join("taskstack-fast-path-failure.json");
+    let _ = std::fs::write(&path, &text);
+    format!("(written to {})", path.display())
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
+}
+
+/// Every level's slack norm and every q̇ entry agree to `tol` (relative,
+/// with a floor of 1).
+fn assert_agree(p: &Problem, fast: &Solution, reference: &Solution, tol: f64) -> Result<(), String> {
+    if !reference.complete {
+        return Ok(());
+    }
+    if !fast.complete {
+        return Err(format!("fast path incomplete: {:?}", fast.levels));
+    }
+    for (f, r) in fast.levels.iter().zip(&reference.levels) {
+        if !close(f.slack_norm, r.slack_norm, tol) {
+            return Err(format!(
+                "level `{}`: slack {} (active set) vs {} (cascade)\n{}",
+                f.name,
+                f.slack_norm,
+                r.slack_norm,
+                dump(p)
+            ));
+        }
+    }
+    for (i, (a, b)) in fast.qdot.iter().zip(&reference.qdot).enumerate() {
+        if !close(*a, *b, tol) {
+            return Err(format!(
+                "q̇[{i}]: {a} (active set) vs {b} (cascade)\nfast {:?}\nref  {:?}\n{}",
+                fast.qdot,
+                reference.qdot,
+                dump(p)
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn solve_both(p: &Problem) -> (Solution, Solution) {
+    let fast = p.solve(&SolveOptions::default()).unwrap();
+    let reference = p
+        .solve(&SolveOptions::default().with_method(Method::Clarabel))
+        .unwrap();
+    (fast, reference)
+}
+
+#[path = "../benches/common/paper_shaped.rs"]
+mod paper_shaped;
+
+/// Largest difference over q̇ and the slack norms, relative with a floor of 1.
+fn difference(a: &Solution, b: &Solution) -> f64 {
+    let rel = |x: f64, y: f64| (x - y).abs() / (1.0 + x.abs().max(y.abs()));
+    let q = a.qdot.iter().zip(&b.qdot).map(|(x, y)| rel(*x, *y));
+    let s = a
+        .levels
+        .iter()
+        .zip(&b.levels)
+        .map(|(x, y)| rel(x.slack_norm, y.slack_norm));
+    q.chain(s).fold(0.0, f64::max)
+}
+
+/// The cascade's own error, estimated from the change of its answer when δ
+/// is divided by 10 (the error is about linear in δ).
+fn cascade_sensitivity(p: &Problem, reference: &Solution) -> f64 {
+    let mut sharper = SolveOptions::default().with_method(Method::Clarabel);
+    sharper.delta /= 10.0;
+    let sharper = p.solve(&sharper).unwrap();
+    if !sharper.complete {
+        return 0.0;
+    }
+    difference(reference, &sharper)
+}
+
+#[test]
+fn the_fast_path_agrees_with_the_cascade_on_random_stacks() {
+    let config = Config {
+        cases: 200,
+        failure_persistence: None,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        ..Config::default()
+    };
+    let mut runner = TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha));
+    let outright = std::sync::atomic::AtomicUsize::new(0);
+    let compared = std::sync::atomic::AtomicUsize::new(0);
+    runner
+        .run(&any::<u64>(), |seed| {
+            let p = random_problem(seed);
+            let (fast, reference) = solve_both(&p);
+            prop_assert!(
+                fast.levels.iter().all(|l| l.method == Method::ActiveSet),
+                "fell back to the cascade: {:?} {}",
+                fast.levels,
+                dump(&p)
+            );
+            if !reference.complete {
+                return Ok(());
+            }
+            compared.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let diff = difference(&fast, &reference);
+            if diff <= 1e-6 {
+                outright.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                return Ok(());
+            }
+            let own_error = cascade_sensitivity(&p, &reference);
+            assert_agree(&p, &fast, &reference, 1e-6 + 2.0 * own_error).map_err(TestCaseError::fail)?;
+            Ok(())
+        })
+        .unwrap();
+    let (outright, compared) = (outright.into_inner(), compared.into_inner());
+    eprintln!("{outright} of {compared} random stacks agree within 1e-6 outright");
+    assert!(
+        compared >= 190,
+        "only {compared} of 200 reference solves completed"
+    );
+    assert!(
+        outright * 100 >= compared * 80,
+        "only {outright} of {compared} cases agree within 1e-6 outright"
+    );
+}
+
+#[test]
+fn the_fast_path_agrees_with_the_cascade_on_paper_shaped_stacks() {
+    for m in [20, 100, 500, 2178] {
+        for seed in [7, 8, 9] {
+            let p = paper_shaped::paper_shaped(m, seed);
+            let (fast, reference) = solve_both(&p);
+            assert!(fast.complete && reference.complete, "m = {m}, seed {seed}");
+            assert!(
+                fast.levels.iter().all(|l| l.method == Method::ActiveSet),
+                "m = {m}, seed {seed}: fell back: {:?}",
+                fast.levels
+            );
+            let diff = difference(&fast, &reference);
+            let own_error = cascade_sensitivity(&p, &reference);
+            assert!(
+                diff <= 1e-6 + 2.0 * own_error,
+                "m = {m}, seed {seed}: the paths differ by {diff:e} (the cascade's own error ≈ {own_error:e})"
+            );
+        }
+    }
+}
