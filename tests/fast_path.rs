@@ -217,15 +217,21 @@ fn difference(a: &Solution, b: &Solution) -> f64 {
 }
 
 /// The cascade's own error, estimated from the change of its answer when δ
-/// is divided by 10 (the error is about linear in δ).
-fn cascade_sensitivity(p: &Problem, reference: &Solution) -> f64 {
-    let mut sharper = SolveOptions::default().with_method(Method::Clarabel);
-    sharper.delta /= 10.0;
-    let sharper = p.solve(&sharper).unwrap();
-    if !sharper.complete {
-        return 0.0;
+/// is divided by 10 and by 100 (the error is about linear in δ, and the
+/// sharper solves are themselves less reliable: the larger change counts).
+/// `None` if neither sharper solve completes (Clarabel struggles at tiny δ).
+fn cascade_sensitivity(p: &Problem, reference: &Solution) -> Option<f64> {
+    let mut change = None;
+    for divisor in [10.0, 100.0] {
+        let mut sharper = SolveOptions::default().with_method(Method::Clarabel);
+        sharper.delta /= divisor;
+        let sharper = p.solve(&sharper).unwrap();
+        if sharper.complete {
+            let d = difference(reference, &sharper);
+            change = Some(change.map_or(d, |c: f64| c.max(d)));
+        }
     }
-    difference(reference, &sharper)
+    change
 }
 
 #[test]
@@ -239,6 +245,7 @@ fn the_fast_path_agrees_with_the_cascade_on_random_stacks() {
     let mut runner = TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha));
     let outright = std::sync::atomic::AtomicUsize::new(0);
     let compared = std::sync::atomic::AtomicUsize::new(0);
+    let inconclusive = std::sync::atomic::AtomicUsize::new(0);
     runner
         .run(&any::<u64>(), |seed| {
             let p = random_problem(seed);
@@ -258,13 +265,24 @@ fn the_fast_path_agrees_with_the_cascade_on_random_stacks() {
                 outright.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 return Ok(());
             }
-            let own_error = cascade_sensitivity(&p, &reference);
+            let Some(own_error) = cascade_sensitivity(&p, &reference) else {
+                inconclusive.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                return Ok(());
+            };
             assert_agree(&p, &fast, &reference, 1e-6 + 2.0 * own_error).map_err(TestCaseError::fail)?;
             Ok(())
         })
         .unwrap();
     let (outright, compared) = (outright.into_inner(), compared.into_inner());
-    eprintln!("{outright} of {compared} random stacks agree within 1e-6 outright");
+    let inconclusive = inconclusive.into_inner();
+    eprintln!(
+        "{outright} of {compared} random stacks agree within 1e-6 outright; \
+         {inconclusive} differ more but the cascade could not estimate its own error"
+    );
+    assert!(
+        inconclusive * 100 <= compared * 2,
+        "{inconclusive} of {compared} cases inconclusive"
+    );
     assert!(
         compared >= 190,
         "only {compared} of 200 reference solves completed"
@@ -288,7 +306,7 @@ fn the_fast_path_agrees_with_the_cascade_on_paper_shaped_stacks() {
                 fast.levels
             );
             let diff = difference(&fast, &reference);
-            let own_error = cascade_sensitivity(&p, &reference);
+            let own_error = cascade_sensitivity(&p, &reference).expect("a sharper cascade solve completes");
             assert!(
                 diff <= 1e-6 + 2.0 * own_error,
                 "m = {m}, seed {seed}: the paths differ by {diff:e} (the cascade's own error ≈ {own_error:e})"

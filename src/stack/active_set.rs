@@ -31,7 +31,7 @@
 use std::time::Instant;
 
 use super::cascade::LevelInput;
-use super::dense::{LsScratch, Qr, dot, min_norm_least_squares, norm, qr_in_place};
+use super::dense::{LsScratch, Qr, dot, householder, min_norm_least_squares, norm, qr_in_place};
 use super::rows::{Rows, violation};
 use super::solution::{LevelReport, LevelStatus, Method, Solution, SolveOptions};
 
@@ -90,9 +90,10 @@ struct HardRows {
     lo: Vec<f64>,
     hi: Vec<f64>,
     norm: Vec<f64>,
-    /// `a·q̇` at the current point, updated along every step.
-    alpha: Vec<f64>,
-    beta: Vec<f64>,
+    /// Distance of the point from the row's nearest bound when last
+    /// evaluated, and the path length [`Workspace::moved`] at that time.
+    dist: Vec<f64>,
+    moved_at: Vec<f64>,
     in_work: Vec<bool>,
 }
 
@@ -103,8 +104,8 @@ impl HardRows {
         self.lo.clear();
         self.hi.clear();
         self.norm.clear();
-        self.alpha.clear();
-        self.beta.clear();
+        self.dist.clear();
+        self.moved_at.clear();
         self.in_work.clear();
     }
     fn len(&self) -> usize {
@@ -113,13 +114,13 @@ impl HardRows {
     fn row(&self, j: usize) -> &[f64] {
         &self.a[j * self.n..(j + 1) * self.n]
     }
-    fn push(&mut self, a: &[f64], lo: f64, hi: f64, alpha: f64, norm: f64) {
+    fn push(&mut self, a: &[f64], lo: f64, hi: f64, alpha: f64, norm: f64, moved: f64) {
         self.a.extend_from_slice(a);
         self.lo.push(lo);
         self.hi.push(hi);
         self.norm.push(norm);
-        self.alpha.push(alpha);
-        self.beta.push(0.0);
+        self.dist.push((alpha - lo).min(hi - alpha).max(0.0) / norm);
+        self.moved_at.push(moved);
         self.in_work.push(false);
     }
 }
@@ -134,6 +135,9 @@ pub struct Workspace {
     /// Orthonormal pinned directions, row-major `n_pinned × n`.
     pinned: Vec<f64>,
     n_pinned: usize,
+    /// Length of the path of q̇ in this solve (an upper bound), for the
+    /// distance bounds of the hard rows.
+    moved: f64,
     /// Basis of the free directions, column-major `n × p`.
     z: Vec<f64>,
     p: usize,
@@ -141,6 +145,9 @@ pub struct Workspace {
     z_identity: bool,
     hard: HardRows,
     work: Vec<Active>,
+    work_old: Vec<Active>,
+    /// Number of working rows held factored in `cwt`.
+    factored: usize,
     /// Working rows projected onto `Z`, row-major `h × p`.
     work_proj: Vec<f64>,
     // The level being solved.
@@ -148,8 +155,10 @@ pub struct Workspace {
     soft_alpha: Vec<f64>,
     soft_norm2: Vec<f64>,
     soft_beta: Vec<f64>,
+    /// Cached projections of soft rows (`p` each) and each row's offset in
+    /// it (`usize::MAX` until needed).
     soft_proj: Vec<f64>,
-    soft_proj_ok: Vec<bool>,
+    soft_slot: Vec<usize>,
     /// Rows of the current least-squares problem: index into `soft` and
     /// target bound.
     active: Vec<(usize, f64)>,
@@ -188,6 +197,8 @@ impl Workspace {
         self.hard.clear(n);
         self.work.clear();
         self.work_proj.clear();
+        self.factored = 0;
+        self.moved = 0.0;
         self.tmp.resize(n, 0.0);
         self.dx.resize(n, 0.0);
         self.dy.resize(n, 0.0);
@@ -202,6 +213,18 @@ impl Workspace {
             let s = w.sqrt();
             self.final_rows.push_with(0.0, 0.0, |a| a[i] = s);
         }
+    }
+
+    /// Goes back to the point saved at the start of the level.
+    fn restore(&mut self) {
+        let jump: f64 = self
+            .x
+            .iter()
+            .zip(&self.x_saved)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum();
+        self.moved += jump.sqrt();
+        self.x.clone_from(&self.x_saved);
     }
 
     /// `u ← a Z` (length `p`).
@@ -232,22 +255,29 @@ impl Workspace {
         }
     }
 
-    /// The projection of soft row `k` (cached for this level).
-    fn soft_projection(&mut self, rows: &Rows, k: usize) -> &[f64] {
+    /// Makes sure the projection of soft row `k` is cached (for this level)
+    /// and returns its offset in `soft_proj`; `None` while `Z = I` (the row
+    /// is its own projection).
+    fn ensure_projection(&mut self, rows: &Rows, k: usize) -> Option<usize> {
+        if self.z_identity {
+            return None;
+        }
         let p = self.p;
-        if !self.soft_proj_ok[k] {
+        if self.soft_slot[k] == usize::MAX {
+            let start = self.soft_proj.len();
+            self.soft_proj.resize(start + p, 0.0);
             let a = rows.row(self.soft[k]).a;
             Self::project(
                 &self.z,
                 self.n,
                 p,
-                self.z_identity,
+                false,
                 a,
-                &mut self.soft_proj[k * p..(k + 1) * p],
+                &mut self.soft_proj[start..start + p],
             );
-            self.soft_proj_ok[k] = true;
+            self.soft_slot[k] = start;
         }
-        &self.soft_proj[k * p..(k + 1) * p]
+        Some(self.soft_slot[k])
     }
 
     /// Solves one level (its rows are soft, everything earlier is fixed).
@@ -280,9 +310,9 @@ impl Workspace {
         let p = self.p;
         self.soft_beta.clear();
         self.soft_beta.resize(m, 0.0);
-        self.soft_proj.resize(m * p, 0.0);
-        self.soft_proj_ok.clear();
-        self.soft_proj_ok.resize(m, false);
+        self.soft_proj.clear();
+        self.soft_slot.clear();
+        self.soft_slot.resize(m, usize::MAX);
         let max_iterations = 100 + 5 * (n + m);
         for iteration in 1..=max_iterations {
             if deadline.is_some_and(|d| Instant::now() >= d) {
@@ -317,8 +347,10 @@ impl Workspace {
                 for i in 0..s {
                     let (k, target) = self.active[i];
                     let alpha = self.soft_alpha[k];
-                    self.soft_projection(rows, k);
-                    self.tmp[..p].copy_from_slice(&self.soft_proj[k * p..(k + 1) * p]);
+                    match self.ensure_projection(rows, k) {
+                        Some(o) => self.tmp[..p].copy_from_slice(&self.soft_proj[o..o + p]),
+                        None => self.tmp[..p].copy_from_slice(rows.row(self.soft[k]).a),
+                    }
                     working_qr(&self.cwt, &self.tau_c, p).apply_qt(&mut self.tmp[..p], h);
                     for j in 0..r {
                         self.bmat[j * s + i] = self.tmp[h + j];
@@ -354,31 +386,6 @@ impl Workspace {
                     Some(_) => continue,
                 }
             }
-            // Ratio test on the hard rows outside the working set.
-            let mut t_hard = f64::INFINITY;
-            let mut block: Option<Active> = None;
-            for j in 0..self.hard.len() {
-                let beta = dot(self.hard.row(j), &self.dx);
-                self.hard.beta[j] = beta;
-                if self.hard.in_work[j] {
-                    continue;
-                }
-                let thr = BLOCK_TOL * self.hard.norm[j] * dnorm;
-                let alpha = self.hard.alpha[j];
-                if beta > thr && self.hard.hi[j] < f64::INFINITY {
-                    let t = ((self.hard.hi[j] - alpha) / beta).max(0.0);
-                    if t < t_hard {
-                        t_hard = t;
-                        block = Some(Active { row: j, upper: true });
-                    }
-                } else if beta < -thr && self.hard.lo[j] > f64::NEG_INFINITY {
-                    let t = ((self.hard.lo[j] - alpha) / beta).max(0.0);
-                    if t < t_hard {
-                        t_hard = t;
-                        block = Some(Active { row: j, upper: false });
-                    }
-                }
-            }
             // Exact line search on the piecewise quadratic.
             let mut slope = 0.0;
             let mut curv = 0.0;
@@ -401,11 +408,7 @@ impl Workspace {
                 if beta == 0.0 {
                     continue;
                 }
-                let mut event = |t: f64, dc: f64| {
-                    if t < t_hard {
-                        self.events.push((t.max(0.0), dc));
-                    }
-                };
+                let mut event = |t: f64, dc: f64| self.events.push((t.max(0.0), dc));
                 if alpha < r.lo {
                     slope += beta * (alpha - r.lo);
                     curv += b2;
@@ -441,52 +444,90 @@ impl Workspace {
                     Some(_) => continue,
                 }
             }
-            self.events.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
             // Slope and curvature below these are rounding noise.
             let flat_slope = -SLOPE_TOL * slope;
             let mut flat_curv = SLOPE_TOL * curv;
             let mut t_cur = 0.0;
             let mut step = None;
             let mut crossed = 0usize;
-            for &(te, dc) in &self.events {
-                if curv > 0.0 {
-                    let root = t_cur - slope / curv;
-                    if root <= te {
-                        step = Some(root);
-                        break;
+            // Walk the breakpoints in order; only the first few are usually
+            // reached, so they are selected in growing chunks, not sorted.
+            let cmp = |a: &(f64, f64), b: &(f64, f64)| a.0.total_cmp(&b.0);
+            let (mut lo, mut chunk) = (0, 16);
+            'walk: while lo < self.events.len() {
+                let hi = self.events.len().min(lo + chunk);
+                if hi < self.events.len() {
+                    self.events[lo..].select_nth_unstable_by(hi - lo - 1, cmp);
+                }
+                self.events[lo..hi].sort_unstable_by(cmp);
+                for &(te, dc) in &self.events[lo..hi] {
+                    if curv > 0.0 {
+                        let root = t_cur - slope / curv;
+                        if root <= te {
+                            step = Some(root);
+                            break 'walk;
+                        }
+                    }
+                    slope += curv * (te - t_cur);
+                    t_cur = te;
+                    curv += dc;
+                    flat_curv = flat_curv.max(SLOPE_TOL * curv);
+                    if curv <= flat_curv {
+                        curv = 0.0;
+                    }
+                    crossed += 1;
+                    if slope >= -flat_slope {
+                        step = Some(t_cur);
+                        break 'walk;
                     }
                 }
-                slope += curv * (te - t_cur);
-                t_cur = te;
-                curv += dc;
-                flat_curv = flat_curv.max(SLOPE_TOL * curv);
-                if curv <= flat_curv {
-                    curv = 0.0;
+                lo = hi;
+                chunk *= 4;
+            }
+            let t_soft = step.unwrap_or(if curv > 0.0 {
+                t_cur - slope / curv
+            } else {
+                f64::INFINITY
+            });
+            // Ratio test on the hard rows outside the working set, up to
+            // t_soft. A row whose distance (a lower bound, kept from its
+            // last evaluation minus the path length since) exceeds the step
+            // length cannot block and is not evaluated.
+            let mut t = t_soft;
+            let mut rate_best = 0.0;
+            let mut block: Option<Active> = None;
+            for j in 0..self.hard.len() {
+                if self.hard.in_work[j] {
+                    continue;
                 }
-                crossed += 1;
-                if slope >= -flat_slope {
-                    step = Some(t_cur);
-                    break;
+                let lower = self.hard.dist[j] - (self.moved - self.hard.moved_at[j]);
+                if lower > t * dnorm {
+                    continue;
+                }
+                let a = self.hard.row(j);
+                let alpha = dot(a, &self.x);
+                let beta = dot(a, &self.dx);
+                let (lo, hi, a_norm) = (self.hard.lo[j], self.hard.hi[j], self.hard.norm[j]);
+                self.hard.dist[j] = (alpha - lo).min(hi - alpha).max(0.0) / a_norm;
+                self.hard.moved_at[j] = self.moved;
+                let thr = BLOCK_TOL * a_norm * dnorm;
+                let (gap, upper) = if beta > thr && hi < f64::INFINITY {
+                    (hi - alpha, true)
+                } else if beta < -thr && lo > f64::NEG_INFINITY {
+                    (lo - alpha, false)
+                } else {
+                    continue;
+                };
+                let tj = (gap / beta).max(0.0);
+                // Ties (degenerate vertices) go to the row crossed fastest.
+                let rate = beta.abs() / a_norm;
+                if tj < t || (block.is_some() && tj == t && rate > rate_best) {
+                    t = tj;
+                    rate_best = rate;
+                    block = Some(Active { row: j, upper });
                 }
             }
-            let (t, blocked) = match step {
-                Some(t) => (t, false),
-                None => {
-                    let root = if curv > 0.0 {
-                        t_cur - slope / curv
-                    } else {
-                        f64::INFINITY
-                    };
-                    if root < t_hard {
-                        (root, false)
-                    } else {
-                        (t_hard, true)
-                    }
-                }
-            };
-            if !t.is_finite() {
-                return LevelEnd::NotConverged;
-            }
+            let blocked = block.is_some();
             // Take the step.
             for (x, d) in self.x.iter_mut().zip(&self.dx) {
                 *x += t * d;
@@ -494,9 +535,7 @@ impl Workspace {
             for k in 0..m {
                 self.soft_alpha[k] += t * self.soft_beta[k];
             }
-            for j in 0..self.hard.len() {
-                self.hard.alpha[j] += t * self.hard.beta[j];
-            }
+            self.moved += t * dnorm;
             if blocked {
                 let b = block.expect("a finite blocking step has a blocking row");
                 self.add_to_working_set(b);
@@ -515,13 +554,26 @@ impl Workspace {
         LevelEnd::NotConverged
     }
 
+    /// Factors the working rows' projections; a row appended since the last
+    /// call costs one reflector, anything else a full factorisation.
     fn factor_working_set(&mut self) {
         let (p, h) = (self.p, self.work.len());
-        self.cwt.clear();
-        self.cwt.extend_from_slice(&self.work_proj[..h * p]);
         self.tau_c.resize(h.max(1), 0.0);
-        self.norms_c.resize(h.max(1), 0.0);
-        qr_in_place(&mut self.cwt, p, h, &mut self.tau_c, None, &mut self.norms_c, 0.0);
+        if self.factored != usize::MAX && self.factored + 1 == h {
+            let j = h - 1;
+            self.cwt.truncate(j * p);
+            self.cwt.extend_from_slice(&self.work_proj[j * p..h * p]);
+            let (done, col) = self.cwt.split_at_mut(j * p);
+            let qc = working_qr(done, &self.tau_c[..j], p);
+            qc.apply_qt(col, j);
+            self.tau_c[j] = householder(&mut col[j..]);
+        } else if self.factored != h {
+            self.cwt.clear();
+            self.cwt.extend_from_slice(&self.work_proj[..h * p]);
+            self.norms_c.resize(h.max(1), 0.0);
+            qr_in_place(&mut self.cwt, p, h, &mut self.tau_c, None, &mut self.norms_c, 0.0);
+        }
+        self.factored = h;
     }
 
     fn add_to_working_set(&mut self, b: Active) {
@@ -545,6 +597,7 @@ impl Workspace {
         let p = self.p;
         let b = self.work.remove(i);
         self.hard.in_work[b.row] = false;
+        self.factored = usize::MAX;
         self.work_proj.drain(i * p..(i + 1) * p);
     }
 
@@ -563,8 +616,10 @@ impl Workspace {
         for i in 0..self.active.len() {
             let (k, target) = self.active[i];
             let rho = self.soft_alpha[k] - target;
-            self.soft_projection(rows, k);
-            let u = &self.soft_proj[k * p..(k + 1) * p];
+            let u = match self.ensure_projection(rows, k) {
+                Some(o) => &self.soft_proj[o..o + p],
+                None => rows.row(self.soft[k]).a,
+            };
             self.g[..p].iter_mut().zip(u).for_each(|(g, u)| *g += rho * u);
         }
         let gnorm = norm(&self.g[..p]);
@@ -586,10 +641,9 @@ impl Workspace {
                 worst = Some(i);
             }
         }
-        if let Some(i) = worst {
-            self.remove_from_working_set(i);
-        }
-        worst
+        let worst = worst?;
+        self.remove_from_working_set(worst);
+        Some(worst)
     }
 
     /// Fixes a solved level: pins its equalities and violated rows, keeps the
@@ -609,7 +663,8 @@ impl Workspace {
             if row.is_equality() || violation(r, row.lo, row.hi) > PINNED_TOL * (1.0 + r.abs()) {
                 self.add_pin(row.a, a_norm);
             } else {
-                self.hard.push(row.a, row.lo.min(r), row.hi.max(r), r, a_norm);
+                self.hard
+                    .push(row.a, row.lo.min(r), row.hi.max(r), r, a_norm, self.moved);
             }
         }
         if self.n_pinned == pinned_before {
@@ -637,9 +692,12 @@ impl Workspace {
             qp.apply_q(col, k);
         }
         // Re-project the working set; drop rows now dependent.
-        let old: Vec<Active> = std::mem::take(&mut self.work);
+        std::mem::swap(&mut self.work, &mut self.work_old);
+        self.work.clear();
+        self.factored = usize::MAX;
         self.work_proj.clear();
-        for b in old {
+        for i in 0..self.work_old.len() {
+            let b = self.work_old[i];
             self.hard.in_work[b.row] = false;
             if self.p == 0 {
                 continue;
@@ -745,7 +803,7 @@ pub(crate) fn solve_levels(
                 }
             }
             LevelEnd::Deadline => {
-                ws.x.clone_from(&ws.x_saved);
+                ws.restore();
                 stopped = true;
             }
             LevelEnd::NotConverged => return None,
@@ -766,7 +824,7 @@ pub(crate) fn solve_levels(
             match end {
                 LevelEnd::Solved { .. } => {}
                 LevelEnd::Deadline => {
-                    ws.x.clone_from(&ws.x_saved);
+                    ws.restore();
                     complete = false;
                 }
                 LevelEnd::NotConverged => return None,

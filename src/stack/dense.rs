@@ -37,7 +37,7 @@ pub(crate) fn norm(a: &[f64]) -> f64 {
 /// Builds the Householder reflector `I − τ v vᵀ` (with `v[0] = 1`) that maps
 /// `x` to `(β, 0, …, 0)`. Overwrites `x[1..]` with `v[1..]` and `x[0]` with
 /// `β`; returns `τ` (0 when `x` is already of that form).
-fn householder(x: &mut [f64]) -> f64 {
+pub(crate) fn householder(x: &mut [f64]) -> f64 {
     let alpha = x[0];
     let tail = dot(&x[1..], &x[1..]);
     if tail == 0.0 {

@@ -9,6 +9,12 @@
 //! lexicographic optima, it returns the q̇ minimising `Σ wᵢ q̇ᵢ²`. The
 //! answer is unique, so two correct implementations agree number for
 //! number.
+//!
+//! Two solvers are available ([`SolveOptions::method`]): the default dense
+//! active-set solver, exact and fast for small `n` (the paper's stack of 17
+//! joints and 2,200 rows in about a millisecond), and the reference
+//! cascade of one Clarabel interior-point QP per level. They agree to within
+//! the cascade's widening δ times the conditioning of the stack.
 
 mod active_set;
 mod backend;

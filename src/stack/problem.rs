@@ -112,6 +112,11 @@ impl Problem {
     /// [`Error::DimensionMismatch`] for a weight vector of the wrong length,
     /// [`Error::InvalidRow`] naming the level and row of a bad row.
     pub fn validate(&self) -> Result<()> {
+        self.validated_rows().map(|_| ())
+    }
+
+    /// Validates the problem and returns each level's rows.
+    fn validated_rows(&self) -> Result<Vec<Rows>> {
         if self.n == 0 {
             return Err(Error::InvalidParameter {
                 name: "n".into(),
@@ -121,6 +126,7 @@ impl Problem {
         if let Some(w) = &self.weights {
             validate_weights(w, self.n)?;
         }
+        let mut all = Vec::with_capacity(self.levels.len());
         for level in &self.levels {
             for (i, row) in level.rows.iter().enumerate() {
                 if row.a.len() != self.n {
@@ -131,9 +137,11 @@ impl Problem {
                     });
                 }
             }
-            self.level_rows(level).validate(&level.name)?;
+            let rows = self.level_rows(level);
+            rows.validate(&level.name)?;
+            all.push(rows);
         }
-        Ok(())
+        Ok(all)
     }
 
     pub(crate) fn level_rows(&self, level: &ProblemLevel) -> Rows {
@@ -153,8 +161,7 @@ impl Problem {
     /// # Errors
     /// As [`Problem::validate`].
     pub fn solve(&self, options: &SolveOptions) -> Result<Solution> {
-        self.validate()?;
-        let rows: Vec<Rows> = self.levels.iter().map(|l| self.level_rows(l)).collect();
+        let rows = self.validated_rows()?;
         let inputs: Vec<LevelInput<'_>> = self
             .levels
             .iter()
