@@ -9,8 +9,17 @@
 //! lexicographic optima, it returns the q̇ minimising `Σ wᵢ q̇ᵢ²`. The
 //! answer is unique, so two correct implementations agree number for
 //! number.
+//!
+//! Two solvers are available ([`SolveOptions::method`]): the default dense
+//! active-set solver, exact and fast for small `n` (the paper's stack of 17
+//! joints and 2,200 rows in about a millisecond), and the reference
+//! cascade of one Clarabel interior-point QP per level. They agree to within
+//! the cascade's widening δ times the conditioning of the stack.
 
+mod active_set;
+mod backend;
 mod cascade;
+mod dense;
 mod problem;
 mod rows;
 mod solution;
@@ -19,5 +28,5 @@ mod stack;
 
 pub use problem::{Problem, ProblemLevel, Row};
 pub use rows::{RowRef, Rows};
-pub use solution::{LevelReport, LevelStatus, Solution, SolveOptions};
+pub use solution::{LevelReport, LevelStatus, Method, Solution, SolveOptions};
 pub use stack::{Constraint, Handle, LevelId, Stack, Task, TaskRows};
