@@ -434,10 +434,11 @@ fn closed_loop_crossing_grippers_stay_apart() {
     );
     assert!(min_gripper >= 0.03 - 1e-3, "grippers {min_gripper} m apart");
     assert!(min_any >= 0.03 - 1e-3, "{closest_any} {min_any} m apart");
-    // The damper was engaged: the grippers came close to d_s.
+    // The dampers were engaged: the wrists came close to d_s (the gripper
+    // pair itself, or a neighbouring wrist pair that binds first).
     assert!(
-        min_gripper < 0.04,
-        "the grippers never came near each other ({min_gripper} m)"
+        min_any < 0.04,
+        "the wrists never came near each other ({closest_any} at {min_any} m)"
     );
 }
 

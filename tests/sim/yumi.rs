@@ -107,7 +107,11 @@ fn a_lidar_ray_ignores_the_chassis_but_sees_a_body_in_its_plane() {
 
 #[test]
 fn the_forearm_sensors_see_a_box_placed_next_to_the_forearm() {
-    let (model, config) = yumi_at_rest();
+    // At the home pose (at q = 0 the wrists overlap and see each other).
+    let (model, _) = yumi_at_rest();
+    let config = model
+        .configure(&taskstack::robots::yumi_ridgeback::home_q(&model, [0.0; 3]))
+        .unwrap();
     let (robot, bodies) = robot_shapes(&model).unwrap();
     let suite = sensor_suite(&model).unwrap();
     for (sensor, opposite) in [("f1_l", "f3_l"), ("f2_r", "f4_r")] {
