@@ -111,11 +111,16 @@ impl Robot {
         self.suite.sensors[self.suite.sensor(name).unwrap()].beams.start
     }
 
-    /// Beam origin and unit direction in {w}.
+    /// The robot point the damper moves (where the beam leaves the robot's
+    /// outline: the sensor itself for time-of-flight sensors) and the beam's
+    /// unit direction, in {w}.
     fn beam_in_world(&self, config: &Configuration, beam: usize) -> (Vec3, Vec3) {
         let b = &self.suite.beams[beam];
         let pose = config.world_from(b.frame);
-        (pose.transform_point(b.origin), pose.transform_vector(b.direction))
+        (
+            pose.transform_point(b.origin + b.direction * b.outline),
+            pose.transform_vector(b.direction),
+        )
     }
 }
 
@@ -736,7 +741,9 @@ fn filter_a_near_person_adds_one_row() {
     // the row's value negative; away, positive.
     let mut jac = taskstack::kinematics::Jacobian::zeros(17);
     let b = &r.suite.beams[beam];
-    config.jacobian_world(b.frame, b.origin, &mut jac).unwrap();
+    config
+        .jacobian_world(b.frame, b.origin + b.direction * b.outline, &mut jac)
+        .unwrap();
     let (_, v) = r.beam_in_world(&config, beam);
     for j in 0..17 {
         assert!((row.a[j] - -v.dot(jac.linear(j))).abs() < 1e-15);

@@ -13,5 +13,5 @@ pub use proximity::{DEFAULT_PROXIMITY_GAIN, KnownObject, ProximityConstraint, Pr
 pub use self_collision::{
     DEFAULT_COLLISION_GAIN, DEFAULT_SELF_SAFETY_DISTANCE, SelfCollision, classify_pairs,
 };
-pub use shapes::{Body, BodyId, RobotShapes, point_distance};
+pub use shapes::{Body, BodyId, RobotShapes, nearest_point, point_distance};
 pub use velocity_box::VelocityBox;

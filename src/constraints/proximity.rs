@@ -3,11 +3,11 @@
 use crate::error::{Error, Result};
 use crate::geometry::Shape;
 use crate::kinematics::{Configuration, Jacobian};
-use crate::sensors::{Readings, SensorSuite};
+use crate::sensors::{Readings, SensorKind, SensorSuite};
 use crate::spatial::Vec3;
 use crate::stack::{Constraint, Rows};
 
-use super::shapes::{RobotShapes, point_distance};
+use super::shapes::{BodyId, RobotShapes, nearest_point, point_distance};
 use super::velocity_box::VelocityBox;
 
 /// Default obstacle damping `ε_r` `[1/s]` (the paper's value).
@@ -45,6 +45,8 @@ pub struct ProximityStats {
     /// The smallest `d_i − d_si` over the readings that made rows `[m]`
     /// (`+∞` without rows): negative inside a safety distance.
     pub min_margin: f64,
+    /// The beam of `min_margin` (meaningless without rows).
+    pub min_margin_beam: usize,
 }
 
 /// For each beam i at `p_i(q)` looking along the unit `v_i(q)` and reading
@@ -54,15 +56,22 @@ pub struct ProximityStats {
 /// n_iᵀ J_i(p_i) q̇ ≥ −ε_r (d_i − d_si),   n_i = −v_i           (eqs. 7–8)
 /// ```
 ///
-/// with `J_i` the sensor origin's world Jacobian (arm sensors: arm and base
-/// columns; base lidars: base columns only) and `n_i` the unit vector from
-/// the sensed point back to the sensor. Moving the sensor with velocity
+/// with `J_i` the world Jacobian of the robot point where the beam leaves
+/// the robot's outline (arm sensors sit on their link's surface, so it is
+/// the sensor itself: arm and base columns; a base lidar looks out from
+/// inside the chassis, so it is the chassis edge along the beam: base
+/// columns only) and `n_i` the unit vector from the sensed point back to
+/// the sensor. For a translating robot every point of the beam moves alike
+/// and this is eq. (8) as written; when the base turns, the chassis edge
+/// sweeps faster than the lidar at its centre, and the edge's Jacobian is
+/// what keeps the corners off an obstacle. Moving the sensor with velocity
 /// `J_i q̇` shortens the reading (of an obstacle at rest) at the rate
 /// `v_iᵀ J_i q̇`, so the row keeps `ḋ_i ≥ −ε_r (d_i − d_si)`. Units `[m/s]`.
 ///
 /// A reading adds no row if it is faulty, sees nothing, hits the robot
 /// itself (the hit point inside a body inflated by the sensor's
-/// self-margin), hits a [`KnownObject`] for this sensor, or cannot bind
+/// self-margin, among the bodies the sensor can see: not those on its own
+/// frame nor those declared transparent to it), hits a [`KnownObject`] for this sensor, or cannot bind
 /// inside the velocity limits (`max n_iᵀ J_i q̇ < ε_r (d_i − d_si)`, exact).
 /// [`ProximityConstraint::stats`] counts each reason.
 #[derive(Clone, Debug)]
@@ -77,6 +86,7 @@ pub struct ProximityConstraint {
     placed: Vec<Shape>,
     jacobian: Jacobian,
     row: Vec<f64>,
+    transparent: Vec<(SensorKind, BodyId)>,
 }
 
 impl ProximityConstraint {
@@ -105,6 +115,7 @@ impl ProximityConstraint {
             placed: Vec::new(),
             jacobian: Jacobian::zeros(0),
             row: Vec::new(),
+            transparent: Vec::new(),
         })
     }
 
@@ -123,6 +134,15 @@ impl ProximityConstraint {
         self.readings.distances.clone_from(&readings.distances);
         self.readings.age.clone_from(&readings.age);
         Ok(())
+    }
+
+    /// Declares `bodies` transparent to sensors of `kind`: they cannot see
+    /// them (a lidar looks out through a slot in the chassis), so a hit near
+    /// them is a real obstacle, never a self-measurement. Bodies on a beam's
+    /// own frame (the link a sensor sits on) are always transparent to it.
+    pub fn set_transparent(&mut self, kind: SensorKind, bodies: &[BodyId]) {
+        self.transparent.retain(|(k, _)| *k != kind);
+        self.transparent.extend(bodies.iter().map(|b| (kind, *b)));
     }
 
     /// Sets the known objects whose readings add no row.
@@ -177,7 +197,6 @@ impl Constraint<Configuration> for ProximityConstraint {
                 stats.nothing_seen += 1;
                 continue;
             }
-            let bound = -self.gain * (d - beam.safety_distance);
             let pose = config.world_from(beam.frame);
             let (origin, dir) = (
                 pose.transform_point(beam.origin),
@@ -186,12 +205,19 @@ impl Constraint<Configuration> for ProximityConstraint {
             let hit = origin + dir * d;
             let sensor = &self.suite.sensors[beam.sensor];
             let margin = sensor.self_margin;
+            let transparent = &self.transparent;
             let own = self
                 .shapes
                 .bodies()
                 .iter()
                 .zip(&self.placed)
-                .any(|(b, s)| b.active && point_distance(hit, s) <= margin);
+                .enumerate()
+                .any(|(k, (b, s))| {
+                    b.active
+                        && b.frame != beam.frame
+                        && !transparent.contains(&(sensor.kind, BodyId(k)))
+                        && point_distance(hit, s) <= margin
+                });
             if own {
                 stats.self_hits += 1;
                 continue;
@@ -204,8 +230,29 @@ impl Constraint<Configuration> for ProximityConstraint {
                 stats.known_object += 1;
                 continue;
             }
-            config.jacobian_world(beam.frame, beam.origin, &mut self.jacobian)?;
-            let normal = -dir;
+            // The robot point the damper moves and the distance it keeps.
+            let housing = transparent
+                .iter()
+                .find(|(k, b)| *k == sensor.kind && self.shapes.body(*b).active)
+                .map(|(_, b)| *b);
+            let (frame, point, normal, gap) = match housing {
+                // A sensor looking out from inside a body (a lidar in the
+                // chassis): the body's point nearest to the sensed point,
+                // which keeps a turning chassis's corners off an obstacle
+                // seen at a grazing angle; the gap is measured from the body.
+                Some(h) => {
+                    let body = self.shapes.body(h);
+                    let (on_body, gap) = nearest_point(hit, &self.placed[h.0]);
+                    let normal = (on_body - hit).try_normalize().unwrap_or(-dir);
+                    let in_frame = config.world_from(body.frame).inverse().transform_point(on_body);
+                    (body.frame, in_frame, normal, gap + beam.outline)
+                }
+                // A sensor on a link's surface: the sensor itself, along its
+                // beam (eq. 8).
+                None => (beam.frame, beam.origin + beam.direction * beam.outline, -dir, d),
+            };
+            let bound = -self.gain * (gap - beam.safety_distance);
+            config.jacobian_world(frame, point, &mut self.jacobian)?;
             self.row.clear();
             self.row
                 .extend((0..n).map(|j| normal.dot(self.jacobian.linear(j))));
@@ -215,7 +262,10 @@ impl Constraint<Configuration> for ProximityConstraint {
             }
             out.push(&self.row, bound, f64::INFINITY)?;
             stats.rows += 1;
-            stats.min_margin = stats.min_margin.min(d - beam.safety_distance);
+            if gap - beam.safety_distance < stats.min_margin {
+                stats.min_margin = gap - beam.safety_distance;
+                stats.min_margin_beam = i;
+            }
         }
         self.stats = stats;
         Ok(())

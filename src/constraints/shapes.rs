@@ -130,6 +130,29 @@ impl RobotShapes {
     }
 }
 
+/// The point of `shape`'s surface nearest to `p` and the signed distance
+/// from it (negative inside) `[m]`.
+pub fn nearest_point(p: Vec3, shape: &Shape) -> (Vec3, f64) {
+    match shape {
+        Shape::Capsule(c) => {
+            let axis = c.p1 - c.p0;
+            let len2 = axis.norm_squared();
+            let t = if len2 > 0.0 {
+                ((p - c.p0).dot(axis) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let on_axis = c.p0 + axis * t;
+            let out = (p - on_axis).try_normalize().unwrap_or(Vec3::Z);
+            (on_axis + out * c.radius, (p - on_axis).norm() - c.radius)
+        }
+        Shape::Cuboid(b) => {
+            let d = point_cuboid(p, b);
+            (d.point_b, d.distance)
+        }
+    }
+}
+
 /// Signed distance from a point to a shape (negative inside) `[m]`.
 pub fn point_distance(p: Vec3, shape: &Shape) -> f64 {
     match shape {

@@ -190,6 +190,21 @@ impl Driver {
         self.base.1.set_target(target)
     }
 
+    /// Where the base reference will be `seconds` from now `[m, m, rad]`
+    /// (the mobile task's generator run ahead on a copy).
+    ///
+    /// # Errors
+    /// A bad time step.
+    pub fn predict_base(&self, seconds: f64) -> Result<[f64; 3]> {
+        let mut g = self.base.1.clone();
+        let mut t = 0.0;
+        while t < seconds {
+            g.step(self.dt)?;
+            t += self.dt;
+        }
+        Ok(g.current().pose)
+    }
+
     /// Switches every task off.
     pub fn all_off(&mut self) {
         for t in self.global.iter_mut().chain(self.local.iter_mut()) {
@@ -321,6 +336,28 @@ impl Driver {
             let excluded: Vec<&str> = self.excluded.iter().map(String::as_str).collect();
             ground_truth(self.config(), self.controller.shapes(), &self.world, &excluded)
         };
+        if std::env::var("PP_DEBUG").is_ok() {
+            if let Some(c) = truth.nearest.filter(|c| c.distance <= 0.0) {
+                eprintln!(
+                    "contact t {:.3} {} vs {} {:.4} at {:?} base {:?} worst beam {} reads {:.3} {:?} {:?}",
+                    self.t,
+                    self.controller.shapes().body(c.body).name,
+                    self.world.name(c.obstacle),
+                    c.distance,
+                    c.robot_point,
+                    self.base_pose(),
+                    self.controller.sensors().beams[report.proximity.min_margin_beam].name,
+                    readings.distances[report.proximity.min_margin_beam],
+                    report
+                        .solution
+                        .levels
+                        .iter()
+                        .map(|l| (l.slack_norm, l.status, l.method))
+                        .collect::<Vec<_>>(),
+                    &report.solution.qdot[14..]
+                );
+            }
+        }
         let hard = crate::robots::yumi_ridgeback::hard_limit_violations(self.controller.model(), &self.q);
         self.stats.record(
             &report,

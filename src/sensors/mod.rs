@@ -37,6 +37,11 @@ pub struct Beam {
     pub range: f64,
     /// The damper's safety distance `d_s` for this beam `[m]`.
     pub safety_distance: f64,
+    /// Distance from the origin to the robot's own outline along the beam
+    /// `[m]`: 0 for a sensor on a link's surface; for a lidar inside the
+    /// chassis, where its beam leaves the chassis. The damper moves the
+    /// robot point there (see the proximity constraint).
+    pub outline: f64,
 }
 
 /// A physical sensor: a name, its kind, update period and noise margin, and
@@ -98,6 +103,7 @@ impl SensorSuite {
             direction: frame_from_sensor.rotation.col(2),
             range,
             safety_distance,
+            outline: 0.0,
         };
         self.push(
             Sensor {
@@ -113,8 +119,10 @@ impl SensorSuite {
 
     /// Adds a planar lidar at `frame_from_lidar` on `frame`, scanning about
     /// the lidar frame's z axis: `count` beams from `angle_min` in steps of
-    /// `angle_increment` `[rad]` (0 = the lidar's +x axis). `safety(dir)`
-    /// gives each beam's safety distance from its direction in `frame`.
+    /// `angle_increment` `[rad]` (0 = the lidar's +x axis). `outline(origin,
+    /// dir)` gives the distance from the lidar to the robot's outline along
+    /// each beam (origin and direction in `frame`); the beam's safety
+    /// distance is that plus `margin` `[m]`.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for bad numbers.
@@ -129,7 +137,8 @@ impl SensorSuite {
         count: usize,
         range: f64,
         period: f64,
-        safety: impl Fn(Vec3, Vec3) -> f64,
+        outline: impl Fn(Vec3, Vec3) -> f64,
+        margin: f64,
     ) -> Result<usize> {
         let name = name.into();
         check_positive("range", range)?;
@@ -145,8 +154,10 @@ impl SensorSuite {
         for i in 0..count {
             let angle = angle_min + angle_increment * i as f64;
             let direction = frame_from_lidar.rotation * Vec3::new(angle.cos(), angle.sin(), 0.0);
-            let safety_distance = safety(origin, direction);
-            check_non_negative("lidar safety distance", safety_distance)?;
+            let to_outline = outline(origin, direction);
+            check_non_negative("lidar outline distance", to_outline)?;
+            check_non_negative("lidar margin", margin)?;
+            let safety_distance = to_outline + margin;
             beams.push(Beam {
                 name: format!("{name}[{i}]"),
                 sensor: self.sensors.len(),
@@ -155,6 +166,7 @@ impl SensorSuite {
                 direction,
                 range,
                 safety_distance,
+                outline: to_outline,
             });
         }
         self.push(

@@ -27,9 +27,18 @@ fn small_suite(model: &WholeBody) -> SensorSuite {
     let deg = 1f64.to_radians();
     let lidar = Pose::from_translation(Vec3::new(0.0, 0.0, 0.5));
     suite
-        .add_lidar("lidar", base, lidar, -45.0 * deg, deg, 91, 10.0, 0.025, |_, _| {
-            0.3
-        })
+        .add_lidar(
+            "lidar",
+            base,
+            lidar,
+            -45.0 * deg,
+            deg,
+            91,
+            10.0,
+            0.025,
+            |_, _| 0.1,
+            0.2,
+        )
         .unwrap();
     suite
 }

@@ -153,7 +153,9 @@ impl Controller {
             params.self_safety_distance,
         )?
         .with_screening(speeds.clone());
-        let proximity = ProximityConstraint::new(suite, shapes, params.proximity_gain, speeds)?;
+        let mut proximity = ProximityConstraint::new(suite, shapes, params.proximity_gain, speeds)?;
+        // The lidars look out through a slot in the chassis.
+        proximity.set_transparent(crate::sensors::SensorKind::Lidar, &[bodies.chassis]);
 
         let n = model.dof();
         let mut stack = Stack::new(n)?;

@@ -116,7 +116,7 @@ pub fn sensor_suite(model: &WholeBody) -> Result<SensorSuite> {
         let lidar_in_base = |origin: Vec3, dir: Vec3| {
             let o = base_from_lidar.transform_point(origin);
             let d = base_from_lidar.transform_vector(dir);
-            outline_distance(o, d) + LIDAR_MARGIN
+            outline_distance(o, d)
         };
         suite.add_lidar(
             name,
@@ -128,6 +128,7 @@ pub fn sensor_suite(model: &WholeBody) -> Result<SensorSuite> {
             LIDAR_RANGE,
             LIDAR_PERIOD,
             lidar_in_base,
+            LIDAR_MARGIN,
         )?;
     }
     Ok(suite)
