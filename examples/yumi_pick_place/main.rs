@@ -1,31 +1,91 @@
 //! The paper's bimanual pick-and-place (section IV.B) on the simulated
-//! YuMi-on-Ridgeback with two people walking by.
+//! YuMi-on-Ridgeback, with two people walking by.
 //!
 //! ```text
-//! cargo run --release --example yumi_pick_place [-- --out DIR]
+//! cargo run --release --example yumi_pick_place -- [--out DIR] [--no-deadline]
 //! ```
-use taskstack::scenarios::{PickPlaceOptions, PickPlaceScene, run_pick_place};
+//!
+//! Prints one line per phase and the summary; writes `log.csv`,
+//! `right_ee_world.svg` (the paper's Fig. 5), `relative_pose.svg` (Fig. 6),
+//! `distances.svg` (Fig. 7) and `summary.json` into `DIR` (default
+//! `target/yumi_pick_place/`). `--no-deadline` lets every solve finish
+//! (reproducible on a loaded machine) instead of cutting it at 8 ms.
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let t0 = std::time::Instant::now();
+#[path = "../common/figures.rs"]
+mod figures;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use taskstack::robots::yumi_ridgeback::{FOREARM_SAFETY, WRIST_SAFETY};
+use taskstack::scenarios::{PickPlaceOptions, PickPlaceScene, run_pick_place, write_csv};
+
+fn run() -> Result<bool, Box<dyn std::error::Error>> {
+    let mut out = PathBuf::from("target/yumi_pick_place");
     let mut options = PickPlaceOptions {
         log: true,
         ..Default::default()
     };
-    if std::env::args().any(|a| a == "--no-deadline") {
-        options.params.deadline = None;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--out" => out = PathBuf::from(args.next().ok_or("--out needs a directory")?),
+            "--no-deadline" => options.params.deadline = None,
+            other => return Err(format!("unknown argument `{other}` (try --out DIR, --no-deadline)").into()),
+        }
     }
+    std::fs::create_dir_all(&out)?;
     let r = run_pick_place(&PickPlaceScene::default(), &options)?;
-    let log = r.log.as_ref().unwrap();
-    let mut f = std::fs::File::create("/tmp/pp_log.csv")?;
-    taskstack::scenarios::write_csv(&mut f, log, &r.names.0, &r.names.1, &r.names.2)?;
     for p in &r.phases {
+        let status = if p.reached { "reached" } else { "FAILED (timeout)" };
         println!(
-            "{:<14} {:7.2} s -> {:7.2} s  reached {}",
-            p.name, p.start_s, p.end_s, p.reached
+            "{:<14} {:7.2} s -> {:7.2} s  {status}",
+            p.name, p.start_s, p.end_s
         );
     }
-    println!("{}", serde_json::to_string_pretty(&r.summary())?);
-    println!("wall time {:?}", t0.elapsed());
-    Ok(())
+    for t in &r.disturbances {
+        println!("disturbance at {t:.2} s");
+    }
+    let log = r.log.as_deref().unwrap_or_default();
+    write_csv(
+        &mut std::io::BufWriter::new(std::fs::File::create(out.join("log.csv"))?),
+        log,
+        &r.names.0,
+        &r.names.1,
+        &r.names.2,
+    )?;
+    figures::right_ee_world(&out.join("right_ee_world.svg"), log, &r.phases, &r.disturbances)?;
+    figures::relative_pose(&out.join("relative_pose.svg"), log, &r.phases, &r.disturbances)?;
+    let safety: Vec<f64> = (0..r.names.1.len())
+        .map(|i| if i % 8 < 4 { FOREARM_SAFETY } else { WRIST_SAFETY })
+        .collect();
+    let lidar_min_safety = 0.48 - 0.3932 + 0.20;
+    figures::distances(
+        &out.join("distances.svg"),
+        log,
+        &r.phases,
+        &r.disturbances,
+        &r.names.1,
+        &safety,
+        lidar_min_safety,
+    )?;
+    let summary = serde_json::to_string_pretty(&r.summary())?;
+    std::fs::write(out.join("summary.json"), &summary)?;
+    println!("{summary}");
+    println!("wrote {}", out.display());
+    Ok(r.success)
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => {
+            eprintln!("yumi_pick_place: the run did not succeed (see the summary)");
+            ExitCode::FAILURE
+        }
+        Err(e) => {
+            eprintln!("yumi_pick_place: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }

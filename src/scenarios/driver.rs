@@ -336,28 +336,6 @@ impl Driver {
             let excluded: Vec<&str> = self.excluded.iter().map(String::as_str).collect();
             ground_truth(self.config(), self.controller.shapes(), &self.world, &excluded)
         };
-        if std::env::var("PP_DEBUG").is_ok() {
-            if let Some(c) = truth.nearest.filter(|c| c.distance <= 0.0) {
-                eprintln!(
-                    "contact t {:.3} {} vs {} {:.4} at {:?} base {:?} worst beam {} reads {:.3} {:?} {:?}",
-                    self.t,
-                    self.controller.shapes().body(c.body).name,
-                    self.world.name(c.obstacle),
-                    c.distance,
-                    c.robot_point,
-                    self.base_pose(),
-                    self.controller.sensors().beams[report.proximity.min_margin_beam].name,
-                    readings.distances[report.proximity.min_margin_beam],
-                    report
-                        .solution
-                        .levels
-                        .iter()
-                        .map(|l| (l.slack_norm, l.status, l.method))
-                        .collect::<Vec<_>>(),
-                    &report.solution.qdot[14..]
-                );
-            }
-        }
         let hard = crate::robots::yumi_ridgeback::hard_limit_violations(self.controller.model(), &self.q);
         self.stats.record(
             &report,

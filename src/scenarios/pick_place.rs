@@ -324,14 +324,6 @@ impl Run<'_> {
             // A phase that moves the base is judged on the base; one that
             // moves the arms on the arms (the base then only helps).
             let (p, a) = self.d.target_errors(tol == BASE_TOL);
-            if std::env::var("PP_DEBUG").is_ok() && (self.d.t * 125.0).round() as i64 % 125 == 0 {
-                let rel = self.d.relative_pose();
-                let r = self.d.tool_world(Side::Right);
-                eprintln!(
-                    "t {:.2} phase {index} err {p:.5} {a:.5} rel {:?} right {:?} q {:?}",
-                    self.d.t, rel.translation, r.translation, &self.d.q
-                );
-            }
             if p < tol.0 && a < tol.1 {
                 reached = true;
                 break;
