@@ -1,0 +1,40 @@
+//! Closed loop on the whole robot: the pick-and-place of the scenario sheet
+//! runs to the end and meets the paper-level figures, judged from the run
+//! itself (ground truth, the placed object, the relative pose while held).
+
+use taskstack::scenarios::{PHASES, PickPlaceOptions, PickPlaceScene, run_pick_place};
+
+#[test]
+fn closed_loop_pick_and_place_succeeds_without_contact() {
+    let mut options = PickPlaceOptions::default();
+    // No wall-clock deadline: the same run on a loaded machine.
+    options.params.deadline = None;
+    let r = run_pick_place(&PickPlaceScene::default(), &options).unwrap();
+    let s = r.summary();
+    println!("{}", serde_json::to_string_pretty(&s).unwrap());
+    let names: Vec<&str> = r.phases.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, PHASES, "every phase ran");
+    assert!(r.phases.iter().all(|p| p.reached), "{:?}", r.phases);
+    assert!(r.success);
+    assert!(
+        r.object_place_error_m <= 0.01,
+        "placed {} m off",
+        r.object_place_error_m
+    );
+    assert_eq!(s.clearance.collisions, 0);
+    assert!(s.clearance.min_obstacle_distance_m > 0.0);
+    assert_eq!(s.joint_limit_violations, 0);
+    assert_eq!(r.stats.nonfinite_commands, 0);
+    let held = s.relative_pose_max_error_while_held;
+    assert!(held.position_m < 1e-3 && held.orientation_rad < 5e-3, "{held:?}");
+    // Both disturbances happened, during the approach and the carry.
+    assert_eq!(r.disturbances.len(), 2);
+    let phase_at = |t: f64| {
+        r.phases
+            .iter()
+            .find(|p| p.start_s <= t && t <= p.end_s)
+            .map(|p| p.name.as_str())
+    };
+    assert_eq!(phase_at(r.disturbances[0]), Some("approach_pick"));
+    assert_eq!(phase_at(r.disturbances[1]), Some("carry"));
+}
