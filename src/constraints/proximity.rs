@@ -185,6 +185,7 @@ impl Constraint<Configuration> for ProximityConstraint {
             .map_or(0.0, |(c, _)| config.q()[c.start + 2]);
         let mut stats = ProximityStats {
             readings: self.suite.beam_count(),
+            min_margin: f64::INFINITY,
             ..Default::default()
         };
         for (i, beam) in self.suite.beams.iter().enumerate() {

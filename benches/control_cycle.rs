@@ -1,0 +1,73 @@
+//! One whole control cycle of the YuMi pick-and-place controller:
+//! kinematics, rows from all 2,178 readings and every self-collision pair,
+//! and the solve — not the simulator. Two situations: the robot at the pick
+//! table with a person walking by 1 m off, and a cluttered one with a person
+//! 0.25 m in front of the base, between the arms.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use taskstack::robots::yumi_ridgeback::{Controller, ControllerParams, home_q, home_tool_poses_in_body};
+use taskstack::scenarios::{PickPlaceScene, build_world};
+use taskstack::sensors::Readings;
+use taskstack::sim::{Person, SensorNoise, SensorSim, Walk};
+
+fn setup(base: [f64; 3], person: [f64; 2]) -> (Controller, Vec<f64>, Readings) {
+    let params = ControllerParams {
+        deadline: None,
+        ..Default::default()
+    };
+    let mut c = Controller::new(params).expect("the controller builds");
+    let person = Person::new(Walk::standing(person).expect("a valid walk"));
+    let (world, _, _) =
+        build_world(&PickPlaceScene::default(), Some(vec![person])).expect("the scene builds");
+    let q = home_q(c.model(), base);
+    let config = c.configure(&q).expect("q is valid").clone();
+    let chassis = c.bodies().chassis;
+    let mut sensing = SensorSim::new(c.sensors(), vec![chassis], SensorNoise::default()).expect("sensors");
+    let readings = sensing.sense(0.0, &config, c.shapes(), &world).clone();
+    let h = c.handles();
+    let base_from_body = c.model().base_from_body();
+    let (l, r) = home_tool_poses_in_body();
+    let stack = c.stack_mut();
+    stack
+        .get_mut(h.local_l)
+        .set_target(base_from_body * l)
+        .expect("finite");
+    stack
+        .get_mut(h.local_r)
+        .set_target(base_from_body * r)
+        .expect("finite");
+    stack
+        .get_mut(h.base)
+        .set_target([base[0] + 0.05, base[1], base[2]])
+        .expect("finite");
+    for e in [h.local_l, h.local_r] {
+        stack.set_enabled(e, true);
+    }
+    stack.set_enabled(h.base, true);
+    (c, q, readings)
+}
+
+fn cycle(crit: &mut Criterion) {
+    let mut group = crit.benchmark_group("control_cycle");
+    for (name, base, person) in [
+        ("pick_table_person_1m", [1.2, 0.0, 0.0], [1.0, -1.7]),
+        ("cluttered_person_between_arms", [0.0, 0.0, 0.0], [0.98, 0.0]),
+    ] {
+        let (mut c, q, readings) = setup(base, person);
+        let report = c.step(&q, &readings).expect("a cycle runs");
+        let rows: Vec<usize> = report.solution.levels.iter().map(|l| l.rows).collect();
+        eprintln!(
+            "{name}: rows per level {rows:?}, proximity {:?}",
+            report.proximity
+        );
+        assert!(report.solution.complete, "{name}: {:?}", report.solution.levels);
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(c.step(&q, &readings).expect("a cycle runs")))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, cycle);
+criterion_main!(benches);
