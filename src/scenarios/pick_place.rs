@@ -12,8 +12,9 @@
 //!   `yumi_body` with the base held 0.2 m off the face by its front lidar,
 //!   beyond the arms' reach with the tools horizontal; a smaller, taller
 //!   container keeps the place reachable.)
-//! - shelf: a box x 0.0–0.35, y 0.4–1.4, 1.8 m high, on the base's left as
-//!   it carries the object, about 0.25–0.5 m from its outline.
+//! - shelf: a box x 0.0–0.35, y 0.9–1.9, 1.8 m high, on the base's left as
+//!   it arrives at the container, about 0.25 m from its outline there
+//!   (0.5 m from the outline at the start).
 //!
 //! Phases: `approach_pick` (base to 0.75 m from the table; disturbance 1 at
 //! half way: a person crosses ahead at 1 m/s, 0.15 m from the outline had the
@@ -70,7 +71,7 @@ impl Default for PickPlaceScene {
             object_size: [0.20, 0.30, 0.20],
             object_centre: [2.10, 0.0, 0.82],
             container: ([0.8, 1.95, 0.0], [1.2, 2.35, 0.7]),
-            shelf: ([0.0, 0.4, 0.0], [0.35, 1.4, 1.8]),
+            shelf: ([0.0, 0.9, 0.0], [0.35, 1.9, 1.8]),
             pick_base: [1.25, 0.0, 0.0],
             place_base: [1.0, 1.2, std::f64::consts::FRAC_PI_2],
             pregrasp_offset: 0.08,
