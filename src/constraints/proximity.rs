@@ -87,6 +87,7 @@ pub struct ProximityConstraint {
     jacobian: Jacobian,
     row: Vec<f64>,
     transparent: Vec<(SensorKind, BodyId)>,
+    spheres: Vec<(Vec3, f64)>,
 }
 
 impl ProximityConstraint {
@@ -116,6 +117,7 @@ impl ProximityConstraint {
             jacobian: Jacobian::zeros(0),
             row: Vec::new(),
             transparent: Vec::new(),
+            spheres: Vec::new(),
         })
     }
 
@@ -178,6 +180,10 @@ impl Constraint<Configuration> for ProximityConstraint {
         let n = out.n();
         self.jacobian.resize(n);
         self.shapes.in_world(config, &mut self.placed);
+        // Bounding spheres, so the self-measurement test rarely needs an
+        // exact point-to-shape distance.
+        self.spheres.clear();
+        self.spheres.extend(self.placed.iter().map(bounding_sphere));
         let yaw = self
             .speeds
             .base
@@ -206,7 +212,7 @@ impl Constraint<Configuration> for ProximityConstraint {
             let hit = origin + dir * d;
             let sensor = &self.suite.sensors[beam.sensor];
             let margin = sensor.self_margin;
-            let transparent = &self.transparent;
+            let (transparent, spheres) = (&self.transparent, &self.spheres);
             let own = self
                 .shapes
                 .bodies()
@@ -216,6 +222,7 @@ impl Constraint<Configuration> for ProximityConstraint {
                 .any(|(k, (b, s))| {
                     b.active
                         && b.frame != beam.frame
+                        && (hit - spheres[k].0).norm() <= spheres[k].1 + margin
                         && !transparent.contains(&(sensor.kind, BodyId(k)))
                         && point_distance(hit, s) <= margin
                 });
@@ -270,5 +277,13 @@ impl Constraint<Configuration> for ProximityConstraint {
         }
         self.stats = stats;
         Ok(())
+    }
+}
+
+/// A sphere holding the shape: centre and radius `[m]`.
+fn bounding_sphere(shape: &Shape) -> (Vec3, f64) {
+    match shape {
+        Shape::Capsule(c) => ((c.p0 + c.p1) * 0.5, 0.5 * (c.p1 - c.p0).norm() + c.radius),
+        Shape::Cuboid(b) => (b.frame_from_box.translation, b.half_extents.norm()),
     }
 }
