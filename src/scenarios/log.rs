@@ -157,6 +157,11 @@ pub struct RunStats {
     pub joint_limit_violations: usize,
     /// Readings rejected as faulty (NaN, negative).
     pub invalid_readings: usize,
+    /// Smallest ground-truth robot–person distance `[m]` (`+∞` without
+    /// people).
+    pub min_person_distance: f64,
+    /// Cycles with ground-truth contact with a person.
+    pub person_collision_cycles: usize,
 }
 
 impl RunStats {
@@ -171,6 +176,7 @@ impl RunStats {
     ) {
         if self.cycles == 0 {
             self.min_obstacle_distance = f64::INFINITY;
+            self.min_person_distance = f64::INFINITY;
         }
         self.cycles += 1;
         self.cycle_times.push(report.cycle_time);
@@ -190,6 +196,16 @@ impl RunStats {
             if c.distance <= 0.0 {
                 self.collision_cycles += 1;
             }
+        }
+        let person = truth
+            .people
+            .iter()
+            .flatten()
+            .map(|c| c.distance)
+            .fold(f64::INFINITY, f64::min);
+        self.min_person_distance = self.min_person_distance.min(person);
+        if person <= 0.0 {
+            self.person_collision_cycles += 1;
         }
         let margin = report.proximity.min_margin;
         if margin < 0.0 {

@@ -3,10 +3,16 @@
 //! [`run_pick_place`] (section IV.B) and, built on the same [`Driver`],
 //! the pose-maintenance scene (section IV.C).
 
+mod campaign;
 mod driver;
 mod log;
 mod pick_place;
 
+pub use campaign::{
+    CampaignOptions, CampaignSettings, CampaignSummary, Distribution, PersonSpec, RunOutcome, SweepResult,
+    SweepTarget, SweepTrial, TotalMax, WorstSeed, campaign_noise, campaign_people, run_campaign, run_one,
+    run_sweep, summarise, sweep_trial,
+};
 pub use driver::{Driver, Side};
 pub use log::{Clearance, CycleRecord, RunStats, SolverSummary, write_csv};
 pub use pick_place::{

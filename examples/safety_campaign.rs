@@ -1,0 +1,138 @@
+//! The safety campaign: the pick-and-place run N times with randomised
+//! people walking past the robot's route, sensor noise and dropouts
+//! (`taskstack::scenarios::run_campaign`; the people are described in
+//! `src/scenarios/campaign.rs`), judged on ground truth.
+//!
+//! ```text
+//! cargo run --release --example safety_campaign -- [--runs N] [--seed S] [--out DIR]
+//!     [--threads T] [--deadline] [--lidar-sigma M] [--tof-sigma M] [--dropout P] [--sweep]
+//! ```
+//!
+//! - `--runs N` (default 200) runs with the seeds `S, S+1, …` (`--seed`,
+//!   default 1); `--seed S --runs 1` replays one run exactly.
+//! - `--threads T` (default: the available parallelism, at most 2) runs one
+//!   run per thread.
+//! - `--deadline` gives each solve the 8 ms control period (default: no
+//!   deadline, so that a run replays the same on any machine).
+//! - `--lidar-sigma`, `--tof-sigma`, `--dropout` change the sensor noise
+//!   (defaults 0.04 m, 0.001 m, 0.01: the campaign's).
+//! - writes `DIR/summary.json` and `DIR/runs.json` (every run's figures and
+//!   people) into `DIR` (default `target/safety_campaign/`).
+//! - `--sweep` instead runs the head-on limit (DESIGN §5): a person walking
+//!   straight at the standing robot's base (from the front) and at its right
+//!   arm (from the side), 0.1, 0.2, … 1.5 m/s until ground-truth contact;
+//!   prints and writes `DIR/sweep.json`.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use taskstack::scenarios::{CampaignOptions, SweepTarget, run_campaign, run_sweep, summarise};
+
+fn bar(done: usize, total: usize) {
+    let width = 30;
+    let filled = (done * width).checked_div(total).unwrap_or(width);
+    let mut err = std::io::stderr().lock();
+    let _ = write!(
+        err,
+        "\r[{}{}] {done}/{total}",
+        "#".repeat(filled),
+        " ".repeat(width - filled)
+    );
+    if done == total {
+        let _ = writeln!(err);
+    }
+    let _ = err.flush();
+}
+
+fn run() -> Result<bool, Box<dyn std::error::Error>> {
+    let mut options = CampaignOptions {
+        threads: std::thread::available_parallelism().map_or(1, |n| n.get()).min(2),
+        ..Default::default()
+    };
+    let mut out = PathBuf::from("target/safety_campaign");
+    let mut sweep = false;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
+        match a.as_str() {
+            "--runs" => options.runs = value("--runs")?.parse()?,
+            "--seed" => options.seed = value("--seed")?.parse()?,
+            "--threads" => options.threads = value("--threads")?.parse::<usize>()?.max(1),
+            "--out" => out = PathBuf::from(value("--out")?),
+            "--deadline" => options.deadline = true,
+            "--lidar-sigma" => options.noise.lidar_sigma = value("--lidar-sigma")?.parse()?,
+            "--tof-sigma" => options.noise.tof_sigma = value("--tof-sigma")?.parse()?,
+            "--dropout" => options.noise.dropout = value("--dropout")?.parse()?,
+            "--sweep" => sweep = true,
+            other => {
+                return Err(format!("unknown argument `{other}` (see the example's docs)").into());
+            }
+        }
+    }
+    std::fs::create_dir_all(&out)?;
+    if sweep {
+        let mut results = Vec::new();
+        for target in [SweepTarget::BaseFront, SweepTarget::RightArmSide] {
+            let r = run_sweep(target, 0.1, 1.5)?;
+            for t in &r.trials {
+                println!(
+                    "{target:?} {:.1} m/s: {} min clearance {:.4} m, deepest incursion {:.4} m, base pushed {:.3} m, {:.1} s",
+                    t.speed_m_s,
+                    match &t.contact_body {
+                        Some(b) => format!("CONTACT ({b}),"),
+                        None if t.contact => "CONTACT,".to_string(),
+                        None => "no contact,".to_string(),
+                    },
+                    t.min_clearance_m,
+                    t.deepest_incursion_m,
+                    t.base_displacement_m,
+                    t.sim_time_s
+                );
+            }
+            match r.limit_speed_m_s {
+                Some(v) => println!("{target:?}: contact from {v:.1} m/s"),
+                None => println!("{target:?}: no contact up to 1.5 m/s"),
+            }
+            results.push(r);
+        }
+        std::fs::write(out.join("sweep.json"), serde_json::to_string_pretty(&results)?)?;
+        println!("wrote {}", out.join("sweep.json").display());
+        return Ok(true);
+    }
+    eprintln!(
+        "{} runs from seed {} on {} thread(s), deadline {}, noise lidar {} m, ToF {} m, dropout {}",
+        options.runs,
+        options.seed,
+        options.threads,
+        if options.deadline { "8 ms" } else { "off" },
+        options.noise.lidar_sigma,
+        options.noise.tof_sigma,
+        options.noise.dropout
+    );
+    let start = std::time::Instant::now();
+    let outcomes = run_campaign(&options, bar)?;
+    let summary = summarise(&options, &outcomes);
+    let text = serde_json::to_string_pretty(&summary)?;
+    println!("{text}");
+    std::fs::write(out.join("summary.json"), &text)?;
+    std::fs::write(out.join("runs.json"), serde_json::to_string_pretty(&outcomes)?)?;
+    eprintln!(
+        "{:.0} s wall; wrote {} and {}",
+        start.elapsed().as_secs_f64(),
+        out.join("summary.json").display(),
+        out.join("runs.json").display()
+    );
+    Ok(summary.collisions == 0 && summary.nonfinite_commands == 0)
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

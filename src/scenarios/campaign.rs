@@ -1,0 +1,748 @@
+//! The safety campaign: the pick-and-place run many times with randomised
+//! people walking past the robot's route, with sensor noise and dropouts,
+//! judged on ground truth ([`run_campaign`]); and the head-on sweep that
+//! finds the walking speed above which a damper can no longer keep a person
+//! off the standing robot ([`run_sweep`], DESIGN §5).
+//!
+//! # The people of one run ([`campaign_people`])
+//!
+//! Drawn from the run's seed alone (the same seed gives the same people):
+//! - 1–3 people, each walking at one speed drawn from 0.3–1.5 m/s;
+//! - each passes a point `P` drawn uniformly (by length) on the robot's
+//!   nominal route: start `(0, 0)` → pick base → place base
+//!   ([`PickPlaceScene::pick_base`], [`PickPlaceScene::place_base`]); the
+//!   base's yaw at `P` is the route's (0 on the first leg, turning linearly
+//!   to the place yaw on the second);
+//! - heading roughly across the route: the route's direction turned ±90°
+//!   (the side drawn at random) and then by up to ±30°;
+//! - tangentially: the path's closest point to the base outline (the
+//!   chassis box, [`CHASSIS_BOX`], placed at `P`) is at a surface distance
+//!   drawn from 0.1–1.0 m — the distance of the person's capsule, had the
+//!   robot stood still at `P`. The point `F` of the path nearest the
+//!   outline is the outline's extreme corner pushed out by that distance
+//!   plus the person's radius;
+//! - half of the walks are straight, half gently curved: a 3-point
+//!   polyline through `F` whose two legs each bend 5–20° away from the
+//!   robot (so no point of the path comes nearer the still-standing robot
+//!   than `F`);
+//! - timed to be at `F` at a time drawn from 0–40 s: the walk starts 4 m
+//!   back along the path and waits there (a first pause), or, when there is
+//!   not time to walk 4 m, starts nearer (on the path, `speed · t` before
+//!   `F`); it ends 6 m past `F` and stands there.
+//!
+//! The robot does not stand still: it is wherever its run has it at that
+//! time, so the actual clearance is anything from a head-on encounter to
+//! nothing at all. Every person starts at t = 0 (see
+//! [`PickPlaceOptions::people`]).
+//!
+//! # Sensors and solver
+//!
+//! Lidar noise σ 0.04 m, time-of-flight σ 0.001 m, 1 % dropouts
+//! ([`campaign_noise`], the default of [`CampaignOptions::noise`]), the
+//! noise seeded with the run's seed. The solver runs without its wall-clock
+//! deadline by default (`deadline: false`), so a run replays exactly on any
+//! machine; with `deadline: true` it has the 8 ms of the control period.
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::robots::yumi_ridgeback::{CHASSIS_BOX, ControllerParams, home_q, home_tool_poses_in_body};
+use crate::sim::{Person, Rng, SensorNoise, Walk, World};
+
+use super::driver::{Driver, Side};
+use super::pick_place::{PHASES, PickPlaceOptions, PickPlaceScene, run_pick_place};
+
+/// How a campaign is run.
+#[derive(Clone, Debug)]
+pub struct CampaignOptions {
+    /// Number of runs (default 200).
+    pub runs: usize,
+    /// Seed of the first run; run `i` uses `seed + i` (default 1).
+    pub seed: u64,
+    /// Worker threads, one run per thread at a time (default 2; at least 1).
+    pub threads: usize,
+    /// Give each solve the 8 ms control period as its deadline (default
+    /// false: no deadline, reproducible).
+    pub deadline: bool,
+    /// The scene (default [`PickPlaceScene::default`]).
+    pub scene: PickPlaceScene,
+    /// Sensor noise (default [`campaign_noise`]); its seed is replaced by
+    /// each run's seed.
+    pub noise: SensorNoise,
+}
+
+impl Default for CampaignOptions {
+    fn default() -> Self {
+        CampaignOptions {
+            runs: 200,
+            seed: 1,
+            threads: 2,
+            deadline: false,
+            scene: PickPlaceScene::default(),
+            noise: campaign_noise(0),
+        }
+    }
+}
+
+/// The sensor noise of a campaign run with `seed`: lidar σ 0.04 m,
+/// time-of-flight σ 0.001 m, 1 % dropouts.
+pub fn campaign_noise(seed: u64) -> SensorNoise {
+    SensorNoise {
+        lidar_sigma: 0.04,
+        tof_sigma: 0.001,
+        dropout: 0.01,
+        seed,
+    }
+}
+
+/// One randomised person, as drawn.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PersonSpec {
+    /// Walking speed `[m/s]`.
+    pub speed_m_s: f64,
+    /// The route point passed `(x, y)` `[m]` and the base's yaw there `[rad]`.
+    pub route_point: [f64; 3],
+    /// Heading of the path at its closest point `(x, y)` (unit).
+    pub heading: [f64; 2],
+    /// Surface distance from the base outline at the route point, had the
+    /// robot stood still there `[m]`.
+    pub clearance_m: f64,
+    /// Time the person is at the path's closest point `[s]`.
+    pub pass_time_s: f64,
+    /// True for a bent (3-point) path.
+    pub curved: bool,
+    /// The walk's waypoints `[m]`.
+    pub waypoints: Vec<[f64; 2]>,
+    /// The wait at the first waypoint `[s]`.
+    pub wait_s: f64,
+}
+
+fn rot(v: [f64; 2], a: f64) -> [f64; 2] {
+    let (s, c) = a.sin_cos();
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+fn add(a: [f64; 2], b: [f64; 2], k: f64) -> [f64; 2] {
+    [a[0] + k * b[0], a[1] + k * b[1]]
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// A point of the nominal route drawn uniformly by length: `(x, y, yaw)`
+/// and the route's unit direction there.
+fn route_point(scene: &PickPlaceScene, rng: &mut Rng) -> ([f64; 3], [f64; 2]) {
+    let a = [0.0, 0.0];
+    let b = [scene.pick_base[0], scene.pick_base[1]];
+    let c = [scene.place_base[0], scene.place_base[1]];
+    let (l1, l2) = (dist(a, b), dist(b, c));
+    let s = rng.range(0.0, l1 + l2);
+    if s < l1 {
+        let f = s / l1;
+        let p = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])];
+        let yaw = f * scene.pick_base[2];
+        ([p[0], p[1], yaw], [(b[0] - a[0]) / l1, (b[1] - a[1]) / l1])
+    } else {
+        let f = (s - l1) / l2;
+        let p = [b[0] + f * (c[0] - b[0]), b[1] + f * (c[1] - b[1])];
+        let yaw = scene.pick_base[2] + f * (scene.place_base[2] - scene.pick_base[2]);
+        ([p[0], p[1], yaw], [(c[0] - b[0]) / l2, (c[1] - b[1]) / l2])
+    }
+}
+
+/// The corners of the chassis outline with the base at `(x, y, yaw)`.
+fn outline(base: [f64; 3]) -> [[f64; 2]; 4] {
+    let (lo, hi) = (CHASSIS_BOX.0, CHASSIS_BOX.1);
+    let local = [[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]];
+    local.map(|p| add([base[0], base[1]], rot(p, base[2]), 1.0))
+}
+
+/// Distance from the walk's start to the closest point `[m]`.
+const LEAD_IN: f64 = 4.0;
+/// Distance from the closest point to the walk's end `[m]`.
+const LEAD_OUT: f64 = 6.0;
+
+/// Draws one person (see the module docs).
+fn draw_person(scene: &PickPlaceScene, rng: &mut Rng) -> Result<(Person, PersonSpec)> {
+    let speed = rng.range(0.3, 1.5);
+    let (base, dir) = route_point(scene, rng);
+    let side = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
+    let skew = rng.range(-30.0, 30.0).to_radians();
+    let h = rot(dir, side * std::f64::consts::FRAC_PI_2 + skew);
+    // m: unit normal of the path, pointing from the robot to the path (the
+    // side is drawn at random).
+    let normal = [-h[1], h[0]];
+    let away = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
+    let m = [away * normal[0], away * normal[1]];
+    let clearance = rng.range(0.1, 1.0);
+    let corner = outline(base)
+        .into_iter()
+        .max_by(|p, q| (p[0] * m[0] + p[1] * m[1]).total_cmp(&(q[0] * m[0] + q[1] * m[1])))
+        .unwrap_or([base[0], base[1]]);
+    let f = add(corner, m, clearance + Person::DEFAULT_RADIUS);
+    let curved = rng.uniform() < 0.5;
+    let (b1, b2) = if curved {
+        (
+            rng.range(5.0, 20.0).to_radians(),
+            rng.range(5.0, 20.0).to_radians(),
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    let pass_time = rng.range(0.0, 40.0);
+    // Legs: into F along h bent by b1 away from the robot, out of F along h
+    // bent by b2 away from the robot.
+    let d_in = add(h, m, -b1.tan());
+    let d_in = [d_in[0] * b1.cos(), d_in[1] * b1.cos()]; // unit
+    let d_out = add(h, m, b2.tan());
+    let d_out = [d_out[0] * b2.cos(), d_out[1] * b2.cos()];
+    let (lead, wait) = if speed * pass_time >= LEAD_IN {
+        (LEAD_IN, pass_time - LEAD_IN / speed)
+    } else {
+        (speed * pass_time, 0.0)
+    };
+    let end = add(f, d_out, LEAD_OUT);
+    let points = if lead < 0.05 {
+        vec![f, end]
+    } else {
+        vec![add(f, d_in, -lead), f, end]
+    };
+    let speeds = vec![speed; points.len() - 1];
+    let mut pauses = vec![0.0; points.len()];
+    pauses[0] = wait;
+    let walk = Walk::new(points.clone(), speeds)?.with_pauses(pauses)?;
+    let spec = PersonSpec {
+        speed_m_s: speed,
+        route_point: base,
+        heading: h,
+        clearance_m: clearance,
+        pass_time_s: pass_time,
+        curved,
+        waypoints: points,
+        wait_s: wait,
+    };
+    Ok((Person::new(walk), spec))
+}
+
+/// The people of the campaign run with `seed` (see the module docs).
+///
+/// # Errors
+/// Only for a scene whose route makes a degenerate walk.
+pub fn campaign_people(scene: &PickPlaceScene, seed: u64) -> Result<(Vec<Person>, Vec<PersonSpec>)> {
+    // Mixed so that the people and the sensor noise (seeded with `seed`)
+    // do not share a stream.
+    let mut rng = Rng::new(seed ^ 0x5EED_CA3B_A16E_0001);
+    let count = 1 + (rng.next_u64() % 3) as usize;
+    let mut people = Vec::with_capacity(count);
+    let mut specs = Vec::with_capacity(count);
+    for _ in 0..count {
+        let (p, s) = draw_person(scene, &mut rng)?;
+        people.push(p);
+        specs.push(s);
+    }
+    Ok((people, specs))
+}
+
+/// What one campaign run measured.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunOutcome {
+    /// The run's seed.
+    pub seed: u64,
+    /// The pick-and-place succeeded (every phase, placed, no contact).
+    pub success: bool,
+    /// The first phase that failed (timed out), if any.
+    pub failed_phase: Option<String>,
+    /// The loop stopped with an error (e.g. a non-finite command).
+    pub error: Option<String>,
+    /// Simulated time `[s]`.
+    pub sim_time_s: f64,
+    /// Control cycles.
+    pub cycles: usize,
+    /// Smallest ground-truth distance to a person `[m]`.
+    pub min_person_clearance_m: f64,
+    /// Smallest ground-truth distance to any obstacle, people and static
+    /// boxes `[m]`.
+    pub min_clearance_m: f64,
+    /// Cycles in ground-truth contact with anything.
+    pub collision_cycles: usize,
+    /// Cycles in ground-truth contact with a person.
+    pub person_collision_cycles: usize,
+    /// Non-finite commands.
+    pub nonfinite_commands: usize,
+    /// Time with a row-making reading inside its safety distance `[s]`.
+    pub time_inside_safety_s: f64,
+    /// Deepest incursion into a safety distance `[m]`.
+    pub deepest_incursion_m: f64,
+    /// Cycles with a joint beyond its hard limit.
+    pub joint_limit_violations: usize,
+    /// Cycles with a level failed or not reached.
+    pub solver_failures: usize,
+    /// Cycles over the control period.
+    pub over_budget_cycles: usize,
+    /// Readings rejected as faulty.
+    pub invalid_readings: usize,
+    /// The people.
+    pub people: Vec<PersonSpec>,
+}
+
+/// Runs the campaign's run with `seed`.
+///
+/// # Errors
+/// Bad people or options (never expected); a run whose loop stops with an
+/// error is an outcome with `error` set.
+pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
+    let (people, specs) = campaign_people(&options.scene, seed)?;
+    let params = ControllerParams {
+        deadline: options.deadline.then_some(0.008),
+        ..Default::default()
+    };
+    let run = PickPlaceOptions {
+        params,
+        noise: SensorNoise {
+            seed,
+            ..options.noise
+        },
+        log: false,
+        people: Some(people),
+    };
+    let mut out = RunOutcome {
+        seed,
+        success: false,
+        failed_phase: None,
+        error: None,
+        sim_time_s: 0.0,
+        cycles: 0,
+        min_person_clearance_m: f64::NAN,
+        min_clearance_m: f64::NAN,
+        collision_cycles: 0,
+        person_collision_cycles: 0,
+        nonfinite_commands: 0,
+        time_inside_safety_s: 0.0,
+        deepest_incursion_m: 0.0,
+        joint_limit_violations: 0,
+        solver_failures: 0,
+        over_budget_cycles: 0,
+        invalid_readings: 0,
+        people: specs,
+    };
+    match run_pick_place(&options.scene, &run) {
+        Ok(r) => {
+            let s = &r.stats;
+            out.success = r.success;
+            out.failed_phase = r.phases.iter().find(|p| !p.reached).map(|p| p.name.clone());
+            if out.failed_phase.is_none() && r.phases.len() < PHASES.len() {
+                out.failed_phase = Some("incomplete".into());
+            }
+            out.sim_time_s = r.sim_time_s;
+            out.cycles = s.cycles;
+            out.min_person_clearance_m = s.min_person_distance;
+            out.min_clearance_m = s.min_obstacle_distance;
+            out.collision_cycles = s.collision_cycles;
+            out.person_collision_cycles = s.person_collision_cycles;
+            out.nonfinite_commands = s.nonfinite_commands;
+            out.time_inside_safety_s = s.safety_violation_time;
+            out.deepest_incursion_m = s.max_safety_violation;
+            out.joint_limit_violations = s.joint_limit_violations;
+            out.solver_failures = s.failed_cycles;
+            out.over_budget_cycles = s.over_budget_cycles;
+            out.invalid_readings = s.invalid_readings;
+        }
+        Err(e) => {
+            // The loop's statistics are lost with the error; a non-finite
+            // command is the one error the loop itself raises.
+            if matches!(e, Error::NonFinite { .. }) {
+                out.nonfinite_commands = 1;
+            }
+            out.error = Some(e.to_string());
+        }
+    }
+    Ok(out)
+}
+
+/// Minimum, 1st percentile and median of a distribution.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Distribution {
+    /// Smallest value.
+    pub min: f64,
+    /// 1st percentile (nearest rank).
+    pub p1: f64,
+    /// Median.
+    pub median: f64,
+}
+
+impl Distribution {
+    fn of(values: impl Iterator<Item = f64>) -> Distribution {
+        let mut v: Vec<f64> = values.filter(|x| !x.is_nan()).collect();
+        if v.is_empty() {
+            return Distribution {
+                min: f64::NAN,
+                p1: f64::NAN,
+                median: f64::NAN,
+            };
+        }
+        v.sort_by(f64::total_cmp);
+        let pick = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+        Distribution {
+            min: v[0],
+            p1: pick(0.01),
+            median: pick(0.5),
+        }
+    }
+}
+
+/// Total and largest per run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TotalMax {
+    /// Sum over the runs.
+    pub total: f64,
+    /// Largest single run.
+    pub max_per_run: f64,
+}
+
+/// A seed and its run's smallest clearance to a person.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WorstSeed {
+    /// The seed.
+    pub seed: u64,
+    /// Its smallest ground-truth distance to a person `[m]`.
+    pub clearance_m: f64,
+    /// Its smallest distance to anything `[m]`.
+    pub min_clearance_any_m: f64,
+    /// Whether the run succeeded.
+    pub success: bool,
+}
+
+/// The campaign's settings, as recorded in the summary.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CampaignSettings {
+    /// First seed.
+    pub first_seed: u64,
+    /// Threads.
+    pub threads: usize,
+    /// Whether solves had the 8 ms deadline.
+    pub deadline: bool,
+    /// Lidar noise σ `[m]`.
+    pub lidar_sigma_m: f64,
+    /// Time-of-flight noise σ `[m]`.
+    pub tof_sigma_m: f64,
+    /// Dropout probability per beam update.
+    pub dropout: f64,
+}
+
+/// The campaign's `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CampaignSummary {
+    /// Runs done.
+    pub runs: usize,
+    /// Runs that succeeded.
+    pub successes: usize,
+    /// Runs with any ground-truth contact (people or static boxes).
+    pub collisions: usize,
+    /// Runs with ground-truth contact with a person.
+    pub person_collisions: usize,
+    /// Contact cycles over all runs.
+    pub collision_cycles: usize,
+    /// Non-finite commands over all runs.
+    pub nonfinite_commands: usize,
+    /// Runs whose loop stopped with an error.
+    pub errors: usize,
+    /// Distribution over runs of each run's smallest ground-truth distance
+    /// to a person `[m]`.
+    pub min_clearance_m: Distribution,
+    /// Same, to any obstacle (people and static boxes) `[m]`.
+    pub min_clearance_any_obstacle_m: Distribution,
+    /// Time with a row-making reading inside its safety distance `[s]`.
+    pub time_inside_safety_s: TotalMax,
+    /// Deepest incursion into a safety distance over all runs `[m]`.
+    pub deepest_incursion_m: f64,
+    /// Cycles with a joint beyond its hard limit, all runs.
+    pub joint_limit_violations: usize,
+    /// Cycles with a level failed or not reached, all runs.
+    pub solver_failures: usize,
+    /// Cycles over the control period, all runs.
+    pub over_budget_cycles: usize,
+    /// Readings rejected as faulty, all runs.
+    pub invalid_readings: usize,
+    /// How many runs failed at each phase (timed out there).
+    pub failures_by_phase: std::collections::BTreeMap<String, usize>,
+    /// The 5 seeds with the smallest clearance to a person.
+    pub worst_seeds: Vec<WorstSeed>,
+    /// Every seed, in run order.
+    pub seeds: Vec<u64>,
+    /// How the campaign was run.
+    pub settings: CampaignSettings,
+}
+
+/// Summarises `outcomes` (in run order).
+pub fn summarise(options: &CampaignOptions, outcomes: &[RunOutcome]) -> CampaignSummary {
+    let mut worst: Vec<&RunOutcome> = outcomes.iter().collect();
+    worst.sort_by(|a, b| {
+        let key = |r: &RunOutcome| {
+            if r.min_person_clearance_m.is_nan() {
+                f64::NEG_INFINITY
+            } else {
+                r.min_person_clearance_m
+            }
+        };
+        key(a).total_cmp(&key(b))
+    });
+    let mut failures_by_phase = std::collections::BTreeMap::new();
+    for r in outcomes {
+        if let Some(p) = &r.failed_phase {
+            *failures_by_phase.entry(p.clone()).or_insert(0) += 1;
+        }
+        if r.error.is_some() {
+            *failures_by_phase.entry("error".to_string()).or_insert(0) += 1;
+        }
+    }
+    let noise = options.noise;
+    CampaignSummary {
+        runs: outcomes.len(),
+        successes: outcomes.iter().filter(|r| r.success).count(),
+        collisions: outcomes.iter().filter(|r| r.collision_cycles > 0).count(),
+        person_collisions: outcomes.iter().filter(|r| r.person_collision_cycles > 0).count(),
+        collision_cycles: outcomes.iter().map(|r| r.collision_cycles).sum(),
+        nonfinite_commands: outcomes.iter().map(|r| r.nonfinite_commands).sum(),
+        errors: outcomes.iter().filter(|r| r.error.is_some()).count(),
+        min_clearance_m: Distribution::of(outcomes.iter().map(|r| r.min_person_clearance_m)),
+        min_clearance_any_obstacle_m: Distribution::of(outcomes.iter().map(|r| r.min_clearance_m)),
+        time_inside_safety_s: TotalMax {
+            total: outcomes.iter().map(|r| r.time_inside_safety_s).sum(),
+            max_per_run: outcomes
+                .iter()
+                .map(|r| r.time_inside_safety_s)
+                .fold(0.0, f64::max),
+        },
+        deepest_incursion_m: outcomes.iter().map(|r| r.deepest_incursion_m).fold(0.0, f64::max),
+        joint_limit_violations: outcomes.iter().map(|r| r.joint_limit_violations).sum(),
+        solver_failures: outcomes.iter().map(|r| r.solver_failures).sum(),
+        over_budget_cycles: outcomes.iter().map(|r| r.over_budget_cycles).sum(),
+        invalid_readings: outcomes.iter().map(|r| r.invalid_readings).sum(),
+        failures_by_phase,
+        worst_seeds: worst
+            .iter()
+            .take(5)
+            .map(|r| WorstSeed {
+                seed: r.seed,
+                clearance_m: r.min_person_clearance_m,
+                min_clearance_any_m: r.min_clearance_m,
+                success: r.success,
+            })
+            .collect(),
+        seeds: outcomes.iter().map(|r| r.seed).collect(),
+        settings: CampaignSettings {
+            first_seed: options.seed,
+            threads: options.threads.max(1),
+            deadline: options.deadline,
+            lidar_sigma_m: noise.lidar_sigma,
+            tof_sigma_m: noise.tof_sigma,
+            dropout: noise.dropout,
+        },
+    }
+}
+
+/// Runs the campaign: runs `seed, seed + 1, …` on `threads` threads (one
+/// run per thread at a time), calling `progress(done, total)` after each
+/// run. Returns the outcomes in seed order.
+///
+/// # Errors
+/// The first error of [`run_one`] (bad options; never expected).
+pub fn run_campaign(
+    options: &CampaignOptions,
+    progress: impl Fn(usize, usize) + Sync,
+) -> Result<Vec<RunOutcome>> {
+    let total = options.runs;
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<RunOutcome>>>> = Mutex::new((0..total).map(|_| None).collect());
+    let threads = options.threads.clamp(1, total.max(1));
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= total {
+                        break;
+                    }
+                    let r = run_one(options, options.seed.wrapping_add(i as u64));
+                    if let Ok(mut slots) = results.lock() {
+                        slots[i] = Some(r);
+                    }
+                    let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    progress(d, total);
+                }
+            });
+        }
+    });
+    let slots = results.into_inner().map_err(|_| Error::InvalidParameter {
+        name: "campaign".into(),
+        reason: "a worker thread panicked".into(),
+    })?;
+    slots
+        .into_iter()
+        .map(|r| {
+            r.unwrap_or_else(|| {
+                Err(Error::InvalidParameter {
+                    name: "campaign".into(),
+                    reason: "a run was lost (a worker thread panicked)".into(),
+                })
+            })
+        })
+        .collect()
+}
+
+// ---------------------------------------------------------------------------
+// The head-on sweep.
+// ---------------------------------------------------------------------------
+
+/// What a head-on walk aims at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SweepTarget {
+    /// The base, from the front: along −x at y = 0, at the chassis's front
+    /// face.
+    BaseFront,
+    /// The right arm, from the side: along +y from the robot's right, at the
+    /// right forearm's `(x)`.
+    RightArmSide,
+}
+
+/// One head-on trial.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SweepTrial {
+    /// Walking speed `[m/s]`.
+    pub speed_m_s: f64,
+    /// Ground-truth contact happened.
+    pub contact: bool,
+    /// Time of the first contact `[s]`.
+    pub contact_time_s: Option<f64>,
+    /// The robot body nearest the person at the first contact.
+    pub contact_body: Option<String>,
+    /// Smallest ground-truth distance to the person `[m]`.
+    pub min_clearance_m: f64,
+    /// Deepest incursion into a safety distance `[m]`.
+    pub deepest_incursion_m: f64,
+    /// How far the base was pushed from its start `[m]`.
+    pub base_displacement_m: f64,
+    /// Simulated time `[s]`.
+    pub sim_time_s: f64,
+}
+
+/// The sweep's result for one target.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SweepResult {
+    /// The target.
+    pub target: SweepTarget,
+    /// The lowest speed that made contact `[m/s]` (`None`: none up to the
+    /// highest speed tried).
+    pub limit_speed_m_s: Option<f64>,
+    /// The trials, slowest first.
+    pub trials: Vec<SweepTrial>,
+}
+
+/// Gap between the person's surface and the target at the start `[m]`.
+const SWEEP_START_GAP: f64 = 1.0;
+
+/// One head-on trial: the robot at the home pose at the origin, holding no
+/// object, with tasks holding its arms (local tasks) and its base (the base
+/// task at the origin) — the stack's lowest levels, so the dampers may push
+/// it away; no noise, no deadline. The person starts
+/// [`SWEEP_START_GAP`] (1 m) from the target and walks straight on through
+/// it at `speed`, past the robot's start by `max(1, 4 s · speed)` m; the
+/// trial ends at the first ground-truth contact or when the walk is done
+/// (plus 0.5 s).
+///
+/// # Errors
+/// Controller or loop errors (never expected).
+pub fn sweep_trial(target: SweepTarget, speed: f64) -> Result<SweepTrial> {
+    let params = ControllerParams {
+        deadline: None,
+        ..Default::default()
+    };
+    let model = crate::robots::yumi_ridgeback::whole_body()?;
+    let q0 = home_q(&model, [0.0; 3]);
+    let r = Person::DEFAULT_RADIUS;
+    let mut d = Driver::new(params, World::new(), q0, SensorNoise::default(), false)?;
+    let forearm = d.controller.frames().links_r[4];
+    let fp = d.config().world_from(forearm).translation;
+    let (from, dir, through) = match target {
+        SweepTarget::BaseFront => (
+            [CHASSIS_BOX.1[0] + r + SWEEP_START_GAP, 0.0],
+            [-1.0, 0.0],
+            CHASSIS_BOX.1[0],
+        ),
+        SweepTarget::RightArmSide => {
+            // From the nearer of the chassis side and the forearm.
+            let side = CHASSIS_BOX.0[1].min(fp.y);
+            ([fp.x, side - r - SWEEP_START_GAP], [0.0, 1.0], -side)
+        }
+    };
+    let length = SWEEP_START_GAP + r + through + (4.0 * speed).max(1.0);
+    let walk = Walk::new(vec![from, add(from, dir, length)], vec![speed])?;
+    let id = d.world.add_person("walker", Person::new(walk));
+    d.world.person_mut(id).start();
+    let (body_l, body_r) = home_tool_poses_in_body();
+    let base_from_body = d.controller.model().base_from_body();
+    d.local(Side::Left, base_from_body * body_l)?;
+    d.local(Side::Right, base_from_body * body_r)?;
+    d.base([0.0; 3])?;
+    let end = length / speed + 0.5;
+    let mut contact_time = None;
+    let mut contact_body = None;
+    let mut displacement: f64 = 0.0;
+    while d.t < end {
+        d.step(0)?;
+        let b = d.base_pose();
+        displacement = displacement.max(b[0].hypot(b[1]));
+        if d.stats.person_collision_cycles > 0 {
+            contact_time = Some(d.t);
+            let truth = crate::sim::ground_truth(d.config(), d.controller.shapes(), &d.world, &[]);
+            contact_body = truth.people[id.0].map(|c| d.controller.shapes().body(c.body).name.clone());
+            break;
+        }
+    }
+    Ok(SweepTrial {
+        speed_m_s: speed,
+        contact: contact_time.is_some(),
+        contact_time_s: contact_time,
+        contact_body,
+        min_clearance_m: d.stats.min_person_distance,
+        deepest_incursion_m: d.stats.max_safety_violation,
+        base_displacement_m: displacement,
+        sim_time_s: d.t,
+    })
+}
+
+/// The head-on sweep for `target`: speeds `step, 2·step, …` up to `max`
+/// until the first contact.
+///
+/// # Errors
+/// As [`sweep_trial`].
+pub fn run_sweep(target: SweepTarget, step: f64, max: f64) -> Result<SweepResult> {
+    let mut trials = Vec::new();
+    let mut limit = None;
+    let mut k = 1;
+    loop {
+        let speed = (k as f64 * step * 1000.0).round() / 1000.0;
+        if speed > max + 1e-9 {
+            break;
+        }
+        let t = sweep_trial(target, speed)?;
+        let contact = t.contact;
+        trials.push(t);
+        if contact {
+            limit = Some(speed);
+            break;
+        }
+        k += 1;
+    }
+    Ok(SweepResult {
+        target,
+        limit_speed_m_s: limit,
+        trials,
+    })
+}

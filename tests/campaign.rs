@@ -1,0 +1,73 @@
+//! A small safety campaign: 8 runs of the pick-and-place with randomised
+//! people, sensor noise and dropouts (seeds 1…8, no solver deadline, 2
+//! threads), judged on ground truth. Prints the summary (`--nocapture`).
+
+use taskstack::scenarios::{CampaignOptions, campaign_people, run_campaign, run_one, summarise};
+
+fn options() -> CampaignOptions {
+    CampaignOptions {
+        runs: 8,
+        seed: 1,
+        threads: 2,
+        deadline: false,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn campaign_small_has_no_contact_and_finite_commands() {
+    let options = options();
+    let outcomes = run_campaign(&options, |_, _| {}).unwrap();
+    let summary = summarise(&options, &outcomes);
+    println!("{}", serde_json::to_string_pretty(&summary).unwrap());
+    for r in &outcomes {
+        println!(
+            "seed {}: success {}, failed phase {:?}, person clearance {:.4} m, any {:.4} m, contact cycles {}",
+            r.seed,
+            r.success,
+            r.failed_phase,
+            r.min_person_clearance_m,
+            r.min_clearance_m,
+            r.collision_cycles
+        );
+    }
+    assert_eq!(summary.runs, 8);
+    assert_eq!(summary.seeds, (1..=8).collect::<Vec<u64>>());
+    assert_eq!(summary.errors, 0);
+    assert_eq!(summary.nonfinite_commands, 0);
+    assert_eq!(
+        summary.collisions,
+        0,
+        "contact in runs {:?}",
+        outcomes
+            .iter()
+            .filter(|r| r.collision_cycles > 0)
+            .map(|r| r.seed)
+            .collect::<Vec<_>>()
+    );
+}
+
+/// The same seed gives the same people and, without a deadline, the same
+/// run.
+#[test]
+fn campaign_seed_replays_exactly() {
+    let scene = options().scene;
+    let (a, sa) = campaign_people(&scene, 42).unwrap();
+    let (b, sb) = campaign_people(&scene, 42).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(sa, sb);
+    assert!((1..=3).contains(&a.len()));
+    for s in &sa {
+        assert!((0.3..=1.5).contains(&s.speed_m_s));
+        assert!((0.1..=1.0).contains(&s.clearance_m));
+        assert!((0.0..=40.0).contains(&s.pass_time_s));
+    }
+    let (c, _) = campaign_people(&scene, 43).unwrap();
+    assert_ne!(a, c);
+    let options = options();
+    let (x, y) = (run_one(&options, 3).unwrap(), run_one(&options, 3).unwrap());
+    assert_eq!(x.cycles, y.cycles);
+    assert_eq!(x.min_person_clearance_m, y.min_person_clearance_m);
+    assert_eq!(x.min_clearance_m, y.min_clearance_m);
+    assert_eq!(x.time_inside_safety_s, y.time_inside_safety_s);
+}
