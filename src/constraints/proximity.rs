@@ -260,10 +260,23 @@ impl Constraint<Configuration> for ProximityConstraint {
                 None => (beam.frame, beam.origin + beam.direction * beam.outline, -dir, d),
             };
             let bound = -self.gain * (gap - beam.safety_distance);
-            config.jacobian_world(frame, point, &mut self.jacobian)?;
             self.row.clear();
-            self.row
-                .extend((0..n).map(|j| normal.dot(self.jacobian.linear(j))));
+            if config.arm_columns(frame).is_empty() {
+                // A point fixed on the base (a lidar's chassis point): only
+                // the base columns, in closed form — x, y translate it, yaw
+                // turns it about the base's vertical axis.
+                let world_point = config.world_from(frame).transform_point(point);
+                let lever = world_point - config.world_from_base().translation;
+                let b = config.base_columns();
+                self.row.resize(n, 0.0);
+                self.row[b.start] = normal.x;
+                self.row[b.start + 1] = normal.y;
+                self.row[b.start + 2] = normal.dot(Vec3::Z.cross(lever));
+            } else {
+                config.jacobian_world(frame, point, &mut self.jacobian)?;
+                self.row
+                    .extend((0..n).map(|j| normal.dot(self.jacobian.linear(j))));
+            }
             if self.speeds.max_rate(&self.row, yaw) < -bound {
                 stats.cannot_bind += 1;
                 continue;

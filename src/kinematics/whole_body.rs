@@ -400,6 +400,21 @@ impl Configuration {
         self.world_from[frame.0]
     }
 
+    /// The arm joints (columns of q) that move `frame` relative to the base;
+    /// empty for a frame fixed on the base.
+    ///
+    /// # Panics
+    /// If `frame` was issued by a model with more frames.
+    pub fn arm_columns(&self, frame: FrameId) -> Range<usize> {
+        let (start, n) = self.columns[frame.0];
+        start..start + n
+    }
+
+    /// The base's joints (x, y, yaw) among the columns of q.
+    pub fn base_columns(&self) -> Range<usize> {
+        self.base_cols.clone()
+    }
+
     /// The pose `base_from_frame`.
     ///
     /// # Panics
