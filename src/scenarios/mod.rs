@@ -7,6 +7,7 @@ mod campaign;
 mod driver;
 mod log;
 mod pick_place;
+mod pose_maintenance;
 
 pub use campaign::{
     CampaignOptions, CampaignSettings, CampaignSummary, Distribution, PersonSpec, RunOutcome, SweepResult,
@@ -18,4 +19,8 @@ pub use log::{Clearance, CycleRecord, RunStats, SolverSummary, write_csv};
 pub use pick_place::{
     PHASES, PhaseResult, PickPlaceOptions, PickPlaceResult, PickPlaceScene, PickPlaceSummary, PoseError,
     build_world, run_pick_place,
+};
+pub use pose_maintenance::{
+    APPROACH_TIMES, Approach, PoseMaintenanceOptions, PoseMaintenanceResult, PoseMaintenanceSeries,
+    PoseMaintenanceSummary, default_walk, outline_gap, run_pose_maintenance, side_walk,
 };
