@@ -47,12 +47,14 @@
 //! cycles of 8 ms); closing onto the object takes 7.84 s before it.
 //!
 //! Measured (`cargo test --release --test pose_maintenance -- --nocapture`,
-//! no deadline): the person's closest gap to the moving outline is
+//! no deadline; the example gives the same with the 8 ms deadline on an
+//! idle machine): the person's closest gap to the moving outline is
 //! 0.105 m at each of the six stops, the base having moved 0.058 m by then
-//! (0.136 m at most, after a linger; |yaw| stays small); the relative pose
-//! error stays below 1.9e-4 m and 6.0e-4 rad, the right tool's below
+//! (0.136 m at most, after a linger; |yaw| at most 0.018 rad); the relative
+//! pose error stays below 1.9e-4 m and 6.0e-4 rad, the right tool's below
 //! 1.5e-4 m and 4.9e-4 rad; the smallest robot–person distance is
-//! 0.105 m, no contact, no failed level, median cycle 0.14 ms.
+//! 0.105 m, no contact, no failed level, 6.6 s with the person inside a
+//! lidar safety distance (0.096 m at most), median cycle 0.15–0.2 ms.
 //!
 //! Why the left side: with the same walk mirrored onto the right side
 //! ([`side_walk`]`(Side::Right)`) the right tool drifts by 0.13 m and
@@ -61,9 +63,11 @@
 //! the nearest hit over the cone, but the proximity constraint tests the
 //! point along the beam's axis against the robot's shapes, so it takes the
 //! robot for an obstacle); as the base evades to the left those rows hold
-//! the right arm back. Stops behind the robot push the base forward into
-//! its arms and the right tool drifts there as well, and stops at a corner
-//! turn the base by up to 0.25 rad; both were tried and dropped.
+//! the right arm back. Earlier walks were dropped: a stop at the rear-right
+//! corner turned the base by 0.25 rad and the tools drifted by 0.1 m (the
+//! rows above also in play), and stops behind the robot push the base
+//! forward into its arms, where the right tool drifted by 0.05–0.1 m even
+//! with the self-seen readings left out (an experiment, not kept).
 
 use serde::Serialize;
 
