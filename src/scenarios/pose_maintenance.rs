@@ -301,8 +301,8 @@ pub fn default_walk() -> Result<Walk> {
 /// The walk of the module docs with its stops off the middle of the
 /// robot's `side` face (the right-hand walk is the left-hand one mirrored
 /// in the x axis, going round the robot the other way): stops
-/// [`STOP_GAP`] off the start outline at [`APPROACH_TIMES`], each reached
-/// over at least its last 0.5 m at [`SLOW_SPEED`].
+/// `STOP_GAP` off the start outline at [`APPROACH_TIMES`], each reached
+/// over at least its last 0.5 m at `SLOW_SPEED`.
 ///
 /// # Errors
 /// None expected (the timings are checked when built).
