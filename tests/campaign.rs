@@ -1,6 +1,12 @@
 //! A small safety campaign: 8 runs of the pick-and-place with randomised
 //! people, sensor noise and dropouts (seeds 1…8, no solver deadline, 2
 //! threads), judged on ground truth. Prints the summary (`--nocapture`).
+//!
+//! The assertion is the requirement (no contact), not today's result: when
+//! this test was written, seeds 4 and 6 made contact (people at 1.22 and
+//! 1.48 m/s walking into the robot's front while it stood stalled short of
+//! the pick table — above the head-on limit of the dampers, see
+//! `safety_campaign --sweep`), so it fails.
 
 use taskstack::scenarios::{CampaignOptions, campaign_people, run_campaign, run_one, summarise};
 

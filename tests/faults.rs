@@ -255,10 +255,11 @@ fn fault_frozen_sensor_keeps_its_held_reading() {
 /// finite, no reading rejected as faulty (a dropout reads +∞: nothing seen).
 ///
 /// Found on the way: with the lidar noise the approach phase does not reach
-/// its 1 cm tolerance — the front lidar's ~200 noisy readings of the pick
-/// table each make a damper, the lowest of them (about 2.7 σ short) holds
-/// the base back a few centimetres, and the phase times out after 30 s. The
-/// test asserts safety only, and prints the phases.
+/// its 1 cm tolerance — the front lidar's several hundred noisy readings of
+/// the pick table each make a damper, the lowest of them (about 3 σ short)
+/// holds the base back several centimetres, and the phase times out after 30 s (with
+/// dropouts alone, or without noise, the run succeeds). The test asserts
+/// safety only, and prints the phases.
 #[test]
 fn fault_noise_and_dropouts_keep_the_run_safe() {
     let options = PickPlaceOptions {
