@@ -151,14 +151,13 @@ fn the_walk_keeps_the_scenario_sheet() {
     assert_eq!(default_walk().unwrap(), side_walk(Side::Left).unwrap());
 }
 
-/// The same walk mirrored to the robot's right side. Not met at present:
-/// the right arm's time-of-flight cones see the robot's own torso and
-/// arm links with their off-axis rays, and the proximity constraint, which
-/// tests a reading's hit point along the beam's axis against the robot's
-/// shapes, takes them for obstacles; those rows hold the right arm back as
-/// the base evades and the right tool drifts. Run with `--ignored`.
+/// The same walk mirrored to the robot's right side: the tool poses hold
+/// there too. (This failed while the proximity constraint tested a
+/// time-of-flight reading's hit point on the beam's axis only: the cones'
+/// off-axis rays saw the robot's own torso and arm links, and those rows held
+/// the right arm back. The filter now asks whether the robot's own body
+/// enters the cone no farther than the reading.)
 #[test]
-#[ignore = "known problem: off-axis time-of-flight rays see the robot itself (see the doc comment)"]
 fn the_same_walk_on_the_right() {
     let r = run_pose_maintenance(&options(Some(side_walk(Side::Right).unwrap()))).unwrap();
     print(&r);

@@ -1,7 +1,7 @@
 //! Obstacle avoidance from distance readings, eqs. (7)–(8).
 
 use crate::error::{Error, Result};
-use crate::geometry::Shape;
+use crate::geometry::{Capsule, Shape};
 use crate::kinematics::{Configuration, Jacobian};
 use crate::sensors::{Readings, SensorKind, SensorSuite};
 use crate::spatial::Vec3;
@@ -213,6 +213,7 @@ impl Constraint<Configuration> for ProximityConstraint {
             let sensor = &self.suite.sensors[beam.sensor];
             let margin = sensor.self_margin;
             let (transparent, spheres) = (&self.transparent, &self.spheres);
+            let cone = sensor.cone_half_angle.tan();
             let own = self
                 .shapes
                 .bodies()
@@ -220,11 +221,18 @@ impl Constraint<Configuration> for ProximityConstraint {
                 .zip(&self.placed)
                 .enumerate()
                 .any(|(k, (b, s))| {
-                    b.active
-                        && b.frame != beam.frame
-                        && (hit - spheres[k].0).norm() <= spheres[k].1 + margin
-                        && !transparent.contains(&(sensor.kind, BodyId(k)))
-                        && point_distance(hit, s) <= margin
+                    if !b.active || b.frame == beam.frame || transparent.contains(&(sensor.kind, BodyId(k))) {
+                        return false;
+                    }
+                    if cone == 0.0 {
+                        (hit - spheres[k].0).norm() <= spheres[k].1 + margin
+                            && point_distance(hit, s) <= margin
+                    } else {
+                        // The sensor reports the nearest hit in its cone: the
+                        // reading is its own body if the body enters the cone
+                        // no farther than the reading.
+                        cone_reaches(origin, dir, d, cone, margin, spheres[k], s)
+                    }
                 });
             if own {
                 stats.self_hits += 1;
@@ -299,4 +307,34 @@ fn bounding_sphere(shape: &Shape) -> (Vec3, f64) {
         Shape::Capsule(c) => ((c.p0 + c.p1) * 0.5, 0.5 * (c.p1 - c.p0).norm() + c.radius),
         Shape::Cuboid(b) => (b.frame_from_box.translation, b.half_extents.norm()),
     }
+}
+
+/// True if `shape` comes inside the cone of half-angle `atan(tan_half)`
+/// about the axis from `origin` along `dir`, within `length` of the origin
+/// (widened by `margin`). The test uses the point of the axis segment
+/// nearest to the shape: the shape is in the cone if its gap to the axis is
+/// at most the cone's radius there.
+fn cone_reaches(
+    origin: Vec3,
+    dir: Vec3,
+    length: f64,
+    tan_half: f64,
+    margin: f64,
+    sphere: (Vec3, f64),
+    shape: &Shape,
+) -> bool {
+    let end = origin + dir * length;
+    // Cheap reject: the bounding sphere against the cone's enclosing capsule.
+    let rough = crate::geometry::segment_closest_points(origin, end, sphere.0, sphere.0);
+    if rough.distance > sphere.1 + length * tan_half + margin {
+        return false;
+    }
+    let axis = Capsule {
+        p0: origin,
+        p1: end,
+        radius: 0.0,
+    };
+    let d = crate::geometry::distance(&Shape::Capsule(axis), shape);
+    let along = (d.point_a - origin).dot(dir).clamp(0.0, length);
+    d.distance <= along * tan_half + margin
 }

@@ -11,6 +11,10 @@ use crate::error::{Error, Result};
 use crate::kinematics::FrameId;
 use crate::spatial::{Pose, Vec3};
 
+/// Half-angle of a time-of-flight sensor's cone `[rad]` (25° full angle; the
+/// VL6180X's emitter cone, not confirmed by its datasheet).
+pub const TOF_CONE_HALF_ANGLE: f64 = 12.5 * std::f64::consts::PI / 180.0;
+
 /// What kind of sensor a beam belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SensorKind {
@@ -57,6 +61,10 @@ pub struct Sensor {
     /// A hit point inside the robot's own shapes inflated by this margin is
     /// a self-measurement `[m]`; larger than the sensor's noise.
     pub self_margin: f64,
+    /// Half-angle of the sensor's field of view about each beam `[rad]`: it
+    /// reports the nearest hit inside that cone (12.5° for a time-of-flight
+    /// sensor, 0 for a lidar beam).
+    pub cone_half_angle: f64,
     /// Indices of this sensor's beams in [`SensorSuite::beams`].
     pub beams: std::ops::Range<usize>,
 }
@@ -111,6 +119,7 @@ impl SensorSuite {
                 kind: SensorKind::TimeOfFlight,
                 period,
                 self_margin: 0.01,
+                cone_half_angle: TOF_CONE_HALF_ANGLE,
                 beams: 0..0,
             },
             vec![beam],
@@ -175,6 +184,7 @@ impl SensorSuite {
                 kind: SensorKind::Lidar,
                 period,
                 self_margin: 0.06,
+                cone_half_angle: 0.0,
                 beams: 0..0,
             },
             beams,

@@ -13,7 +13,7 @@ use super::rng::Rng;
 use super::world::World;
 
 /// Half angle of a time-of-flight cone `[rad]` (12.5°, a 25° cone).
-pub const TOF_HALF_ANGLE: f64 = 12.5 * std::f64::consts::PI / 180.0;
+pub const TOF_HALF_ANGLE: f64 = crate::sensors::TOF_CONE_HALF_ANGLE;
 /// Rays on the ring of a time-of-flight cone, besides its axis ray.
 pub const TOF_RING_RAYS: usize = 6;
 
