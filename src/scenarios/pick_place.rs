@@ -346,6 +346,9 @@ const ARM_TOL: (f64, f64) = (1e-3, 1e-2);
 /// "placed" allows.
 const PLACE_TOL: (f64, f64) = (5e-3, 2e-2);
 const BASE_TOL: (f64, f64) = (1e-2, 2e-2);
+/// The grasp closes to 0.1 mm: the relative pose it ends at is held, and
+/// judged, until release.
+const GRASP_TOL: (f64, f64) = (1e-4, 1e-3);
 const TIMEOUT: f64 = 30.0;
 
 /// Runs the pick-and-place.
@@ -463,7 +466,7 @@ fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bo
     run.d.global_off(Side::Left);
     run.d.relative(relative_grasp)?;
     run.d.global(Side::Right, grasp_r)?;
-    if !run.run_phase(2, ARM_TOL, TIMEOUT, |_| Ok(()))? {
+    if !run.run_phase(2, GRASP_TOL, TIMEOUT, |_| Ok(()))? {
         return Ok(false);
     }
     run.d.grasp(run.object);

@@ -31,6 +31,10 @@ use super::{BASE_VELOCITY_LIMITS, Frames, sensor_suite, soft_limits, whole_body}
 pub struct ControllerParams {
     /// Feedback gain of every task `[1/s]`. Default [`DEFAULT_GAIN`] (10).
     pub task_gain: f64,
+    /// Feedback gain of the relative task `[1/s]`, which holds the grasp.
+    /// Default 20: twice the other tasks', which halves its tracking error
+    /// under the 8 ms explicit integration step (still `K·dt = 0.16 ≪ 2`).
+    pub relative_gain: f64,
     /// Joint position damping ε_l `[1/s]`. Default 0.5.
     pub limit_gain: f64,
     /// Self-collision damping ε_c `[1/s]`. Default 0.5.
@@ -53,6 +57,7 @@ impl Default for ControllerParams {
     fn default() -> Self {
         ControllerParams {
             task_gain: DEFAULT_GAIN,
+            relative_gain: 2.0 * DEFAULT_GAIN,
             limit_gain: DEFAULT_POSITION_GAIN,
             collision_gain: DEFAULT_COLLISION_GAIN,
             self_safety_distance: DEFAULT_SELF_SAFETY_DISTANCE,
@@ -173,7 +178,7 @@ impl Controller {
                 l3,
                 "relative",
                 RelativePoseTask::new(frames.tcp_l, frames.tcp_r, Pose::IDENTITY),
-                k,
+                params.relative_gain,
             )?,
             global_l: stack.add_task(
                 l4,
