@@ -82,7 +82,13 @@ fn robot() -> Robot {
     let model = yumi_ridgeback::whole_body().unwrap();
     let frames = Frames::resolve(&model).unwrap();
     let (shapes, bodies) = robot_shapes(&model).unwrap();
-    let suite = sensor_suite(&model).unwrap();
+    // These tests check single rays: each reading's hit point on its beam's
+    // axis. The cone of a time-of-flight sensor (its nearest hit anywhere in
+    // 25°) has its own test below.
+    let mut suite = sensor_suite(&model).unwrap();
+    for sensor in &mut suite.sensors {
+        sensor.cone_half_angle = 0.0;
+    }
     let limits = JointLimits::new(soft_limits(&model), 0.5)
         .unwrap()
         .with_planar_base(model.base(), BASE_VELOCITY_LIMITS)
@@ -833,4 +839,45 @@ fn collision_home_pose_satisfies_the_self_collision_level() {
     let rows = c.stack().assembled().nth(1).unwrap().1;
     assert_eq!(rows.len(), level.rows);
     assert!(rows.iter().all(|r| r.lo < 0.0));
+}
+
+/// A time-of-flight sensor reports the nearest hit in its 25° cone. A reading
+/// no nearer than where the robot's own body enters that cone can be the
+/// robot itself and adds no row; a nearer one is an obstacle.
+#[test]
+fn filter_a_reading_explained_by_the_robot_in_the_cone_adds_no_row() {
+    let r = robot();
+    let config = home(&r);
+    let cone_suite = sensor_suite(&r.model).unwrap();
+    let mut px = ProximityConstraint::new(cone_suite.clone(), r.shapes.clone(), 2.0, r.speeds()).unwrap();
+    // Find a sensor whose cone meets the robot at the home pose between
+    // 0.05 m and 0.45 m: a reading at 0.45 m is then explained by the robot.
+    let mut found = None;
+    for (i, s) in cone_suite.sensors.iter().enumerate() {
+        if s.kind != taskstack::sensors::SensorKind::TimeOfFlight {
+            continue;
+        }
+        let beam = s.beams.start;
+        px.set_readings(&one_reading(&cone_suite, beam, 0.45)).unwrap();
+        fill(&mut px, &config);
+        let far_is_self = px.stats().self_hits == 1;
+        px.set_readings(&one_reading(&cone_suite, beam, 0.05)).unwrap();
+        fill(&mut px, &config);
+        if far_is_self && px.stats().self_hits == 0 {
+            found = Some((i, beam));
+            break;
+        }
+    }
+    let (sensor, beam) = found.expect("some arm sensor's cone meets the robot at the home pose");
+    println!("{} sees the robot in its cone", cone_suite.sensors[sensor].name);
+    // Single-ray, the same reading would be an obstacle: the body is off
+    // the axis.
+    let mut single = r.proximity(r.shapes.clone());
+    single.set_readings(&one_reading(&r.suite, beam, 0.45)).unwrap();
+    fill(&mut single, &config);
+    assert_eq!(single.stats().self_hits, 0, "{:?}", single.stats());
+    // A near obstacle, in front of where the body enters the cone, adds a row.
+    px.set_readings(&one_reading(&cone_suite, beam, 0.05)).unwrap();
+    let rows = fill(&mut px, &config);
+    assert_eq!((rows.len(), px.stats().self_hits), (1, 0), "{:?}", px.stats());
 }

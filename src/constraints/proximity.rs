@@ -230,8 +230,11 @@ impl Constraint<Configuration> for ProximityConstraint {
                     } else {
                         // The sensor reports the nearest hit in its cone: the
                         // reading is its own body if the body enters the cone
-                        // no farther than the reading.
-                        cone_reaches(origin, dir, d, cone, margin, spheres[k], s)
+                        // no farther than the reading. A body the sensor sits
+                        // in (a neighbour link's capsule overlapping its own)
+                        // it looks out through, as its rays do.
+                        point_distance(origin, s) > 1e-9
+                            && cone_reaches(origin, dir, d, cone, margin, spheres[k], s)
                     }
                 });
             if own {
