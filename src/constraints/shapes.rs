@@ -179,19 +179,7 @@ fn nearest_on_box(p: Vec3, b: &crate::geometry::Cuboid) -> (Vec3, f64) {
 
 /// Signed distance from a point to a shape (negative inside) `[m]`.
 pub fn point_distance(p: Vec3, shape: &Shape) -> f64 {
-    match shape {
-        Shape::Capsule(c) => {
-            let axis = c.p1 - c.p0;
-            let len2 = axis.norm_squared();
-            let t = if len2 > 0.0 {
-                ((p - c.p0).dot(axis) / len2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            (p - (c.p0 + axis * t)).norm() - c.radius
-        }
-        Shape::Cuboid(b) => nearest_on_box(p, b).1,
-    }
+    nearest_point(p, shape).1
 }
 
 #[cfg(test)]

@@ -358,18 +358,9 @@ impl Driver {
         let dt = self.dt;
         let h = self.controller.handles();
         let stack = self.controller.stack_mut();
-        for (k, handle) in [h.global_l, h.global_r].into_iter().enumerate() {
-            let task = &mut self.global[k];
-            stack.set_enabled(handle, task.on);
-            if task.on {
-                let r = task.generator.step(dt)?;
-                stack
-                    .get_mut(handle)
-                    .set_reference(r.pose(), r.linear_velocity, r.angular_velocity)?;
-            }
-        }
-        for (k, handle) in [h.local_l, h.local_r].into_iter().enumerate() {
-            let task = &mut self.local[k];
+        let handles = [h.global_l, h.global_r, h.local_l, h.local_r];
+        let tasks = self.global.iter_mut().chain(self.local.iter_mut());
+        for (handle, task) in handles.into_iter().zip(tasks) {
             stack.set_enabled(handle, task.on);
             if task.on {
                 let r = task.generator.step(dt)?;
