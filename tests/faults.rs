@@ -170,13 +170,12 @@ fn fault_invalid_readings_are_rejected_and_counted() {
 /// held and their age grows past three periods while the other sensors
 /// keep updating.
 ///
-/// What the controller does today: nothing about it. The proximity
-/// constraint does not look at `Readings::age`; it keeps using the held
-/// reading as if it were fresh. A held near reading keeps its damper row
-/// (the obstacle may long be gone); a held "nothing seen" stays blind to an
-/// obstacle that has since come within the safety distance. No "slow the
-/// robot down on stale readings" reaction is implemented; this test pins
-/// down the present behaviour.
+/// The controller's reaction (documented in `ControllerParams`): a sensor
+/// older than three of its periods is stale; its last reading is used as
+/// current (a held near reading keeps its damper row; a held "nothing seen"
+/// stays blind), and while any sensor is stale every speed limit is scaled
+/// by `stale_speed_scale` (0.25): the cycle report counts the stale sensors
+/// and the robot slows.
 #[test]
 fn fault_frozen_sensor_keeps_its_held_reading() {
     let mut world = World::new();
@@ -221,6 +220,19 @@ fn fault_frozen_sensor_keeps_its_held_reading() {
         steps - settle,
         "the stale reading is used every cycle"
     );
+    // It was reported stale, and the speed limits were slowed meanwhile.
+    assert!(d.stats.stale_cycles > 0, "no stale cycle reported");
+    let q = d.q.clone();
+    let mut readings = d.sensing_mut().readings().clone();
+    let report = d.controller.step(&q, &readings).unwrap();
+    assert!(report.stale_sensors >= 1);
+    let limits = d.controller.model().joint_limits().to_vec();
+    let scale = d.controller.params().stale_speed_scale;
+    for (j, v) in report.solution.qdot.iter().enumerate().take(14) {
+        assert!(v.abs() <= scale * limits[j].velocity + 1e-6, "joint {j}: {v}");
+    }
+    readings.age.iter_mut().for_each(|a| *a = 0.0);
+    assert_eq!(d.controller.step(&q, &readings).unwrap().stale_sensors, 0);
 
     // Frozen on "nothing seen", the sensor is blind to an object that comes
     // inside its safety distance: no row.

@@ -28,6 +28,7 @@ pub struct JointLimits {
     limits: Vec<JointLimit>,
     gain: f64,
     base: Option<(Range<usize>, [f64; 3])>,
+    speed_scale: f64,
 }
 
 impl JointLimits {
@@ -63,6 +64,7 @@ impl JointLimits {
             limits,
             gain,
             base: None,
+            speed_scale: 1.0,
         })
     }
 
@@ -102,10 +104,26 @@ impl JointLimits {
         &self.limits
     }
 
+    /// Scales every speed limit by `scale` in `(0, 1]` (e.g. to slow the
+    /// robot while a sensor is stale); 1 restores them.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a scale outside `(0, 1]`.
+    pub fn set_speed_scale(&mut self, scale: f64) -> Result<()> {
+        if !(scale > 0.0 && scale <= 1.0) {
+            return Err(Error::InvalidParameter {
+                name: "speed_scale".into(),
+                reason: format!("must be in (0, 1], got {scale}"),
+            });
+        }
+        self.speed_scale = scale;
+        Ok(())
+    }
+
     /// The bounds `(lo, hi)` of eq. (9) for joint `i` at position `q`.
     pub fn bounds(&self, i: usize, q: f64) -> (f64, f64) {
         let l = &self.limits[i];
-        let v = l.velocity;
+        let v = l.velocity * self.speed_scale;
         // Clamping both bounds to [−V, V] keeps lo ≤ hi even far outside a
         // limit, where both point back inside.
         let hi = (self.gain * (l.upper - q)).clamp(-v, v);
@@ -129,7 +147,9 @@ impl Constraint<Configuration> for JointLimits {
             let (lo, hi) = self.bounds(i, q[i]);
             out.push_with(lo, hi, |a| a[i] = 1.0);
         }
-        if let Some((cols, [vx, vy, vw])) = &self.base {
+        if let Some((cols, speeds)) = &self.base {
+            let [vx, vy, vw] = speeds.map(|v| v * self.speed_scale);
+            let (vx, vy, vw) = (&vx, &vy, &vw);
             let (x, y, yaw) = (cols.start, cols.start + 1, cols.start + 2);
             let (s, c) = q[yaw].sin_cos();
             out.push_with(-vx, *vx, |a| {

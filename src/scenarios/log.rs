@@ -157,6 +157,8 @@ pub struct RunStats {
     pub joint_limit_violations: usize,
     /// Readings rejected as faulty (NaN, negative).
     pub invalid_readings: usize,
+    /// Cycles with a stale sensor (the robot slowed).
+    pub stale_cycles: usize,
     /// Smallest ground-truth robot–person distance `[m]` (`+∞` without
     /// people).
     pub min_person_distance: f64,
@@ -216,6 +218,9 @@ impl RunStats {
             self.joint_limit_violations += 1;
         }
         self.invalid_readings += report.proximity.invalid;
+        if report.stale_sensors > 0 {
+            self.stale_cycles += 1;
+        }
     }
 
     /// Median, 99th percentile and maximum cycle time `[µs]`.

@@ -47,6 +47,13 @@ pub struct ControllerParams {
     pub pair_samples: usize,
     /// Control period `[s]`. Default 0.008.
     pub period: f64,
+    /// A sensor whose reading is older than this many of its periods is
+    /// stale. Default 3.
+    pub stale_after_periods: f64,
+    /// While any sensor is stale its last reading is used as current and
+    /// every speed limit is scaled by this factor, in `(0, 1]` (1: no
+    /// slowing). Default 0.25.
+    pub stale_speed_scale: f64,
     /// Wall-clock budget of one solve `[s]`, `None` for no deadline (for
     /// reproducible runs on a loaded machine). Default `Some(0.008)`, the
     /// control period.
@@ -65,6 +72,8 @@ impl Default for ControllerParams {
             pair_samples: 600,
             period: 0.008,
             deadline: Some(0.008),
+            stale_after_periods: 3.0,
+            stale_speed_scale: 0.25,
         }
     }
 }
@@ -101,6 +110,10 @@ pub struct CycleReport {
     pub proximity: ProximityStats,
     /// Wall time of the whole cycle: kinematics, rows, solve `[s]`.
     pub cycle_time: f64,
+    /// Sensors whose readings were stale this cycle (older than
+    /// [`ControllerParams::stale_after_periods`] periods); while any is, the
+    /// speed limits were scaled by [`ControllerParams::stale_speed_scale`].
+    pub stale_sensors: usize,
 }
 
 /// The pick-and-place controller: model, bodies, sensors and the eq. (10)
@@ -125,6 +138,18 @@ impl Controller {
             return Err(Error::InvalidParameter {
                 name: "period".into(),
                 reason: "must be positive".into(),
+            });
+        }
+        if !(params.stale_speed_scale > 0.0 && params.stale_speed_scale <= 1.0) {
+            return Err(Error::InvalidParameter {
+                name: "stale_speed_scale".into(),
+                reason: format!("must be in (0, 1], got {}", params.stale_speed_scale),
+            });
+        }
+        if !(params.stale_after_periods.is_finite() && params.stale_after_periods > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "stale_after_periods".into(),
+                reason: format!("must be positive, got {}", params.stale_after_periods),
             });
         }
         let model = whole_body()?;
@@ -315,12 +340,34 @@ impl Controller {
         self.config.update(&self.model, q)?;
         let px = self.handles.proximity;
         self.stack.get_mut(px).set_readings(readings)?;
+        let stale_sensors = {
+            let after = self.params.stale_after_periods;
+            let suite = self.stack.get(px).suite();
+            suite
+                .sensors
+                .iter()
+                .filter(|s| {
+                    readings
+                        .age
+                        .get(s.beams.start)
+                        .is_some_and(|a| *a > after * s.period)
+                })
+                .count()
+        };
+        let scale = if stale_sensors > 0 {
+            self.params.stale_speed_scale
+        } else {
+            1.0
+        };
+        let limits = self.handles.limits;
+        self.stack.get_mut(limits).set_speed_scale(scale)?;
         let solution = self.stack.solve(&self.config, &options)?;
         let proximity = self.stack.get(px).stats();
         Ok(CycleReport {
             solution,
             proximity,
             cycle_time: t0.elapsed().as_secs_f64(),
+            stale_sensors,
         })
     }
 }
