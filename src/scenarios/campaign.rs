@@ -651,7 +651,7 @@ const SWEEP_START_GAP: f64 = 1.0;
 /// object, with tasks holding its arms (local tasks) and its base (the base
 /// task at the origin) — the stack's lowest levels, so the dampers may push
 /// it away; no noise, no deadline. The person starts
-/// [`SWEEP_START_GAP`] (1 m) from the target and walks straight on through
+/// `SWEEP_START_GAP` (1 m) from the target and walks straight on through
 /// it at `speed`, past the robot's start by `max(1, 4 s · speed)` m; the
 /// trial ends at the first ground-truth contact or when the walk is done
 /// (plus 0.5 s).
