@@ -79,15 +79,7 @@ pub(crate) fn solve_levels(
 
     for level in levels {
         let t0 = Instant::now();
-        let mut report = LevelReport {
-            name: level.name.to_string(),
-            rows: level.rows.len(),
-            slack_norm: 0.0,
-            status: LevelStatus::NotReached,
-            iterations: 0,
-            time_us: 0.0,
-            method: Method::Clarabel,
-        };
+        let mut report = LevelReport::not_reached(level.name, level.rows.len(), Method::Clarabel);
         let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
         if stopped || out_of_time {
             stopped = true;

@@ -119,6 +119,21 @@ pub struct LevelReport {
     pub method: Method,
 }
 
+impl LevelReport {
+    /// The report of a level not (yet) solved: no slack, no iterations.
+    pub(crate) fn not_reached(name: &str, rows: usize, method: Method) -> Self {
+        LevelReport {
+            name: name.to_string(),
+            rows,
+            slack_norm: 0.0,
+            status: LevelStatus::NotReached,
+            iterations: 0,
+            time_us: 0.0,
+            method,
+        }
+    }
+}
+
 /// The answer of a solve.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Solution {
