@@ -6,6 +6,7 @@ mod joint_limits;
 mod proximity;
 mod self_collision;
 mod shapes;
+mod tracking;
 mod velocity_box;
 
 pub use joint_limits::{DEFAULT_POSITION_GAIN, JointLimits};
@@ -14,4 +15,5 @@ pub use self_collision::{
     DEFAULT_COLLISION_GAIN, DEFAULT_SELF_SAFETY_DISTANCE, SelfCollision, classify_pairs,
 };
 pub use shapes::{Body, BodyId, RobotShapes, nearest_point, point_distance};
+pub use tracking::Tracking;
 pub use velocity_box::VelocityBox;

@@ -8,6 +8,7 @@ use crate::spatial::Vec3;
 use crate::stack::{Constraint, Rows};
 
 use super::shapes::{BodyId, RobotShapes, nearest_point, point_distance};
+use super::tracking::{BeamFilter, SectorTrack, Tracking};
 use super::velocity_box::VelocityBox;
 
 /// Default obstacle damping `ε_r` `[1/s]` (the paper's value).
@@ -47,6 +48,9 @@ pub struct ProximityStats {
     pub min_margin: f64,
     /// The beam of `min_margin` (meaningless without rows).
     pub min_margin_beam: usize,
+    /// The fastest approach speed fed forward into a row `[m/s]` (0
+    /// without tracking).
+    pub max_approach: f64,
 }
 
 /// For each beam i at `p_i(q)` looking along the unit `v_i(q)` and reading
@@ -88,6 +92,18 @@ pub struct ProximityConstraint {
     row: Vec<f64>,
     transparent: Vec<(SensorKind, BodyId)>,
     spheres: Vec<(Vec3, f64)>,
+    tracking: Option<Tracking>,
+    /// One track per sector, the sector of each beam, the sensor of each
+    /// sector.
+    tracks: Vec<SectorTrack>,
+    sector_of: Vec<usize>,
+    sector_sensor: Vec<usize>,
+    /// Each sector's first beam and beam count.
+    sector_span: Vec<(usize, usize)>,
+    /// Each beam's smoothed gap.
+    smoothed: Vec<BeamFilter>,
+    now: f64,
+    velocity: Vec<f64>,
 }
 
 impl ProximityConstraint {
@@ -118,6 +134,14 @@ impl ProximityConstraint {
             row: Vec::new(),
             transparent: Vec::new(),
             spheres: Vec::new(),
+            tracking: None,
+            tracks: Vec::new(),
+            sector_of: Vec::new(),
+            sector_sensor: Vec::new(),
+            sector_span: Vec::new(),
+            smoothed: Vec::new(),
+            now: 0.0,
+            velocity: Vec::new(),
         })
     }
 
@@ -135,6 +159,91 @@ impl ProximityConstraint {
         }
         self.readings.distances.clone_from(&readings.distances);
         self.readings.age.clone_from(&readings.age);
+        Ok(())
+    }
+
+    /// Switches obstacle tracking on (`Some`) or off (`None`, the default):
+    /// the approach speed of the nearest obstacle in each sector of each
+    /// sensor is estimated over its readings (see [`Tracking`]) and added to
+    /// the bound of every row of that sector, so the robot retreats as fast
+    /// as it is approached, up to its limits (DESIGN §5):
+    ///
+    /// ```text
+    /// n_iᵀ J_i q̇ ≥ −ε_r (d_i − d_si) + u_s,   u_s = min(max(0, û_s − k σ_û), u_max)
+    /// ```
+    ///
+    /// with `û_s` the sector's estimated approach speed, `k`
+    /// [`Tracking::feed_forward_sigmas`] and `u_max` [`Tracking::max_speed`].
+    /// The robot's own motion is taken out with the command of the previous
+    /// cycle ([`ProximityConstraint::set_velocity`]); readings are
+    /// time-stamped with the clock of [`ProximityConstraint::set_time`] less
+    /// their age. The estimate used in a cycle is the one made from the
+    /// readings up to the previous cycle. Switching tracking on or off
+    /// forgets every track.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a bad [`Tracking`] field.
+    pub fn set_tracking(&mut self, tracking: Option<Tracking>) -> Result<()> {
+        if let Some(t) = &tracking {
+            t.validate()?;
+        }
+        self.tracking = tracking;
+        self.tracks.clear();
+        self.sector_of.clear();
+        self.sector_sensor.clear();
+        self.sector_span.clear();
+        self.smoothed.clear();
+        if let Some(t) = &tracking {
+            for (k, sensor) in self.suite.sensors.iter().enumerate() {
+                let first = self.sector_sensor.len();
+                for (j, beam) in sensor.beams.clone().enumerate() {
+                    let sector = first + j / t.sector_beams;
+                    if sector == self.sector_sensor.len() {
+                        self.sector_sensor.push(k);
+                        self.sector_span.push((beam, 0));
+                    }
+                    self.sector_span[sector].1 += 1;
+                    self.sector_of.push(sector);
+                }
+            }
+            self.tracks
+                .resize(self.sector_sensor.len(), SectorTrack::default());
+            self.smoothed
+                .resize(self.suite.beam_count(), BeamFilter::default());
+        }
+        Ok(())
+    }
+
+    /// The tracking settings, if tracking is on.
+    pub fn tracking(&self) -> Option<&Tracking> {
+        self.tracking.as_ref()
+    }
+
+    /// Sets the clock `[s]` the readings' ages count back from (the
+    /// controller's time; used by tracking only).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite time.
+    pub fn set_time(&mut self, now: f64) -> Result<()> {
+        if !now.is_finite() {
+            return Err(Error::NonFinite {
+                what: "proximity clock".into(),
+            });
+        }
+        self.now = now;
+        Ok(())
+    }
+
+    /// Sets the joint velocities commanded in the previous cycle, with which
+    /// tracking takes the robot's own motion out of the readings (zero until
+    /// set).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite velocity.
+    pub fn set_velocity(&mut self, qdot: &[f64]) -> Result<()> {
+        crate::error::ensure_finite(qdot, || "proximity velocity".into())?;
+        self.velocity.clear();
+        self.velocity.extend_from_slice(qdot);
         Ok(())
     }
 
@@ -194,6 +303,9 @@ impl Constraint<Configuration> for ProximityConstraint {
             min_margin: f64::INFINITY,
             ..Default::default()
         };
+        let tracking = self.tracking;
+        let tracks = &mut self.tracks;
+        let velocity = (self.velocity.len() == n).then_some(&self.velocity);
         for (i, beam) in self.suite.beams.iter().enumerate() {
             let d = self.readings.distances[i];
             if d.is_nan() || d < 0.0 {
@@ -241,10 +353,18 @@ impl Constraint<Configuration> for ProximityConstraint {
                 stats.self_hits += 1;
                 continue;
             }
-            let known = self
-                .known
-                .iter()
-                .any(|k| k.sensors.contains(&beam.sensor) && point_distance(hit, &k.shape) <= k.margin);
+            // A cone sensor's nearest hit may lie anywhere in its cone at the
+            // reading's range, not just on its axis.
+            let known = self.known.iter().any(|k| {
+                k.sensors.contains(&beam.sensor)
+                    && if cone == 0.0 {
+                        point_distance(hit, &k.shape) <= k.margin
+                    } else {
+                        let sphere = bounding_sphere(&k.shape);
+                        cone_reaches(origin, dir, d + k.margin, cone, k.margin, sphere, &k.shape)
+                            && point_distance(origin, &k.shape) > d - k.margin
+                    }
+            });
             if known {
                 stats.known_object += 1;
                 continue;
@@ -270,7 +390,6 @@ impl Constraint<Configuration> for ProximityConstraint {
                 // beam (eq. 8).
                 None => (beam.frame, beam.origin + beam.direction * beam.outline, -dir, d),
             };
-            let bound = -self.gain * (gap - beam.safety_distance);
             self.row.clear();
             if config.arm_columns(frame).is_empty() {
                 // A point fixed on the base (a lidar's chassis point): only
@@ -288,15 +407,35 @@ impl Constraint<Configuration> for ProximityConstraint {
                 self.row
                     .extend((0..n).map(|j| normal.dot(self.jacobian.linear(j))));
             }
+            let (gap, approach) = match &tracking {
+                Some(p) => {
+                    let own = velocity.map_or(0.0, |v| self.row.iter().zip(v).map(|(a, b)| a * b).sum());
+                    let stamp = self.now - self.readings.age[i];
+                    let sector = self.sector_of[i];
+                    let (first, len) = self.sector_span[sector];
+                    tracks[sector].offer(gap, own, stamp, i - first, len);
+                    let approach = tracks[sector].approach(p);
+                    let smoothed = self.smoothed[i].filter(p, gap, own - approach, sensor.noise_sigma, stamp);
+                    (smoothed, approach)
+                }
+                None => (gap, 0.0),
+            };
+            let bound = -self.gain * (gap - beam.safety_distance) + approach;
             if self.speeds.max_rate(&self.row, yaw) < -bound {
                 stats.cannot_bind += 1;
                 continue;
             }
             out.push(&self.row, bound, f64::INFINITY)?;
             stats.rows += 1;
+            stats.max_approach = stats.max_approach.max(approach);
             if gap - beam.safety_distance < stats.min_margin {
                 stats.min_margin = gap - beam.safety_distance;
                 stats.min_margin_beam = i;
+            }
+        }
+        if let Some(p) = &tracking {
+            for (track, sensor) in tracks.iter_mut().zip(&self.sector_sensor) {
+                track.update(p, self.suite.sensors[*sensor].noise_sigma);
             }
         }
         self.stats = stats;

@@ -65,6 +65,10 @@ pub struct Sensor {
     /// reports the nearest hit inside that cone (12.5° for a time-of-flight
     /// sensor, 0 for a lidar beam).
     pub cone_half_angle: f64,
+    /// Standard deviation of a reading's noise `[m]`, for the proximity
+    /// constraint's tracking (0.001 for a time-of-flight sensor, 0.04 for
+    /// a lidar: the facts sheet's figures).
+    pub noise_sigma: f64,
     /// Indices of this sensor's beams in [`SensorSuite::beams`].
     pub beams: std::ops::Range<usize>,
 }
@@ -120,6 +124,7 @@ impl SensorSuite {
                 period,
                 self_margin: 0.01,
                 cone_half_angle: TOF_CONE_HALF_ANGLE,
+                noise_sigma: 0.001,
                 beams: 0..0,
             },
             vec![beam],
@@ -185,6 +190,7 @@ impl SensorSuite {
                 period,
                 self_margin: 0.06,
                 cone_half_angle: 0.0,
+                noise_sigma: 0.04,
                 beams: 0..0,
             },
             beams,

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use crate::constraints::{
     DEFAULT_COLLISION_GAIN, DEFAULT_POSITION_GAIN, DEFAULT_PROXIMITY_GAIN, DEFAULT_SELF_SAFETY_DISTANCE,
-    JointLimits, KnownObject, ProximityConstraint, ProximityStats, SelfCollision, classify_pairs,
+    JointLimits, KnownObject, ProximityConstraint, ProximityStats, SelfCollision, Tracking, classify_pairs,
 };
 use crate::error::{Error, Result};
 use crate::geometry::Shape;
@@ -58,6 +58,13 @@ pub struct ControllerParams {
     /// reproducible runs on a loaded machine). Default `Some(0.008)`, the
     /// control period.
     pub deadline: Option<f64>,
+    /// Obstacle tracking: smoothed gaps and the moving-obstacle
+    /// feed-forward (DESIGN §5, [`ProximityConstraint::set_tracking`]);
+    /// `None` (default) gives the paper's plain dampers. The safety
+    /// campaign runs with `Some(Tracking::default())`; in the pose
+    /// maintenance scene it costs the right tool 20 mrad of orientation
+    /// (the collision level takes the joints it needs to retreat faster).
+    pub tracking: Option<Tracking>,
 }
 
 impl Default for ControllerParams {
@@ -74,6 +81,7 @@ impl Default for ControllerParams {
             deadline: Some(0.008),
             stale_after_periods: 3.0,
             stale_speed_scale: 0.25,
+            tracking: None,
         }
     }
 }
@@ -126,6 +134,8 @@ pub struct Controller {
     handles: Handles,
     config: Configuration,
     params: ControllerParams,
+    /// Time of the next cycle `[s]`: cycles so far × the period.
+    clock: f64,
 }
 
 impl Controller {
@@ -186,6 +196,7 @@ impl Controller {
         let mut proximity = ProximityConstraint::new(suite, shapes, params.proximity_gain, speeds)?;
         // The lidars look out through a slot in the chassis.
         proximity.set_transparent(crate::sensors::SensorKind::Lidar, &[bodies.chassis]);
+        proximity.set_tracking(params.tracking)?;
 
         let n = model.dof();
         let mut stack = Stack::new(n)?;
@@ -245,6 +256,7 @@ impl Controller {
             handles,
             config,
             params,
+            clock: 0.0,
         })
     }
 
@@ -325,7 +337,9 @@ impl Controller {
     }
 
     /// One control cycle at joint positions `q` with this cycle's
-    /// `readings`: kinematics, rows, solve within the control period.
+    /// `readings`: kinematics, rows, solve within the control period. Each
+    /// call is one [`ControllerParams::period`] after the previous one: the
+    /// readings' ages count back from that clock (for tracking).
     ///
     /// # Errors
     /// [`Error::NonFinite`] or [`Error::DimensionMismatch`] for a bad `q` or
@@ -340,6 +354,8 @@ impl Controller {
         self.config.update(&self.model, q)?;
         let px = self.handles.proximity;
         self.stack.get_mut(px).set_readings(readings)?;
+        self.stack.get_mut(px).set_time(self.clock)?;
+        self.clock += self.params.period;
         let stale_sensors = {
             let after = self.params.stale_after_periods;
             let suite = self.stack.get(px).suite();
@@ -362,6 +378,8 @@ impl Controller {
         let limits = self.handles.limits;
         self.stack.get_mut(limits).set_speed_scale(scale)?;
         let solution = self.stack.solve(&self.config, &options)?;
+        // The robot's own motion over the next cycle, for tracking.
+        self.stack.get_mut(px).set_velocity(&solution.qdot)?;
         let proximity = self.stack.get(px).stats();
         Ok(CycleReport {
             solution,
