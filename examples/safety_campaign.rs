@@ -5,7 +5,8 @@
 //!
 //! ```text
 //! cargo run --release --example safety_campaign -- [--runs N] [--seed S] [--out DIR]
-//!     [--threads T] [--deadline] [--lidar-sigma M] [--tof-sigma M] [--dropout P] [--sweep]
+//!     [--threads T] [--deadline] [--lidar-sigma M] [--tof-sigma M] [--dropout P] [--no-tracking]
+//!     [--sweep]
 //! ```
 //!
 //! - `--runs N` (default 200) runs with the seeds `S, S+1, …` (`--seed`,
@@ -16,11 +17,14 @@
 //!   deadline, so that a run replays the same on any machine).
 //! - `--lidar-sigma`, `--tof-sigma`, `--dropout` change the sensor noise
 //!   (defaults 0.04 m, 0.001 m, 0.01: the campaign's).
+//! - `--no-tracking` runs the paper's plain dampers, without the
+//!   moving-obstacle feed-forward and the filtered distances.
 //! - writes `DIR/summary.json` and `DIR/runs.json` (every run's figures and
 //!   people) into `DIR` (default `target/safety_campaign/`).
 //! - `--sweep` instead runs the head-on limit (DESIGN §5): a person walking
 //!   straight at the standing robot's base (from the front) and at its right
-//!   arm (from the side), 0.1, 0.2, … 1.5 m/s until ground-truth contact;
+//!   arm (from the side), 0.1, 0.2, … 1.5 m/s until ground-truth contact,
+//!   with the plain dampers and with the feed-forward, side by side;
 //!   prints and writes `DIR/sweep.json`.
 
 use std::io::Write;
@@ -65,6 +69,7 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
             "--tof-sigma" => options.noise.tof_sigma = value("--tof-sigma")?.parse()?,
             "--dropout" => options.noise.dropout = value("--dropout")?.parse()?,
             "--sweep" => sweep = true,
+            "--no-tracking" => options.tracking = false,
             other => {
                 return Err(format!("unknown argument `{other}` (see the example's docs)").into());
             }
@@ -73,11 +78,15 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
     std::fs::create_dir_all(&out)?;
     if sweep {
         let mut results = Vec::new();
-        for target in [SweepTarget::BaseFront, SweepTarget::RightArmSide] {
-            let r = run_sweep(target, 0.1, 1.5)?;
+        let cases = [false, true]
+            .into_iter()
+            .flat_map(|t| [(SweepTarget::BaseFront, t), (SweepTarget::RightArmSide, t)]);
+        for (target, tracking) in cases {
+            let r = run_sweep(target, 0.1, 1.5, tracking)?;
+            let how = if tracking { "feed-forward" } else { "plain dampers" };
             for t in &r.trials {
                 println!(
-                    "{target:?} {:.1} m/s: {} min clearance {:.4} m, deepest incursion {:.4} m, base pushed {:.3} m, {:.1} s",
+                    "{target:?} ({how}) {:.1} m/s: {} min clearance {:.4} m, deepest incursion {:.4} m, base pushed {:.3} m, {:.1} s",
                     t.speed_m_s,
                     match &t.contact_body {
                         Some(b) => format!("CONTACT ({b}),"),
@@ -91,8 +100,8 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
                 );
             }
             match r.limit_speed_m_s {
-                Some(v) => println!("{target:?}: contact from {v:.1} m/s"),
-                None => println!("{target:?}: no contact up to 1.5 m/s"),
+                Some(v) => println!("{target:?} ({how}): contact from {v:.1} m/s"),
+                None => println!("{target:?} ({how}): no contact up to 1.5 m/s"),
             }
             results.push(r);
         }

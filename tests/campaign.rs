@@ -61,19 +61,16 @@ fn campaign_small_runs_complete_with_finite_commands() {
 /// run.
 #[test]
 fn campaign_seed_replays_exactly() {
-    let scene = options().scene;
-    let (a, sa) = campaign_people(&scene, 42).unwrap();
-    let (b, sb) = campaign_people(&scene, 42).unwrap();
+    let (a, b) = (campaign_people(42), campaign_people(42));
     assert_eq!(a, b);
-    assert_eq!(sa, sb);
     assert!((1..=3).contains(&a.len()));
-    for s in &sa {
+    for s in &a {
         assert!((0.3..=1.5).contains(&s.speed_m_s));
         assert!((0.1..=1.0).contains(&s.clearance_m));
-        assert!((0.0..=40.0).contains(&s.pass_time_s));
+        assert!((0.0..=40.0).contains(&s.at_s));
+        assert!((2.0..=4.0).contains(&s.lead_s));
     }
-    let (c, _) = campaign_people(&scene, 43).unwrap();
-    assert_ne!(a, c);
+    assert_ne!(a, campaign_people(43));
     let options = options();
     let (x, y) = (run_one(&options, 3).unwrap(), run_one(&options, 3).unwrap());
     assert_eq!(x.cycles, y.cycles);

@@ -37,7 +37,11 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
     std::fs::create_dir_all(&out)?;
     let r = run_pick_place(&PickPlaceScene::default(), &options)?;
     for p in &r.phases {
-        let status = if p.reached { "reached" } else { "FAILED (timeout)" };
+        let status = match (p.reached, p.held_off) {
+            (true, false) => "reached",
+            (true, true) => "reached (base held off short of its target)",
+            (false, _) => "FAILED (timeout)",
+        };
         println!(
             "{:<14} {:7.2} s -> {:7.2} s  {status}",
             p.name, p.start_s, p.end_s

@@ -6,34 +6,28 @@
 //!
 //! # The people of one run ([`campaign_people`])
 //!
-//! Drawn from the run's seed alone (the same seed gives the same people):
-//! - 1–3 people, each walking at one speed drawn from 0.3–1.5 m/s;
-//! - each passes a point `P` drawn uniformly (by length) on the robot's
-//!   nominal route: start `(0, 0)` → pick base → place base
-//!   ([`PickPlaceScene::pick_base`], [`PickPlaceScene::place_base`]); the
-//!   base's yaw at `P` is the route's (0 on the first leg, turning linearly
-//!   to the place yaw on the second);
-//! - heading roughly across the route: the route's direction turned ±90°
-//!   (the side drawn at random) and then by up to ±30°;
-//! - tangentially: the path's closest point to the base outline (the
-//!   chassis box, [`CHASSIS_BOX`], placed at `P`) is at a surface distance
-//!   drawn from 0.1–1.0 m — the distance of the person's capsule, had the
-//!   robot stood still at `P`. The point `F` of the path nearest the
-//!   outline is the outline's extreme corner pushed out by that distance
-//!   plus the person's radius;
-//! - half of the walks are straight, half gently curved: a 3-point
-//!   polyline through `F` whose two legs each bend 5–20° away from the
-//!   robot (so no point of the path comes nearer the still-standing robot
-//!   than `F`);
-//! - timed to be at `F` at a time drawn from 0–40 s: the walk starts 4 m
-//!   back along the path and waits there (a first pause), or, when there is
-//!   not time to walk 4 m, starts nearer (on the path, `speed · t` before
-//!   `F`); it ends 6 m past `F` and stands there.
+//! Drawn from the run's seed alone (the same seed gives the same people),
+//! as [`Encounter`]s: each appears during the run and walks past the robot
+//! where it is when they appear, as people walking by do:
+//! - 1–3 people, each appearing at a time drawn from 0–40 s and walking at
+//!   one speed drawn from 0.3–1.5 m/s;
+//! - crossing the base's heading at ±90° (the side drawn at random) turned
+//!   by up to ±30° more;
+//! - tangentially: the path's closest point to the chassis outline, had the
+//!   robot stood still where it was when they appeared, is at a surface
+//!   distance drawn from 0.1–1.0 m, reached 2–4 s after they appear (drawn);
+//! - half of the walks straight, half gently curved: each leg bent 5–20°
+//!   away from the robot, so no point of the path comes nearer the
+//!   still-standing robot than the closest point;
+//! - never through furniture: a walk that would enter the table, the
+//!   container or the shelf (inflated by the person's radius) starts or
+//!   stops short of it; one whose closest point lies inside one is
+//!   mirrored to the robot's other side, and a person blocked on both
+//!   sides does not appear (counted in [`RunOutcome::skipped_people`]).
 //!
-//! The robot does not stand still: it is wherever its run has it at that
-//! time, so the actual clearance is anything from a head-on encounter to
-//! nothing at all. Every person starts at t = 0 (see
-//! [`PickPlaceOptions::people`]).
+//! The robot does not stand still: it moves on during the 2–4 s, toward the
+//! path or away from it, so the actual clearance is anything from a near
+//! head-on encounter to nothing at all.
 //!
 //! # Sensors and solver
 //!
@@ -48,12 +42,13 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::Serialize;
 
+use crate::constraints::Tracking;
 use crate::error::{Error, Result};
 use crate::robots::yumi_ridgeback::{CHASSIS_BOX, ControllerParams, home_q, home_tool_poses_in_body};
 use crate::sim::{Person, Rng, SensorNoise, Walk, World};
 
 use super::driver::{Driver, Side};
-use super::pick_place::{PHASES, PickPlaceOptions, PickPlaceScene, run_pick_place};
+use super::pick_place::{Encounter, PHASES, PickPlaceOptions, PickPlaceScene, run_pick_place};
 
 /// How a campaign is run.
 #[derive(Clone, Debug)]
@@ -72,6 +67,10 @@ pub struct CampaignOptions {
     /// Sensor noise (default [`campaign_noise`]); its seed is replaced by
     /// each run's seed.
     pub noise: SensorNoise,
+    /// The controller tracks obstacles (filtered distances and the
+    /// moving-obstacle feed-forward, the default) or uses the paper's plain
+    /// dampers (false).
+    pub tracking: bool,
 }
 
 impl Default for CampaignOptions {
@@ -83,6 +82,7 @@ impl Default for CampaignOptions {
             deadline: false,
             scene: PickPlaceScene::default(),
             noise: campaign_noise(0),
+            tracking: true,
         }
     }
 }
@@ -98,153 +98,44 @@ pub fn campaign_noise(seed: u64) -> SensorNoise {
     }
 }
 
-/// One randomised person, as drawn.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct PersonSpec {
-    /// Walking speed `[m/s]`.
-    pub speed_m_s: f64,
-    /// The route point passed `(x, y)` `[m]` and the base's yaw there `[rad]`.
-    pub route_point: [f64; 3],
-    /// Heading of the path at its closest point `(x, y)` (unit).
-    pub heading: [f64; 2],
-    /// Surface distance from the base outline at the route point, had the
-    /// robot stood still there `[m]`.
-    pub clearance_m: f64,
-    /// Time the person is at the path's closest point `[s]`.
-    pub pass_time_s: f64,
-    /// True for a bent (3-point) path.
-    pub curved: bool,
-    /// The walk's waypoints `[m]`.
-    pub waypoints: Vec<[f64; 2]>,
-    /// The wait at the first waypoint `[s]`.
-    pub wait_s: f64,
-}
-
-fn rot(v: [f64; 2], a: f64) -> [f64; 2] {
-    let (s, c) = a.sin_cos();
-    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
-}
-
-fn add(a: [f64; 2], b: [f64; 2], k: f64) -> [f64; 2] {
-    [a[0] + k * b[0], a[1] + k * b[1]]
-}
-
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
-}
-
-/// A point of the nominal route drawn uniformly by length: `(x, y, yaw)`
-/// and the route's unit direction there.
-fn route_point(scene: &PickPlaceScene, rng: &mut Rng) -> ([f64; 3], [f64; 2]) {
-    let a = [0.0, 0.0];
-    let b = [scene.pick_base[0], scene.pick_base[1]];
-    let c = [scene.place_base[0], scene.place_base[1]];
-    let (l1, l2) = (dist(a, b), dist(b, c));
-    let s = rng.range(0.0, l1 + l2);
-    if s < l1 {
-        let f = s / l1;
-        let p = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])];
-        let yaw = f * scene.pick_base[2];
-        ([p[0], p[1], yaw], [(b[0] - a[0]) / l1, (b[1] - a[1]) / l1])
-    } else {
-        let f = (s - l1) / l2;
-        let p = [b[0] + f * (c[0] - b[0]), b[1] + f * (c[1] - b[1])];
-        let yaw = scene.pick_base[2] + f * (scene.place_base[2] - scene.pick_base[2]);
-        ([p[0], p[1], yaw], [(c[0] - b[0]) / l2, (c[1] - b[1]) / l2])
-    }
-}
-
-/// The corners of the chassis outline with the base at `(x, y, yaw)`.
-fn outline(base: [f64; 3]) -> [[f64; 2]; 4] {
-    let (lo, hi) = (CHASSIS_BOX.0, CHASSIS_BOX.1);
-    let local = [[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]];
-    local.map(|p| add([base[0], base[1]], rot(p, base[2]), 1.0))
-}
-
-/// Distance from the walk's start to the closest point `[m]`.
-const LEAD_IN: f64 = 4.0;
-/// Distance from the closest point to the walk's end `[m]`.
-const LEAD_OUT: f64 = 6.0;
-
-/// Draws one person (see the module docs).
-fn draw_person(scene: &PickPlaceScene, rng: &mut Rng) -> Result<(Person, PersonSpec)> {
-    let speed = rng.range(0.3, 1.5);
-    let (base, dir) = route_point(scene, rng);
-    let side = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
-    let skew = rng.range(-30.0, 30.0).to_radians();
-    let h = rot(dir, side * std::f64::consts::FRAC_PI_2 + skew);
-    // m: unit normal of the path, pointing from the robot to the path (the
-    // side is drawn at random).
-    let normal = [-h[1], h[0]];
-    let away = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
-    let m = [away * normal[0], away * normal[1]];
-    let clearance = rng.range(0.1, 1.0);
-    let corner = outline(base)
-        .into_iter()
-        .max_by(|p, q| (p[0] * m[0] + p[1] * m[1]).total_cmp(&(q[0] * m[0] + q[1] * m[1])))
-        .unwrap_or([base[0], base[1]]);
-    let f = add(corner, m, clearance + Person::DEFAULT_RADIUS);
-    let curved = rng.uniform() < 0.5;
-    let (b1, b2) = if curved {
-        (
-            rng.range(5.0, 20.0).to_radians(),
-            rng.range(5.0, 20.0).to_radians(),
-        )
-    } else {
-        (0.0, 0.0)
-    };
-    let pass_time = rng.range(0.0, 40.0);
-    // Legs: into F along h bent by b1 away from the robot, out of F along h
-    // bent by b2 away from the robot.
-    let d_in = add(h, m, -b1.tan());
-    let d_in = [d_in[0] * b1.cos(), d_in[1] * b1.cos()]; // unit
-    let d_out = add(h, m, b2.tan());
-    let d_out = [d_out[0] * b2.cos(), d_out[1] * b2.cos()];
-    let (lead, wait) = if speed * pass_time >= LEAD_IN {
-        (LEAD_IN, pass_time - LEAD_IN / speed)
-    } else {
-        (speed * pass_time, 0.0)
-    };
-    let end = add(f, d_out, LEAD_OUT);
-    let points = if lead < 0.05 {
-        vec![f, end]
-    } else {
-        vec![add(f, d_in, -lead), f, end]
-    };
-    let speeds = vec![speed; points.len() - 1];
-    let mut pauses = vec![0.0; points.len()];
-    pauses[0] = wait;
-    let walk = Walk::new(points.clone(), speeds)?.with_pauses(pauses)?;
-    let spec = PersonSpec {
-        speed_m_s: speed,
-        route_point: base,
-        heading: h,
-        clearance_m: clearance,
-        pass_time_s: pass_time,
-        curved,
-        waypoints: points,
-        wait_s: wait,
-    };
-    Ok((Person::new(walk), spec))
-}
-
-/// The people of the campaign run with `seed` (see the module docs).
-///
-/// # Errors
-/// Only for a scene whose route makes a degenerate walk.
-pub fn campaign_people(scene: &PickPlaceScene, seed: u64) -> Result<(Vec<Person>, Vec<PersonSpec>)> {
+/// The people of the campaign run with `seed` (see the module docs), in
+/// the order they appear.
+pub fn campaign_people(seed: u64) -> Vec<Encounter> {
     // Mixed so that the people and the sensor noise (seeded with `seed`)
     // do not share a stream.
     let mut rng = Rng::new(seed ^ 0x5EED_CA3B_A16E_0001);
     let count = 1 + (rng.next_u64() % 3) as usize;
-    let mut people = Vec::with_capacity(count);
-    let mut specs = Vec::with_capacity(count);
-    for _ in 0..count {
-        let (p, s) = draw_person(scene, &mut rng)?;
-        people.push(p);
-        specs.push(s);
-    }
-    Ok((people, specs))
+    let mut people: Vec<Encounter> = (0..count)
+        .map(|_| {
+            let sign = |rng: &mut Rng| if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
+            let at_s = rng.range(0.0, 40.0);
+            let speed_m_s = rng.range(0.3, 1.5);
+            let lead_s = rng.range(2.0, 4.0);
+            let heading_rad =
+                sign(&mut rng) * std::f64::consts::FRAC_PI_2 + rng.range(-30.0, 30.0).to_radians();
+            let side = sign(&mut rng);
+            let clearance_m = rng.range(0.1, 1.0);
+            let bends_rad = if rng.uniform() < 0.5 {
+                [
+                    rng.range(5.0, 20.0).to_radians(),
+                    rng.range(5.0, 20.0).to_radians(),
+                ]
+            } else {
+                [0.0, 0.0]
+            };
+            Encounter {
+                at_s,
+                speed_m_s,
+                lead_s,
+                heading_rad,
+                side,
+                clearance_m,
+                bends_rad,
+            }
+        })
+        .collect();
+    people.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
+    people
 }
 
 /// What one campaign run measured.
@@ -256,6 +147,9 @@ pub struct RunOutcome {
     pub success: bool,
     /// The first phase that failed (timed out), if any.
     pub failed_phase: Option<String>,
+    /// Base phases that ended with the base held off short of its target
+    /// ([`PhaseResult::held_off`](super::PhaseResult::held_off)).
+    pub held_off_phases: usize,
     /// The loop stopped with an error (e.g. a non-finite command).
     pub error: Option<String>,
     /// Simulated time `[s]`.
@@ -285,8 +179,14 @@ pub struct RunOutcome {
     pub over_budget_cycles: usize,
     /// Readings rejected as faulty.
     pub invalid_readings: usize,
-    /// The people.
-    pub people: Vec<PersonSpec>,
+    /// The people, in the order they appear.
+    pub people: Vec<Encounter>,
+    /// Each person's path as walked (`None`: not started before the run
+    /// ended, or skipped).
+    pub paths: Vec<Option<Vec<[f64; 2]>>>,
+    /// People who did not appear because furniture blocked both their
+    /// paths.
+    pub skipped_people: usize,
 }
 
 /// Runs the campaign's run with `seed`.
@@ -295,9 +195,10 @@ pub struct RunOutcome {
 /// Bad people or options (never expected); a run whose loop stops with an
 /// error is an outcome with `error` set.
 pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
-    let (people, specs) = campaign_people(&options.scene, seed)?;
+    let people = campaign_people(seed);
     let params = ControllerParams {
         deadline: options.deadline.then_some(0.008),
+        tracking: options.tracking.then(Tracking::default),
         ..Default::default()
     };
     let run = PickPlaceOptions {
@@ -307,12 +208,14 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
             ..options.noise
         },
         log: false,
-        people: Some(people),
+        people: None,
+        encounters: people.clone(),
     };
     let mut out = RunOutcome {
         seed,
         success: false,
         failed_phase: None,
+        held_off_phases: 0,
         error: None,
         sim_time_s: 0.0,
         cycles: 0,
@@ -327,13 +230,16 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
         solver_failures: 0,
         over_budget_cycles: 0,
         invalid_readings: 0,
-        people: specs,
+        people,
+        paths: Vec::new(),
+        skipped_people: 0,
     };
     match run_pick_place(&options.scene, &run) {
         Ok(r) => {
             let s = &r.stats;
             out.success = r.success;
             out.failed_phase = r.phases.iter().find(|p| !p.reached).map(|p| p.name.clone());
+            out.held_off_phases = r.phases.iter().filter(|p| p.held_off).count();
             if out.failed_phase.is_none() && r.phases.len() < PHASES.len() {
                 out.failed_phase = Some("incomplete".into());
             }
@@ -350,6 +256,9 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
             out.solver_failures = s.failed_cycles;
             out.over_budget_cycles = s.over_budget_cycles;
             out.invalid_readings = s.invalid_readings;
+            out.skipped_people = r.encounter_paths.iter().filter(|p| p.is_none()).count();
+            out.paths = r.encounter_paths.clone();
+            out.paths.resize(out.people.len(), None);
         }
         Err(e) => {
             // The loop's statistics are lost with the error; a non-finite
@@ -431,6 +340,8 @@ pub struct CampaignSettings {
     pub tof_sigma_m: f64,
     /// Dropout probability per beam update.
     pub dropout: f64,
+    /// Whether the controller tracked obstacles (the feed-forward).
+    pub tracking: bool,
 }
 
 /// The campaign's `summary.json`.
@@ -469,6 +380,9 @@ pub struct CampaignSummary {
     pub invalid_readings: usize,
     /// How many runs failed at each phase (timed out there).
     pub failures_by_phase: std::collections::BTreeMap<String, usize>,
+    /// Runs in which a base phase ended with the base held off short of
+    /// its target by the obstacle dampers.
+    pub held_off_runs: usize,
     /// The 5 seeds with the smallest clearance to a person.
     pub worst_seeds: Vec<WorstSeed>,
     /// Every seed, in run order.
@@ -523,6 +437,7 @@ pub fn summarise(options: &CampaignOptions, outcomes: &[RunOutcome]) -> Campaign
         over_budget_cycles: outcomes.iter().map(|r| r.over_budget_cycles).sum(),
         invalid_readings: outcomes.iter().map(|r| r.invalid_readings).sum(),
         failures_by_phase,
+        held_off_runs: outcomes.iter().filter(|r| r.held_off_phases > 0).count(),
         worst_seeds: worst
             .iter()
             .take(5)
@@ -541,6 +456,7 @@ pub fn summarise(options: &CampaignOptions, outcomes: &[RunOutcome]) -> Campaign
             lidar_sigma_m: noise.lidar_sigma,
             tof_sigma_m: noise.tof_sigma,
             dropout: noise.dropout,
+            tracking: options.tracking,
         },
     }
 }
@@ -637,6 +553,8 @@ pub struct SweepTrial {
 pub struct SweepResult {
     /// The target.
     pub target: SweepTarget,
+    /// With the moving-obstacle feed-forward (true) or the plain dampers.
+    pub tracking: bool,
     /// The lowest speed that made contact `[m/s]` (`None`: none up to the
     /// highest speed tried).
     pub limit_speed_m_s: Option<f64>,
@@ -647,7 +565,8 @@ pub struct SweepResult {
 /// Gap between the person's surface and the target at the start `[m]`.
 const SWEEP_START_GAP: f64 = 1.0;
 
-/// One head-on trial: the robot at the home pose at the origin, holding no
+/// One head-on trial, with the moving-obstacle feed-forward (`tracking`,
+/// the default controller) or the paper's plain dampers: the robot at the home pose at the origin, holding no
 /// object, with tasks holding its arms (local tasks) and its base (the base
 /// task at the origin) — the stack's lowest levels, so the dampers may push
 /// it away; no noise, no deadline. The person starts
@@ -658,9 +577,10 @@ const SWEEP_START_GAP: f64 = 1.0;
 ///
 /// # Errors
 /// Controller or loop errors (never expected).
-pub fn sweep_trial(target: SweepTarget, speed: f64) -> Result<SweepTrial> {
+pub fn sweep_trial(target: SweepTarget, speed: f64, tracking: bool) -> Result<SweepTrial> {
     let params = ControllerParams {
         deadline: None,
+        tracking: tracking.then(Tracking::default),
         ..Default::default()
     };
     let model = crate::robots::yumi_ridgeback::whole_body()?;
@@ -682,7 +602,10 @@ pub fn sweep_trial(target: SweepTarget, speed: f64) -> Result<SweepTrial> {
         }
     };
     let length = SWEEP_START_GAP + r + through + (4.0 * speed).max(1.0);
-    let walk = Walk::new(vec![from, add(from, dir, length)], vec![speed])?;
+    let walk = Walk::new(
+        vec![from, [from[0] + length * dir[0], from[1] + length * dir[1]]],
+        vec![speed],
+    )?;
     let id = d.world.add_person("walker", Person::new(walk));
     d.world.person_mut(id).start();
     let (body_l, body_r) = home_tool_poses_in_body();
@@ -718,11 +641,11 @@ pub fn sweep_trial(target: SweepTarget, speed: f64) -> Result<SweepTrial> {
 }
 
 /// The head-on sweep for `target`: speeds `step, 2·step, …` up to `max`
-/// until the first contact.
+/// until the first contact, with or without `tracking`.
 ///
 /// # Errors
 /// As [`sweep_trial`].
-pub fn run_sweep(target: SweepTarget, step: f64, max: f64) -> Result<SweepResult> {
+pub fn run_sweep(target: SweepTarget, step: f64, max: f64, tracking: bool) -> Result<SweepResult> {
     let mut trials = Vec::new();
     let mut limit = None;
     let mut k = 1;
@@ -731,7 +654,7 @@ pub fn run_sweep(target: SweepTarget, step: f64, max: f64) -> Result<SweepResult
         if speed > max + 1e-9 {
             break;
         }
-        let t = sweep_trial(target, speed)?;
+        let t = sweep_trial(target, speed, tracking)?;
         let contact = t.contact;
         trials.push(t);
         if contact {
@@ -742,6 +665,7 @@ pub fn run_sweep(target: SweepTarget, step: f64, max: f64) -> Result<SweepResult
     }
     Ok(SweepResult {
         target,
+        tracking,
         limit_speed_m_s: limit,
         trials,
     })

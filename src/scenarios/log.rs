@@ -37,6 +37,10 @@ pub struct CycleRecord {
     pub cycle_us: f64,
     /// Ground truth: the smallest robot–obstacle distance `[m]`.
     pub clearance: f64,
+    /// The smallest `d − d_s` over the obstacle rows `[m]` (+∞ without).
+    pub min_margin: f64,
+    /// The fastest obstacle approach fed forward into a row `[m/s]`.
+    pub max_approach: f64,
 }
 
 fn pose7(p: crate::spatial::Pose) -> [f64; 7] {
@@ -80,13 +84,16 @@ impl CycleRecord {
             rows: report.solution.levels.iter().map(|l| l.rows).collect(),
             cycle_us: report.cycle_time * 1e6,
             clearance: truth.nearest.map_or(f64::INFINITY, |c| c.distance),
+            min_margin: report.proximity.min_margin,
+            max_approach: report.proximity.max_approach,
         }
     }
 }
 
 /// Writes `records` as CSV with a header row: time, phase, q by joint name,
 /// the right tool pose, its target, the relative pose, every arm sensor,
-/// the minimum lidar reading, rows per level, cycle time, clearance.
+/// the minimum lidar reading, rows per level, cycle time, clearance, the
+/// smallest obstacle-row margin and the fastest approach fed forward.
 ///
 /// # Errors
 /// I/O errors.
@@ -114,7 +121,7 @@ pub fn write_csv(
             .iter()
             .map(|l| format!("rows_{}", l.replace(' ', "_"))),
     );
-    header.extend(["cycle_us".to_string(), "clearance".to_string()]);
+    header.extend(["cycle_us", "clearance", "min_margin", "max_approach"].map(String::from));
     writeln!(out, "{}", header.join(","))?;
     for r in records {
         let mut cols: Vec<String> = vec![format!("{:.3}", r.t), r.phase.to_string()];
@@ -127,6 +134,8 @@ pub fn write_csv(
         cols.extend(r.rows.iter().map(|v| v.to_string()));
         cols.push(format!("{:.1}", r.cycle_us));
         cols.push(format!("{:.4}", r.clearance));
+        cols.push(format!("{:.4}", r.min_margin));
+        cols.push(format!("{:.3}", r.max_approach));
         writeln!(out, "{}", cols.join(","))?;
     }
     Ok(())

@@ -10,15 +10,15 @@ mod pick_place;
 mod pose_maintenance;
 
 pub use campaign::{
-    CampaignOptions, CampaignSettings, CampaignSummary, Distribution, PersonSpec, RunOutcome, SweepResult,
-    SweepTarget, SweepTrial, TotalMax, WorstSeed, campaign_noise, campaign_people, run_campaign, run_one,
-    run_sweep, summarise, sweep_trial,
+    CampaignOptions, CampaignSettings, CampaignSummary, Distribution, RunOutcome, SweepResult, SweepTarget,
+    SweepTrial, TotalMax, WorstSeed, campaign_noise, campaign_people, run_campaign, run_one, run_sweep,
+    summarise, sweep_trial,
 };
 pub use driver::{Driver, Side};
 pub use log::{Clearance, CycleRecord, RunStats, SolverSummary, write_csv};
 pub use pick_place::{
-    PHASES, PhaseResult, PickPlaceOptions, PickPlaceResult, PickPlaceScene, PickPlaceSummary, PoseError,
-    build_world, run_pick_place,
+    Encounter, HELD_OFF_TIME, HELD_OFF_TOL, PHASES, PhaseResult, PickPlaceOptions, PickPlaceResult,
+    PickPlaceScene, PickPlaceSummary, PoseError, build_world, run_pick_place,
 };
 pub use pose_maintenance::{
     APPROACH_TIMES, Approach, PoseMaintenanceOptions, PoseMaintenanceResult, PoseMaintenanceSeries,

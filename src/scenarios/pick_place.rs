@@ -89,8 +89,105 @@ pub struct PickPlaceOptions {
     /// Keep one record per cycle (for `log.csv` and the figures).
     pub log: bool,
     /// People to add instead of the two scripted disturbances: each walks
-    /// from the start (campaigns). `None`: the scripted disturbances.
+    /// from the start (campaigns). `None` (with no `encounters`): the
+    /// scripted disturbances.
     pub people: Option<Vec<Person>>,
+    /// People who appear during the run and walk past the robot where it is
+    /// then ([`Encounter`]); with any, the scripted disturbances are off.
+    pub encounters: Vec<Encounter>,
+}
+
+/// A person who, at `at_s`, starts walking past the robot as it stands
+/// then: along a path crossing the base's heading at `heading_rad`
+/// (relative to it), whose closest point to the chassis outline (had the
+/// robot stood still) is `clearance_m` from it, on the side `side` (±1),
+/// reached `lead_s` after the start; each leg bent by `bends_rad` away from
+/// the robot. The walk goes 6 m past the closest point and stops. People
+/// do not walk through furniture: a walk that would enter a static box
+/// (inflated by the person's radius) starts or stops short of it; one whose
+/// closest point lies in a box is mirrored to the robot's other side, and a
+/// person blocked on both sides does not appear (counted in the result).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Encounter {
+    /// Time the person starts walking `[s]`.
+    pub at_s: f64,
+    /// Walking speed `[m/s]`.
+    pub speed_m_s: f64,
+    /// Time from the start to the closest point `[s]`.
+    pub lead_s: f64,
+    /// Path heading relative to the base's heading `[rad]`.
+    pub heading_rad: f64,
+    /// Which side of the path the robot is on (±1).
+    pub side: f64,
+    /// Surface distance from the outline at the closest point `[m]`.
+    pub clearance_m: f64,
+    /// Bends of the legs into and out of the closest point `[rad]`.
+    pub bends_rad: [f64; 2],
+}
+
+impl Encounter {
+    /// The walk's waypoints with the base at `(x, y, yaw)`, or `None` if
+    /// both sides are blocked by one of `boxes` (xy corners min, max).
+    pub fn waypoints(&self, base: [f64; 3], boxes: &[([f64; 2], [f64; 2])]) -> Option<Vec<[f64; 2]>> {
+        let r = Person::DEFAULT_RADIUS;
+        let (s, c) = (base[2] + self.heading_rad).sin_cos();
+        let h = [c, s];
+        let inside = |p: [f64; 2]| {
+            boxes
+                .iter()
+                .any(|(lo, hi)| p[0] > lo[0] - r && p[0] < hi[0] + r && p[1] > lo[1] - r && p[1] < hi[1] + r)
+        };
+        // The free part of the leg from `f` toward `to`, sampled every 5 cm:
+        // the person stops short of furniture.
+        let free_until = |f: [f64; 2], to: [f64; 2]| {
+            let steps = ((to[0] - f[0]).hypot(to[1] - f[1]) / 0.05).ceil().max(1.0) as usize;
+            let at = |k: usize| {
+                let t = k as f64 / steps as f64;
+                [f[0] + t * (to[0] - f[0]), f[1] + t * (to[1] - f[1])]
+            };
+            let last = (1..=steps).take_while(|k| !inside(at(*k))).last().unwrap_or(0);
+            at(last)
+        };
+        for side in [self.side, -self.side] {
+            // m: unit normal of the path, from the robot to the path.
+            let m = [-h[1] * side, h[0] * side];
+            let corner = chassis_corners(base)
+                .into_iter()
+                .max_by(|p, q| (p[0] * m[0] + p[1] * m[1]).total_cmp(&(q[0] * m[0] + q[1] * m[1])))
+                .unwrap_or([base[0], base[1]]);
+            let k = self.clearance_m + r;
+            let f = [corner[0] + k * m[0], corner[1] + k * m[1]];
+            if inside(f) {
+                continue;
+            }
+            let leg = |bend: f64, sign: f64| {
+                let (sb, cb) = bend.sin_cos();
+                [cb * h[0] + sign * sb * m[0], cb * h[1] + sign * sb * m[1]]
+            };
+            let (d_in, d_out) = (leg(self.bends_rad[0], -1.0), leg(self.bends_rad[1], 1.0));
+            let lead = self.speed_m_s * self.lead_s;
+            let start = free_until(f, [f[0] - lead * d_in[0], f[1] - lead * d_in[1]]);
+            let end = free_until(f, [f[0] + 6.0 * d_out[0], f[1] + 6.0 * d_out[1]]);
+            let points: Vec<[f64; 2]> = [start, f, end]
+                .into_iter()
+                .enumerate()
+                .filter(|(i, p)| *i == 1 || (p[0] - f[0]).hypot(p[1] - f[1]) > 1e-9)
+                .map(|(_, p)| p)
+                .collect();
+            if points.len() >= 2 {
+                return Some(points);
+            }
+        }
+        None
+    }
+}
+
+/// The chassis outline's corners with the base at `(x, y, yaw)`.
+fn chassis_corners(base: [f64; 3]) -> [[f64; 2]; 4] {
+    let (lo, hi) = crate::robots::yumi_ridgeback::CHASSIS_BOX;
+    let (s, c) = base[2].sin_cos();
+    [[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]]
+        .map(|p| [base[0] + c * p[0] - s * p[1], base[1] + s * p[0] + c * p[1]])
 }
 
 /// One phase as it went.
@@ -102,9 +199,23 @@ pub struct PhaseResult {
     pub start_s: f64,
     /// End time `[s]`.
     pub end_s: f64,
-    /// True if its targets were reached within tolerance.
+    /// True if its targets were reached within tolerance, or (a base
+    /// phase) the base was held off short of its target (see `held_off`).
     pub reached: bool,
+    /// A base phase that ended with the base held off: within
+    /// [`HELD_OFF_TOL`] of its target and no nearer by 1 mm for
+    /// [`HELD_OFF_TIME`] — the obstacle dampers keep it there (noisy
+    /// lidars read the table nearer than it is), and the arms, whose tasks
+    /// rank above the mobile one, make up the difference.
+    pub held_off: bool,
 }
+
+/// How near its target a base held off by obstacles must be for its phase
+/// to end `[m]` (and `[rad]` in yaw).
+pub const HELD_OFF_TOL: f64 = 0.05;
+/// How long a base short of its target must have made no progress for its
+/// phase to end `[s]`.
+pub const HELD_OFF_TIME: f64 = 1.0;
 
 /// Largest position and orientation errors.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -135,6 +246,9 @@ pub struct PickPlaceResult {
     pub log: Option<Vec<CycleRecord>>,
     /// Times `[s]` the disturbances started.
     pub disturbances: Vec<f64>,
+    /// Each encounter that started, in start order: its waypoints, or
+    /// `None` if furniture blocked both its paths and it was skipped.
+    pub encounter_paths: Vec<Option<Vec<[f64; 2]>>>,
     /// Names of the phases, by index (as logged in [`CycleRecord::phase`]).
     pub phase_names: Vec<String>,
     /// Joint names, sensor names and level names (for the CSV header).
@@ -256,9 +370,40 @@ struct Run<'a> {
     disturbances: Vec<f64>,
     relative_held: PoseError,
     grasp_relative: Option<Pose>,
+    /// Encounters not yet started, with the person each moves.
+    pending: Vec<(Encounter, PersonId)>,
+    /// Each started encounter's waypoints (`None`: blocked, skipped).
+    encounter_paths: Vec<Option<Vec<[f64; 2]>>>,
 }
 
 impl Run<'_> {
+    /// Starts the encounters that are due, each past the robot as it is now.
+    fn start_encounters(&mut self) -> Result<()> {
+        let t = self.d.t;
+        let base = self.d.base_pose();
+        let boxes: Vec<([f64; 2], [f64; 2])> = [self.scene.table, self.scene.container, self.scene.shelf]
+            .iter()
+            .map(|(lo, hi)| ([lo[0], lo[1]], [hi[0], hi[1]]))
+            .collect();
+        let mut k = 0;
+        while k < self.pending.len() {
+            if self.pending[k].0.at_s > t {
+                k += 1;
+                continue;
+            }
+            let (e, id) = self.pending.remove(k);
+            let path = e.waypoints(base, &boxes);
+            if let Some(points) = &path {
+                let walk = Walk::new(points.clone(), vec![e.speed_m_s; points.len() - 1])?;
+                *self.d.world.person_mut(id) = Person::new(walk);
+                self.d.world.person_mut(id).start();
+                self.disturbances.push(t);
+            }
+            self.encounter_paths.push(path);
+        }
+        Ok(())
+    }
+
     fn known(&mut self, names: &[&str], object: bool) {
         let tof: Vec<usize> = self
             .d
@@ -311,7 +456,11 @@ impl Run<'_> {
     ) -> Result<bool> {
         let start = self.d.t;
         let mut reached = false;
+        let mut held_off = false;
+        let base_phase = tol == BASE_TOL;
+        let (mut best, mut improved_at) = (f64::INFINITY, start);
         while self.d.t - start < timeout {
+            self.start_encounters()?;
             during(&mut self.d)?;
             self.d.step(index)?;
             if let Some(target) = self.grasp_relative.filter(|_| self.d.held_pose().is_some()) {
@@ -324,9 +473,16 @@ impl Run<'_> {
             }
             // A phase that moves the base is judged on the base; one that
             // moves the arms on the arms (the base then only helps).
-            let (p, a) = self.d.target_errors(tol == BASE_TOL);
+            let (p, a) = self.d.target_errors(base_phase);
             if p < tol.0 && a < tol.1 {
                 reached = true;
+                break;
+            }
+            if p < best - 1e-3 {
+                (best, improved_at) = (p, self.d.t);
+            }
+            if base_phase && p < HELD_OFF_TOL && a < HELD_OFF_TOL && self.d.t - improved_at > HELD_OFF_TIME {
+                (reached, held_off) = (true, true);
                 break;
             }
         }
@@ -335,6 +491,7 @@ impl Run<'_> {
             start_s: start,
             end_s: self.d.t,
             reached,
+            held_off,
         });
         Ok(reached)
     }
@@ -357,12 +514,17 @@ const TIMEOUT: f64 = 30.0;
 /// Only for bad options or an internal failure of the loop; a run that
 /// fails to reach a phase is a result with `success == false`.
 pub fn run_pick_place(scene: &PickPlaceScene, options: &PickPlaceOptions) -> Result<PickPlaceResult> {
-    let scripted = options.people.is_none();
+    let scripted = options.people.is_none() && options.encounters.is_empty();
     let (mut world, object, people) = build_world(scene, options.people.clone())?;
-    if !scripted {
+    if options.people.is_some() {
         for &p in &people {
             world.person_mut(p).start();
         }
+    }
+    let mut pending = Vec::new();
+    for (i, e) in options.encounters.iter().enumerate() {
+        let far = Person::new(Walk::standing([-20.0 - 2.0 * i as f64, 20.0])?);
+        pending.push((e.clone(), world.add_person(format!("encounter_{i}"), far)));
     }
     let model = crate::robots::yumi_ridgeback::whole_body()?;
     let q0 = home_q(&model, [0.0; 3]);
@@ -375,6 +537,8 @@ pub fn run_pick_place(scene: &PickPlaceScene, options: &PickPlaceOptions) -> Res
         disturbances: Vec::new(),
         relative_held: PoseError::default(),
         grasp_relative: None,
+        pending,
+        encounter_paths: Vec::new(),
     };
     let ok = sequence(&mut run, scripted, &people)?;
     let place_error = match run.phases.iter().any(|p| p.name == "open" && p.reached) {
@@ -407,6 +571,7 @@ pub fn run_pick_place(scene: &PickPlaceScene, options: &PickPlaceOptions) -> Res
         stats: run.d.stats.clone(),
         log: run.d.log.take(),
         disturbances: run.disturbances,
+        encounter_paths: run.encounter_paths,
         phase_names: PHASES.iter().map(|s| s.to_string()).collect(),
         names,
     })
