@@ -93,11 +93,9 @@ pub struct ProximityConstraint {
     transparent: Vec<(SensorKind, BodyId)>,
     spheres: Vec<(Vec3, f64)>,
     tracking: Option<Tracking>,
-    /// One track per sector, the sector of each beam, the sensor of each
-    /// sector.
+    /// One track per sector and the sector of each beam.
     tracks: Vec<SectorTrack>,
     sector_of: Vec<usize>,
-    sector_sensor: Vec<usize>,
     /// Each sector's first beam and beam count.
     sector_span: Vec<(usize, usize)>,
     /// Each beam's smoothed gap.
@@ -137,7 +135,6 @@ impl ProximityConstraint {
             tracking: None,
             tracks: Vec::new(),
             sector_of: Vec::new(),
-            sector_sensor: Vec::new(),
             sector_span: Vec::new(),
             smoothed: Vec::new(),
             now: 0.0,
@@ -190,24 +187,21 @@ impl ProximityConstraint {
         self.tracking = tracking;
         self.tracks.clear();
         self.sector_of.clear();
-        self.sector_sensor.clear();
         self.sector_span.clear();
         self.smoothed.clear();
         if let Some(t) = &tracking {
-            for (k, sensor) in self.suite.sensors.iter().enumerate() {
-                let first = self.sector_sensor.len();
+            for sensor in &self.suite.sensors {
+                let first = self.sector_span.len();
                 for (j, beam) in sensor.beams.clone().enumerate() {
                     let sector = first + j / t.sector_beams;
-                    if sector == self.sector_sensor.len() {
-                        self.sector_sensor.push(k);
+                    if sector == self.sector_span.len() {
                         self.sector_span.push((beam, 0));
                     }
                     self.sector_span[sector].1 += 1;
                     self.sector_of.push(sector);
                 }
             }
-            self.tracks
-                .resize(self.sector_sensor.len(), SectorTrack::default());
+            self.tracks.resize(self.sector_span.len(), SectorTrack::default());
             self.smoothed
                 .resize(self.suite.beam_count(), BeamFilter::default());
         }
@@ -434,8 +428,9 @@ impl Constraint<Configuration> for ProximityConstraint {
             }
         }
         if let Some(p) = &tracking {
-            for (track, sensor) in tracks.iter_mut().zip(&self.sector_sensor) {
-                track.update(p, self.suite.sensors[*sensor].noise_sigma);
+            for (track, (first, _)) in tracks.iter_mut().zip(&self.sector_span) {
+                let sensor = &self.suite.sensors[self.suite.beams[*first].sensor];
+                track.update(p, sensor.noise_sigma);
             }
         }
         self.stats = stats;

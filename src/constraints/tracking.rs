@@ -82,6 +82,10 @@ impl Tracking {
                 reason: "must be at least 1".into(),
             });
         }
+        let bad = |name: &str, what: &str, v: f64| Error::InvalidParameter {
+            name: format!("tracking.{name}"),
+            reason: format!("must be finite and {what}, got {v}"),
+        };
         let positive = [
             ("accel_sigma", self.accel_sigma),
             ("gate_sigmas", self.gate_sigmas),
@@ -90,21 +94,15 @@ impl Tracking {
             ("smoothing", self.smoothing),
             ("smoothing_gate_sigmas", self.smoothing_gate_sigmas),
         ];
+        if let Some((name, v)) = positive.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+            return Err(bad(name, "positive", *v));
+        }
         let non_negative = [
             ("feed_forward_sigmas", self.feed_forward_sigmas),
             ("max_speed", self.max_speed),
         ];
-        let checks = positive
-            .iter()
-            .map(|(n, v)| (n, *v, *v > 0.0, "positive"))
-            .chain(non_negative.iter().map(|(n, v)| (n, *v, *v >= 0.0, "≥ 0")));
-        for (name, v, ok, what) in checks {
-            if !(v.is_finite() && ok) {
-                return Err(Error::InvalidParameter {
-                    name: format!("tracking.{name}"),
-                    reason: format!("must be finite and {what}, got {v}"),
-                });
-            }
+        if let Some((name, v)) = non_negative.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
+            return Err(bad(name, "≥ 0", *v));
         }
         if self.smoothing > 1.0 {
             return Err(Error::InvalidParameter {

@@ -380,11 +380,12 @@ impl Run<'_> {
     /// Starts the encounters that are due, each past the robot as it is now.
     fn start_encounters(&mut self) -> Result<()> {
         let t = self.d.t;
+        if self.pending.iter().all(|(e, _)| e.at_s > t) {
+            return Ok(());
+        }
         let base = self.d.base_pose();
-        let boxes: Vec<([f64; 2], [f64; 2])> = [self.scene.table, self.scene.container, self.scene.shelf]
-            .iter()
-            .map(|(lo, hi)| ([lo[0], lo[1]], [hi[0], hi[1]]))
-            .collect();
+        let boxes = [self.scene.table, self.scene.container, self.scene.shelf]
+            .map(|(lo, hi)| ([lo[0], lo[1]], [hi[0], hi[1]]));
         let mut k = 0;
         while k < self.pending.len() {
             if self.pending[k].0.at_s > t {
