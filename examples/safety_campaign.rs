@@ -6,7 +6,7 @@
 //! ```text
 //! cargo run --release --example safety_campaign -- [--runs N] [--seed S] [--out DIR]
 //!     [--threads T] [--deadline] [--lidar-sigma M] [--tof-sigma M] [--dropout P] [--no-tracking]
-//!     [--sweep]
+//!     [--no-body-rows] [--sweep]
 //! ```
 //!
 //! - `--runs N` (default 200) runs with the seeds `S, S+1, …` (`--seed`,
@@ -18,7 +18,9 @@
 //! - `--lidar-sigma`, `--tof-sigma`, `--dropout` change the sensor noise
 //!   (defaults 0.04 m, 0.001 m, 0.01: the campaign's).
 //! - `--no-tracking` runs the paper's plain dampers, without the
-//!   moving-obstacle feed-forward and the filtered distances.
+//!   moving-obstacle feed-forward and the filtered distances;
+//!   `--no-body-rows` without the rows on the body nearest each sensed
+//!   point.
 //! - writes `DIR/summary.json` and `DIR/runs.json` (every run's figures and
 //!   people) into `DIR` (default `target/safety_campaign/`).
 //! - `--sweep` instead runs the head-on limit (DESIGN §5): a person walking
@@ -70,6 +72,7 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
             "--dropout" => options.noise.dropout = value("--dropout")?.parse()?,
             "--sweep" => sweep = true,
             "--no-tracking" => options.tracking = false,
+            "--no-body-rows" => options.nearest_body_rows = false,
             other => {
                 return Err(format!("unknown argument `{other}` (see the example's docs)").into());
             }
@@ -83,7 +86,11 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
             .flat_map(|t| [(SweepTarget::BaseFront, t), (SweepTarget::RightArmSide, t)]);
         for (target, tracking) in cases {
             let r = run_sweep(target, 0.1, 1.5, tracking)?;
-            let how = if tracking { "feed-forward" } else { "plain dampers" };
+            let how = if tracking {
+                "campaign controller"
+            } else {
+                "plain dampers"
+            };
             for t in &r.trials {
                 println!(
                     "{target:?} ({how}) {:.1} m/s: {} min clearance {:.4} m, deepest incursion {:.4} m, base pushed {:.3} m, {:.1} s",

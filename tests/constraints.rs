@@ -881,3 +881,77 @@ fn filter_a_reading_explained_by_the_robot_in_the_cone_adds_no_row() {
     let rows = fill(&mut px, &config);
     assert_eq!((rows.len(), px.stats().self_hits), (1, 0), "{:?}", px.stats());
 }
+
+/// With nearest-body rows, a reading whose sensed point is nearer to some
+/// robot body than to the sensor adds a second row on that body, and the
+/// row is the rate of the body's distance to the (fixed) sensed point
+/// (central differences); the reading still counts once.
+#[test]
+fn finite_difference_nearest_body_rows_predict_the_body_distance() {
+    let r = robot();
+    let mut px = r.proximity(r.shapes.clone());
+    px.set_nearest_body_rows(true);
+    let mut rng = Rng(31);
+    let tof: Vec<usize> = r
+        .suite
+        .sensors
+        .iter()
+        .filter(|s| s.kind == SensorKind::TimeOfFlight)
+        .map(|s| s.beams.start)
+        .collect();
+    let nearest = |c: &Configuration, p: Vec3| {
+        let mut placed = Vec::new();
+        r.shapes.in_world(c, &mut placed);
+        r.shapes
+            .bodies()
+            .iter()
+            .zip(&placed)
+            .filter(|(b, _)| b.active)
+            .map(|(_, s)| point_distance(p, s))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut checked = 0;
+    for sample in 0..40 {
+        let q = random_q(&r.model, &mut rng);
+        let dir = unit_direction(q.len(), &mut rng);
+        let config = r.model.configure(&q).unwrap();
+        let minus = r.model.configure(&step(&q, &dir, -H)).unwrap();
+        let plus = r.model.configure(&step(&q, &dir, H)).unwrap();
+        for &beam in &tof {
+            let b = &r.suite.beams[beam];
+            let d = rng.range(0.05, 0.45);
+            px.set_readings(&one_reading(&r.suite, beam, d)).unwrap();
+            let rows = fill(&mut px, &config);
+            let s = px.stats();
+            assert_counts_add_up(&s);
+            if s.body_rows == 0 {
+                continue;
+            }
+            assert_eq!((s.rows, s.body_rows), (1, 1), "{s:?}");
+            let (o, v) = r.beam_in_world(&config, beam);
+            let p_hit = o + v * d;
+            let gap = nearest(&config, p_hit);
+            assert!(
+                gap < d - 0.01,
+                "sample {sample}, {}: body {gap:.4} vs sensor {d:.4}",
+                b.name
+            );
+            let row = rows.row(0);
+            assert!(
+                (row.lo + 2.0 * (gap - b.safety_distance)).abs() < 1e-9,
+                "{} vs {gap}",
+                row.lo
+            );
+            let observed = (nearest(&plus, p_hit) - nearest(&minus, p_hit)) / (2.0 * H);
+            let predicted = row.dot(&dir);
+            assert!(
+                close(predicted, observed),
+                "sample {sample}, {}: a·δq = {predicted:.12}, finite difference {observed:.12}",
+                b.name
+            );
+            checked += 1;
+        }
+    }
+    println!("nearest-body rows checked: {checked}");
+    assert!(checked >= 20, "{checked}");
+}

@@ -11,6 +11,10 @@ use super::shapes::{BodyId, RobotShapes, nearest_point, point_distance};
 use super::tracking::{BeamFilter, SectorTrack, Tracking};
 use super::velocity_box::VelocityBox;
 
+/// A robot body nearer than this to a sensed point than the sensor itself
+/// gets its own row `[m]`.
+const NEARER: f64 = 0.01;
+
 /// Default obstacle damping `ε_r` `[1/s]` (the paper's value).
 pub const DEFAULT_PROXIMITY_GAIN: f64 = 2.0;
 
@@ -31,7 +35,8 @@ pub struct KnownObject {
 pub struct ProximityStats {
     /// Readings looked at (one per beam).
     pub readings: usize,
-    /// Rows added.
+    /// Readings that added rows (one each, or two with
+    /// [`ProximityConstraint::set_nearest_body_rows`]).
     pub rows: usize,
     /// Faulty readings rejected: NaN, negative or −∞.
     pub invalid: usize,
@@ -48,6 +53,9 @@ pub struct ProximityStats {
     pub min_margin: f64,
     /// The beam of `min_margin` (meaningless without rows).
     pub min_margin_beam: usize,
+    /// Extra rows on the robot body nearest a sensed point
+    /// ([`ProximityConstraint::set_nearest_body_rows`]).
+    pub body_rows: usize,
     /// The fastest approach speed fed forward into a row `[m/s]` (0
     /// without tracking).
     pub max_approach: f64,
@@ -90,6 +98,8 @@ pub struct ProximityConstraint {
     placed: Vec<Shape>,
     jacobian: Jacobian,
     row: Vec<f64>,
+    body_row: Vec<f64>,
+    body_rows: bool,
     transparent: Vec<(SensorKind, BodyId)>,
     spheres: Vec<(Vec3, f64)>,
     tracking: Option<Tracking>,
@@ -130,6 +140,8 @@ impl ProximityConstraint {
             placed: Vec::new(),
             jacobian: Jacobian::zeros(0),
             row: Vec::new(),
+            body_row: Vec::new(),
+            body_rows: false,
             transparent: Vec::new(),
             spheres: Vec::new(),
             tracking: None,
@@ -226,6 +238,18 @@ impl ProximityConstraint {
         }
         self.now = now;
         Ok(())
+    }
+
+    /// With `on`, a sensor on a link's surface (not a lidar inside the
+    /// chassis) also keeps the robot body nearest to each sensed point off
+    /// it, when that body is nearer to it than the sensor by more than 1 cm:
+    /// a second row `nᵀ J(p_body) q̇ ≥ −ε_r (‖p_body − p_hit‖ − d_si)` (plus
+    /// the sector's approach with tracking), `n` from the sensed point to
+    /// the body. Eq. (8) keeps only the sensor off the sensed point; a
+    /// person beside a wrist seen by a forearm sensor touches the wrist
+    /// first. Off by default (the paper's rows).
+    pub fn set_nearest_body_rows(&mut self, on: bool) {
+        self.body_rows = on;
     }
 
     /// Sets the joint velocities commanded in the previous cycle, with which
@@ -415,8 +439,48 @@ impl Constraint<Configuration> for ProximityConstraint {
                 None => (gap, 0.0),
             };
             let bound = -self.gain * (gap - beam.safety_distance) + approach;
+            let mut body_row = false;
+            if self.body_rows && housing.is_none() {
+                // The sensed point is an obstacle point: keep the robot's
+                // body nearest to it off it too, when that is not the
+                // sensor (a person beside a wrist seen by a forearm sensor
+                // touches the wrist long before the sensor).
+                let nearest = self
+                    .shapes
+                    .bodies()
+                    .iter()
+                    .zip(&self.placed)
+                    .enumerate()
+                    .filter(|(k, (b, _))| b.active && !transparent.contains(&(sensor.kind, BodyId(*k))))
+                    .map(|(_, (b, s))| (b.frame, nearest_point(hit, s)))
+                    .min_by(|a, b| a.1.1.total_cmp(&b.1.1));
+                if let Some((body_frame, (on_body, body_gap))) =
+                    nearest.filter(|(_, (_, g))| *g < gap - NEARER)
+                {
+                    let normal = (on_body - hit).try_normalize().unwrap_or(-dir);
+                    let in_frame = config.world_from(body_frame).inverse().transform_point(on_body);
+                    config.jacobian_world(body_frame, in_frame, &mut self.jacobian)?;
+                    self.body_row.clear();
+                    self.body_row
+                        .extend((0..n).map(|j| normal.dot(self.jacobian.linear(j))));
+                    let body_bound = -self.gain * (body_gap - beam.safety_distance) + approach;
+                    if self.speeds.max_rate(&self.body_row, yaw) >= -body_bound {
+                        out.push(&self.body_row, body_bound, f64::INFINITY)?;
+                        body_row = true;
+                        stats.body_rows += 1;
+                        if body_gap - beam.safety_distance < stats.min_margin {
+                            stats.min_margin = body_gap - beam.safety_distance;
+                            stats.min_margin_beam = i;
+                        }
+                    }
+                }
+            }
             if self.speeds.max_rate(&self.row, yaw) < -bound {
-                stats.cannot_bind += 1;
+                if body_row {
+                    stats.rows += 1;
+                } else {
+                    stats.cannot_bind += 1;
+                }
                 continue;
             }
             out.push(&self.row, bound, f64::INFINITY)?;

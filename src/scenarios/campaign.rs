@@ -13,9 +13,10 @@
 //!   one speed drawn from 0.3–1.5 m/s;
 //! - crossing the base's heading at ±90° (the side drawn at random) turned
 //!   by up to ±30° more;
-//! - tangentially: the path's closest point to the chassis outline, had the
-//!   robot stood still where it was when they appeared, is at a surface
-//!   distance drawn from 0.1–1.0 m, reached 2–4 s after they appear (drawn);
+//! - tangentially: the path's closest point to the robot's outline seen
+//!   from above (chassis, arms and held object), had the robot stood still
+//!   as it was when they appeared, is at a surface distance drawn from
+//!   0.1–1.0 m, reached 2–4 s after they appear (drawn);
 //! - half of the walks straight, half gently curved: each leg bent 5–20°
 //!   away from the robot, so no point of the path comes nearer the
 //!   still-standing robot than the closest point;
@@ -71,6 +72,9 @@ pub struct CampaignOptions {
     /// moving-obstacle feed-forward, the default) or uses the paper's plain
     /// dampers (false).
     pub tracking: bool,
+    /// Rows on the robot body nearest each sensed point too (the default;
+    /// [`ControllerParams::nearest_body_rows`]).
+    pub nearest_body_rows: bool,
 }
 
 impl Default for CampaignOptions {
@@ -83,6 +87,7 @@ impl Default for CampaignOptions {
             scene: PickPlaceScene::default(),
             noise: campaign_noise(0),
             tracking: true,
+            nearest_body_rows: true,
         }
     }
 }
@@ -165,6 +170,9 @@ pub struct RunOutcome {
     pub collision_cycles: usize,
     /// Cycles in ground-truth contact with a person.
     pub person_collision_cycles: usize,
+    /// The first contact with a person: its time `[s]` and the robot body
+    /// touching.
+    pub first_person_contact: Option<(f64, String)>,
     /// Non-finite commands.
     pub nonfinite_commands: usize,
     /// Time with a row-making reading inside its safety distance `[s]`.
@@ -199,6 +207,7 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
     let params = ControllerParams {
         deadline: options.deadline.then_some(0.008),
         tracking: options.tracking.then(Tracking::default),
+        nearest_body_rows: options.nearest_body_rows,
         ..Default::default()
     };
     let run = PickPlaceOptions {
@@ -223,6 +232,7 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
         min_clearance_m: f64::NAN,
         collision_cycles: 0,
         person_collision_cycles: 0,
+        first_person_contact: None,
         nonfinite_commands: 0,
         time_inside_safety_s: 0.0,
         deepest_incursion_m: 0.0,
@@ -249,6 +259,9 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
             out.min_clearance_m = s.min_obstacle_distance;
             out.collision_cycles = s.collision_cycles;
             out.person_collision_cycles = s.person_collision_cycles;
+            out.first_person_contact = s
+                .first_person_contact
+                .map(|(t, body)| (t, r.body_names[body.0].clone()));
             out.nonfinite_commands = s.nonfinite_commands;
             out.time_inside_safety_s = s.safety_violation_time;
             out.deepest_incursion_m = s.max_safety_violation;
@@ -342,6 +355,8 @@ pub struct CampaignSettings {
     pub dropout: f64,
     /// Whether the controller tracked obstacles (the feed-forward).
     pub tracking: bool,
+    /// Whether the controller kept the body nearest each sensed point off it.
+    pub nearest_body_rows: bool,
 }
 
 /// The campaign's `summary.json`.
@@ -457,6 +472,7 @@ pub fn summarise(options: &CampaignOptions, outcomes: &[RunOutcome]) -> Campaign
             tof_sigma_m: noise.tof_sigma,
             dropout: noise.dropout,
             tracking: options.tracking,
+            nearest_body_rows: options.nearest_body_rows,
         },
     }
 }
@@ -565,8 +581,9 @@ pub struct SweepResult {
 /// Gap between the person's surface and the target at the start `[m]`.
 const SWEEP_START_GAP: f64 = 1.0;
 
-/// One head-on trial, with the moving-obstacle feed-forward (`tracking`,
-/// the default controller) or the paper's plain dampers: the robot at the home pose at the origin, holding no
+/// One head-on trial, with the campaign's controller (`tracking`: the
+/// moving-obstacle feed-forward and the nearest-body rows) or the paper's
+/// plain dampers: the robot at the home pose at the origin, holding no
 /// object, with tasks holding its arms (local tasks) and its base (the base
 /// task at the origin) — the stack's lowest levels, so the dampers may push
 /// it away; no noise, no deadline. The person starts
@@ -581,6 +598,7 @@ pub fn sweep_trial(target: SweepTarget, speed: f64, tracking: bool) -> Result<Sw
     let params = ControllerParams {
         deadline: None,
         tracking: tracking.then(Tracking::default),
+        nearest_body_rows: tracking,
         ..Default::default()
     };
     let model = crate::robots::yumi_ridgeback::whole_body()?;

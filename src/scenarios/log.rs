@@ -173,6 +173,9 @@ pub struct RunStats {
     pub min_person_distance: f64,
     /// Cycles with ground-truth contact with a person.
     pub person_collision_cycles: usize,
+    /// The first contact with a person: its time `[s]` and the robot body
+    /// touching.
+    pub first_person_contact: Option<(f64, crate::constraints::BodyId)>,
 }
 
 impl RunStats {
@@ -212,11 +215,15 @@ impl RunStats {
             .people
             .iter()
             .flatten()
-            .map(|c| c.distance)
-            .fold(f64::INFINITY, f64::min);
-        self.min_person_distance = self.min_person_distance.min(person);
-        if person <= 0.0 {
-            self.person_collision_cycles += 1;
+            .min_by(|a, b| a.distance.total_cmp(&b.distance));
+        if let Some(c) = person {
+            self.min_person_distance = self.min_person_distance.min(c.distance);
+            if c.distance <= 0.0 {
+                self.person_collision_cycles += 1;
+                if self.first_person_contact.is_none() {
+                    self.first_person_contact = Some((self.cycles as f64 * period, c.body));
+                }
+            }
         }
         let margin = report.proximity.min_margin;
         if margin < 0.0 {

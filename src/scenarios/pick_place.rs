@@ -99,8 +99,9 @@ pub struct PickPlaceOptions {
 
 /// A person who, at `at_s`, starts walking past the robot as it stands
 /// then: along a path crossing the base's heading at `heading_rad`
-/// (relative to it), whose closest point to the chassis outline (had the
-/// robot stood still) is `clearance_m` from it, on the side `side` (±1),
+/// (relative to it), whose closest point to the robot's outline seen from
+/// above (every body: chassis, arms, held object; had the robot stood
+/// still) is `clearance_m` from it, on the side `side` (±1),
 /// reached `lead_s` after the start; each leg bent by `bends_rad` away from
 /// the robot. The walk goes 6 m past the closest point and stops. People
 /// do not walk through furniture: a walk that would enter a static box
@@ -126,11 +127,18 @@ pub struct Encounter {
 }
 
 impl Encounter {
-    /// The walk's waypoints with the base at `(x, y, yaw)`, or `None` if
-    /// both sides are blocked by one of `boxes` (xy corners min, max).
-    pub fn waypoints(&self, base: [f64; 3], boxes: &[([f64; 2], [f64; 2])]) -> Option<Vec<[f64; 2]>> {
+    /// The walk's waypoints with the base's yaw `yaw` and the robot's
+    /// outline from above given as discs `(centre, radius)` (whose convex
+    /// hull it is), or `None` if both sides are blocked by one of `boxes`
+    /// (xy corners min, max).
+    pub fn waypoints(
+        &self,
+        yaw: f64,
+        outline: &[([f64; 2], f64)],
+        boxes: &[([f64; 2], [f64; 2])],
+    ) -> Option<Vec<[f64; 2]>> {
         let r = Person::DEFAULT_RADIUS;
-        let (s, c) = (base[2] + self.heading_rad).sin_cos();
+        let (s, c) = (yaw + self.heading_rad).sin_cos();
         let h = [c, s];
         let inside = |p: [f64; 2]| {
             boxes
@@ -151,12 +159,11 @@ impl Encounter {
         for side in [self.side, -self.side] {
             // m: unit normal of the path, from the robot to the path.
             let m = [-h[1] * side, h[0] * side];
-            let corner = chassis_corners(base)
-                .into_iter()
-                .max_by(|p, q| (p[0] * m[0] + p[1] * m[1]).total_cmp(&(q[0] * m[0] + q[1] * m[1])))
-                .unwrap_or([base[0], base[1]]);
-            let k = self.clearance_m + r;
-            let f = [corner[0] + k * m[0], corner[1] + k * m[1]];
+            // The outline's extreme point toward the path.
+            let reach = |(p, rad): &([f64; 2], f64)| p[0] * m[0] + p[1] * m[1] + rad;
+            let (centre, radius) = *outline.iter().max_by(|a, b| reach(a).total_cmp(&reach(b)))?;
+            let k = radius + self.clearance_m + r;
+            let f = [centre[0] + k * m[0], centre[1] + k * m[1]];
             if inside(f) {
                 continue;
             }
@@ -182,12 +189,34 @@ impl Encounter {
     }
 }
 
-/// The chassis outline's corners with the base at `(x, y, yaw)`.
-fn chassis_corners(base: [f64; 3]) -> [[f64; 2]; 4] {
-    let (lo, hi) = crate::robots::yumi_ridgeback::CHASSIS_BOX;
-    let (s, c) = base[2].sin_cos();
-    [[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]]
-        .map(|p| [base[0] + c * p[0] - s * p[1], base[1] + s * p[0] + c * p[1]])
+/// The robot's outline seen from above, as discs whose convex hull it is:
+/// each active body's capsule end discs and box corners.
+fn robot_outline(d: &Driver) -> Vec<([f64; 2], f64)> {
+    let shapes = d.controller.shapes();
+    let mut placed = Vec::new();
+    shapes.in_world(d.config(), &mut placed);
+    let mut discs = Vec::new();
+    for (body, shape) in shapes.bodies().iter().zip(&placed) {
+        if !body.active {
+            continue;
+        }
+        match shape {
+            Shape::Capsule(c) => {
+                discs.push(([c.p0.x, c.p0.y], c.radius));
+                discs.push(([c.p1.x, c.p1.y], c.radius));
+            }
+            Shape::Cuboid(b) => {
+                let h = b.half_extents;
+                for corner in 0..8 {
+                    let sign = |bit: usize| if corner & bit == 0 { -1.0 } else { 1.0 };
+                    let local = Vec3::new(sign(1) * h.x, sign(2) * h.y, sign(4) * h.z);
+                    let p = b.frame_from_box.transform_point(local);
+                    discs.push(([p.x, p.y], 0.0));
+                }
+            }
+        }
+    }
+    discs
 }
 
 /// One phase as it went.
@@ -246,6 +275,8 @@ pub struct PickPlaceResult {
     pub log: Option<Vec<CycleRecord>>,
     /// Times `[s]` the disturbances started.
     pub disturbances: Vec<f64>,
+    /// The robot's bodies' names, by [`BodyId`](crate::constraints::BodyId).
+    pub body_names: Vec<String>,
     /// Each encounter that started, in start order: its waypoints, or
     /// `None` if furniture blocked both its paths and it was skipped.
     pub encounter_paths: Vec<Option<Vec<[f64; 2]>>>,
@@ -383,7 +414,8 @@ impl Run<'_> {
         if self.pending.iter().all(|(e, _)| e.at_s > t) {
             return Ok(());
         }
-        let base = self.d.base_pose();
+        let yaw = self.d.base_pose()[2];
+        let outline = robot_outline(&self.d);
         let boxes = [self.scene.table, self.scene.container, self.scene.shelf]
             .map(|(lo, hi)| ([lo[0], lo[1]], [hi[0], hi[1]]));
         let mut k = 0;
@@ -393,7 +425,7 @@ impl Run<'_> {
                 continue;
             }
             let (e, id) = self.pending.remove(k);
-            let path = e.waypoints(base, &boxes);
+            let path = e.waypoints(yaw, &outline, &boxes);
             if let Some(points) = &path {
                 let walk = Walk::new(points.clone(), vec![e.speed_m_s; points.len() - 1])?;
                 *self.d.world.person_mut(id) = Person::new(walk);
@@ -573,6 +605,7 @@ pub fn run_pick_place(scene: &PickPlaceScene, options: &PickPlaceOptions) -> Res
         log: run.d.log.take(),
         disturbances: run.disturbances,
         encounter_paths: run.encounter_paths,
+        body_names: c.shapes().bodies().iter().map(|b| b.name.clone()).collect(),
         phase_names: PHASES.iter().map(|s| s.to_string()).collect(),
         names,
     })

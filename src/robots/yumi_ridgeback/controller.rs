@@ -65,6 +65,10 @@ pub struct ControllerParams {
     /// maintenance scene it costs the right tool 20 mrad of orientation
     /// (the collision level takes the joints it needs to retreat faster).
     pub tracking: Option<Tracking>,
+    /// Rows on the robot body nearest each sensed point as well as on the
+    /// sensor ([`ProximityConstraint::set_nearest_body_rows`]). Default
+    /// false (the paper's rows); the safety campaign turns it on.
+    pub nearest_body_rows: bool,
 }
 
 impl Default for ControllerParams {
@@ -82,6 +86,7 @@ impl Default for ControllerParams {
             stale_after_periods: 3.0,
             stale_speed_scale: 0.25,
             tracking: None,
+            nearest_body_rows: false,
         }
     }
 }
@@ -197,6 +202,7 @@ impl Controller {
         // The lidars look out through a slot in the chassis.
         proximity.set_transparent(crate::sensors::SensorKind::Lidar, &[bodies.chassis]);
         proximity.set_tracking(params.tracking)?;
+        proximity.set_nearest_body_rows(params.nearest_body_rows);
 
         let n = model.dof();
         let mut stack = Stack::new(n)?;
