@@ -371,18 +371,14 @@ impl Constraint<Configuration> for ProximityConstraint {
                 stats.self_hits += 1;
                 continue;
             }
-            // A cone sensor's nearest hit may lie anywhere in its cone at the
-            // reading's range, not just on its axis.
-            let known = self.known.iter().any(|k| {
-                k.sensors.contains(&beam.sensor)
-                    && if cone == 0.0 {
-                        point_distance(hit, &k.shape) <= k.margin
-                    } else {
-                        let sphere = bounding_sphere(&k.shape);
-                        cone_reaches(origin, dir, d + k.margin, cone, k.margin, sphere, &k.shape)
-                            && point_distance(origin, &k.shape) > d - k.margin
-                    }
-            });
+            // Only the point on the sensor's axis is tested against a known
+            // object: a cone's hit may be anywhere on its cross-section, but
+            // taking every reading a known object could explain as that
+            // object hides a person standing against it.
+            let known = self
+                .known
+                .iter()
+                .any(|k| k.sensors.contains(&beam.sensor) && point_distance(hit, &k.shape) <= k.margin);
             if known {
                 stats.known_object += 1;
                 continue;
