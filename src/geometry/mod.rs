@@ -14,12 +14,15 @@
 //! cheaper than a generic query. Queries involving a box go through
 //! `parry3d-f64` ([`capsule_cuboid`], [`cuboid_cuboid`], [`point_cuboid`]).
 //! All shapes and results are in one common frame chosen by the caller.
+//! Closed-form ray casts against both shapes are in [`ray`].
 
 mod boxes;
 mod convert;
+pub mod ray;
 mod segment;
 
 pub use boxes::{capsule_cuboid, cuboid_cuboid, point_cuboid};
+pub use ray::{Target, ray_capsule, ray_cuboid, ray_shape};
 pub use segment::{SegmentClosest, capsule_capsule, segment_closest_points};
 
 use crate::error::{Error, Result};

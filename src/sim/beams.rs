@@ -5,7 +5,7 @@
 
 use crate::spatial::{Mat3, Vec3};
 
-use super::raycast::Target;
+use crate::geometry::Target;
 
 /// Two unit vectors completing the unit `d` to an orthonormal basis.
 pub(super) fn perpendiculars(d: Vec3) -> (Vec3, Vec3) {

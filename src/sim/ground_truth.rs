@@ -8,8 +8,8 @@ use crate::geometry::{Shape, distance};
 use crate::kinematics::Configuration;
 use crate::spatial::Vec3;
 
-use super::raycast::Target;
 use super::world::{Obstacle, World};
+use crate::geometry::Target;
 
 /// The closest pair of a robot body and an obstacle.
 #[derive(Clone, Copy, Debug, PartialEq)]

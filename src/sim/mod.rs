@@ -5,7 +5,7 @@
 //!   (the object to pick, moved by the scenario with
 //!   [`World::set_object_pose`]) and [`Person`]s, vertical capsules walking
 //!   a [`Walk`] once started.
-//! - [`raycast`]: closed-form ray casts against boxes and capsules.
+//! - ray casts: the closed-form casts of [`crate::geometry::ray`], re-exported.
 //! - [`SensorSim`]: fills [`Readings`](crate::sensors::Readings) for a
 //!   [`SensorSuite`](crate::sensors::SensorSuite) at each sensor's own
 //!   period, seeing the world and the robot's own bodies, with optional
@@ -20,14 +20,13 @@
 mod beams;
 mod ground_truth;
 mod people;
-pub mod raycast;
 mod rng;
 mod sensing;
 mod world;
 
+pub use crate::geometry::{Target, ray_capsule, ray_cuboid, ray_shape};
 pub use ground_truth::{Contact, GroundTruth, ground_truth};
 pub use people::{Person, SLOW_STRETCH, Walk};
-pub use raycast::{Target, ray_capsule, ray_cuboid, ray_shape};
 pub use rng::Rng;
 pub use sensing::{SensorNoise, SensorSim, TOF_HALF_ANGLE, TOF_RING_RAYS};
 pub use world::{BoxId, ObjectId, Obstacle, PersonId, World};

@@ -8,9 +8,9 @@ use crate::sensors::{Readings, SensorKind, SensorSuite};
 use crate::spatial::Vec3;
 
 use super::beams::{Fan, cone, in_cone};
-use super::raycast::Target;
 use super::rng::Rng;
 use super::world::World;
+use crate::geometry::Target;
 
 /// Half angle of a time-of-flight cone `[rad]` (12.5°, a 25° cone).
 pub const TOF_HALF_ANGLE: f64 = crate::sensors::TOF_CONE_HALF_ANGLE;
@@ -86,7 +86,7 @@ struct SimBeam {
 ///   robot's active bodies in `{w}`, except the bodies ignored for the
 ///   sensor's kind (the lidars look out through a clear slot in the
 ///   chassis). A ray starting inside a shape ignores it (see
-///   [`raycast`](super::raycast)).
+///   [`ray`](crate::geometry::ray)).
 /// - Readings at or beyond a beam's range are `+∞` (nothing seen).
 ///
 /// Speed: the shapes are placed in `{w}` once per call and only if some

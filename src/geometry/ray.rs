@@ -1,4 +1,6 @@
-//! Closed-form ray casts against the two shapes of [`crate::geometry`].
+//! Closed-form ray casts against the two shapes of [`crate::geometry`], for
+//! the simulated sensors and the known-object test of the proximity
+//! constraint.
 //!
 //! A ray starts at `origin` and runs along the unit `direction`; a cast
 //! returns the entry distance `t ≥ 0` `[m]` of the first point of the shape
