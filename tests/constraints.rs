@@ -14,7 +14,7 @@ use taskstack::robots::yumi_ridgeback::{
     TOF_RANGE, WRIST_SAFETY, home_q, robot_shapes, sensor_suite, soft_limits,
 };
 use taskstack::sensors::{Readings, SensorKind, SensorSuite};
-use taskstack::spatial::{Pose, Vec3};
+use taskstack::spatial::{Mat3, Pose, Vec3};
 use taskstack::stack::{Constraint, Rows};
 
 // ---------------------------------------------------------------------------
@@ -647,6 +647,7 @@ fn filter_a_known_object_is_ignored_only_by_its_sensors() {
         shape: table,
         margin: 0.01,
         sensors,
+        whole_cone: false,
     };
     let mut px = r.proximity(r.shapes.clone());
     px.set_readings(&one_reading(&r.suite, beam, d)).unwrap();
@@ -667,6 +668,38 @@ fn filter_a_known_object_is_ignored_only_by_its_sensors() {
     px.set_readings(&one_reading(&r.suite, beam, d - 0.02)).unwrap();
     let rows = fill(&mut px, &config);
     assert_eq!((rows.len(), px.stats().known_object), (1, 0), "{:?}", px.stats());
+
+    // An object the axis misses but the cone sees at the reading's range:
+    // on it when matched in the whole cone, an obstacle when matched on the
+    // axis only. Its near face is 0.2 m ahead, starting 8° off the axis.
+    let u = v.cross(Vec3::Z).try_normalize().unwrap_or(Vec3::X);
+    let w = v.cross(u);
+    let off = 0.2 * 8f64.to_radians().tan();
+    let side = Cuboid::new(
+        Pose::new(Mat3::from_cols(v, u, w), o + v * 0.25 + u * (off + 0.05)),
+        Vec3::new(0.05, 0.05, 0.05),
+    )
+    .unwrap();
+    let reading = 0.2 / 12.5f64.to_radians().cos();
+    // The sensors with their 25° cones (the fixture's are single rays).
+    let mut px =
+        ProximityConstraint::new(sensor_suite(&r.model).unwrap(), r.shapes.clone(), 2.0, r.speeds()).unwrap();
+    px.set_readings(&one_reading(&r.suite, beam, reading)).unwrap();
+    for (whole_cone, rows_expected) in [(true, 0), (false, 1)] {
+        px.set_known_objects(vec![KnownObject {
+            shape: Shape::Cuboid(side),
+            margin: 0.01,
+            sensors: vec![sensor],
+            whole_cone,
+        }]);
+        let rows = fill(&mut px, &config);
+        assert_eq!(
+            (rows.len(), px.stats().known_object),
+            (rows_expected, 1 - rows_expected),
+            "whole cone {whole_cone}: {:?}",
+            px.stats()
+        );
+    }
 }
 
 #[test]

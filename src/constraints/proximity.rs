@@ -28,6 +28,13 @@ pub struct KnownObject {
     pub margin: f64,
     /// The sensors (indices into [`SensorSuite::sensors`]) that ignore it.
     pub sensors: Vec<usize>,
+    /// How a cone sensor's reading is matched to it: `true`, anywhere in the
+    /// cone (the nearest of the object in the cone is at the reading's
+    /// range, within `margin`: for the object being grasped, which the
+    /// wrists face at a few centimetres); `false`, on the cone's axis only
+    /// (the axis would meet the object at that range: for a support
+    /// surface, so that a person standing against it is not taken for it).
+    pub whole_cone: bool,
 }
 
 /// What the last fill did with the readings.
@@ -371,14 +378,15 @@ impl Constraint<Configuration> for ProximityConstraint {
                 stats.self_hits += 1;
                 continue;
             }
-            // Only the point on the sensor's axis is tested against a known
-            // object: a cone's hit may be anywhere on its cross-section, but
-            // taking every reading a known object could explain as that
-            // object hides a person standing against it.
-            let known = self
-                .known
-                .iter()
-                .any(|k| k.sensors.contains(&beam.sensor) && point_distance(hit, &k.shape) <= k.margin);
+            // A reading is on a known object when the object alone is what
+            // the sensor would read at that range (see `whole_cone`): a hit
+            // near the object but in front of it is not on it.
+            let known = self.known.iter().any(|k| {
+                let spread = if k.whole_cone { cone } else { 0.0 };
+                k.sensors.contains(&beam.sensor)
+                    && cone_reading(origin, dir, spread, &k.shape, d + k.margin)
+                        .is_some_and(|t| t >= d - k.margin)
+            });
             if known {
                 stats.known_object += 1;
                 continue;
@@ -504,6 +512,35 @@ fn bounding_sphere(shape: &Shape) -> (Vec3, f64) {
         Shape::Capsule(c) => ((c.p0 + c.p1) * 0.5, 0.5 * (c.p1 - c.p0).norm() + c.radius),
         Shape::Cuboid(b) => (b.frame_from_box.translation, b.half_extents.norm()),
     }
+}
+
+/// The nearest hit of `shape` inside the cone of half-angle
+/// `atan(tan_half)` about `dir` from `origin` (the axis and two rings of 8
+/// rays, at the full and half angle), up to `range` `[m]`; the axis ray
+/// alone for `tan_half = 0`.
+fn cone_reading(origin: Vec3, dir: Vec3, tan_half: f64, shape: &Shape, range: f64) -> Option<f64> {
+    let axis = crate::geometry::ray_shape(origin, dir, shape, range);
+    if tan_half == 0.0 {
+        return axis;
+    }
+    // Two unit vectors normal to the axis.
+    let helper = if dir.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
+    let u = dir.cross(helper).try_normalize().unwrap_or(Vec3::Z);
+    let w = dir.cross(u);
+    let mut best = axis;
+    for k in 0..8 {
+        let (s, c) = (k as f64 * std::f64::consts::FRAC_PI_4).sin_cos();
+        for scale in [0.5, 1.0] {
+            let off = (u * c + w * s) * (tan_half * scale);
+            let Some(ray) = (dir + off).try_normalize() else {
+                continue;
+            };
+            if let Some(t) = crate::geometry::ray_shape(origin, ray, shape, range) {
+                best = Some(best.map_or(t, |b| b.min(t)));
+            }
+        }
+    }
+    best
 }
 
 /// True if `shape` comes inside the cone of half-angle `atan(tan_half)`

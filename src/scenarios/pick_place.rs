@@ -460,6 +460,7 @@ impl Run<'_> {
                     shape: Shape::Cuboid(shape),
                     margin: 0.01,
                     sensors: tof.clone(),
+                    whole_cone: false,
                 });
             }
         }
@@ -468,6 +469,7 @@ impl Run<'_> {
                 shape: Shape::Cuboid(*self.d.world.object(self.object)),
                 margin: 0.01,
                 sensors: tof,
+                whole_cone: true,
             });
         }
         self.d.controller.set_known_objects(known);
