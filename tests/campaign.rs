@@ -1,16 +1,14 @@
 //! A small safety campaign: 8 runs of the pick-and-place with randomised
 //! people, sensor noise and dropouts (seeds 1…8, no solver deadline, 2
-//! threads), judged on ground truth. Prints the summary (`--nocapture`).
+//! threads), with the campaign's controller (obstacle tracking with the
+//! moving-obstacle feed-forward, nearest-body rows), judged on ground
+//! truth. Prints the summary (`--nocapture`).
 //!
-//! What it asserts: every run completes without a loop error, every command
-//! is finite, and the same seed replays exactly. What it does not assert
-//! yet: zero contact. The requirement is zero ground-truth contact, and
-//! today it is not met: seeds 4 and 6 make contact (people at 1.22 and
-//! 1.48 m/s walking into the robot's front while it stands stalled short of
-//! the pick table, above the dampers' head-on limit of about 0.4 m/s at the
-//! base, see `safety_campaign --sweep`). The count is printed, not hidden;
-//! the moving-obstacle feed-forward of DESIGN §5 is what is meant to close
-//! the gap.
+//! What it asserts: no ground-truth contact with anything, every run
+//! completes without a loop error, every command is finite, and the same
+//! seed replays exactly. (It does not assert success: with the campaign's
+//! lidar noise the place phase falls short of its tolerance, see
+//! `docs/README.md`.)
 
 use taskstack::scenarios::{CampaignOptions, campaign_people, run_campaign, run_one, summarise};
 
@@ -55,6 +53,8 @@ fn campaign_small_runs_complete_with_finite_commands() {
         summary.collisions, summary.runs
     );
     assert_eq!(summary.collisions, contact.len());
+    assert!(contact.is_empty(), "ground-truth contact in seeds {contact:?}");
+    assert_eq!(summary.person_collisions, 0);
 }
 
 /// The same seed gives the same people and, without a deadline, the same

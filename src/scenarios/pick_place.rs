@@ -460,7 +460,10 @@ impl Run<'_> {
                     shape: Shape::Cuboid(shape),
                     margin: 0.01,
                     sensors: tof.clone(),
-                    whole_cone: false,
+                    // The wrists come within centimetres of the support
+                    // while grasping or placing, and see its edges
+                    // off-axis.
+                    whole_cone: true,
                 });
             }
         }

@@ -61,9 +61,10 @@ pub struct ControllerParams {
     /// Obstacle tracking: smoothed gaps and the moving-obstacle
     /// feed-forward (DESIGN §5, [`ProximityConstraint::set_tracking`]);
     /// `None` (default) gives the paper's plain dampers. The safety
-    /// campaign runs with `Some(Tracking::default())`; in the pose
-    /// maintenance scene it costs the right tool 20 mrad of orientation
-    /// (the collision level takes the joints it needs to retreat faster).
+    /// campaign runs with `Some(Tracking::default())`. In the pose
+    /// maintenance scene it costs the right tool 6.7 cm and 20 mrad: the
+    /// estimate lags a person's abrupt slow-down and the base retreats
+    /// faster than the arms can follow.
     pub tracking: Option<Tracking>,
     /// Rows on the robot body nearest each sensed point as well as on the
     /// sensor ([`ProximityConstraint::set_nearest_body_rows`]). Default
