@@ -323,6 +323,7 @@ impl Constraint<Configuration> for ProximityConstraint {
             .base
             .as_ref()
             .map_or(0.0, |(c, _)| config.q()[c.start + 2]);
+        let yaw_sc = yaw.sin_cos();
         let mut stats = ProximityStats {
             readings: self.suite.beam_count(),
             min_margin: f64::INFINITY,
@@ -468,7 +469,7 @@ impl Constraint<Configuration> for ProximityConstraint {
                     self.body_row
                         .extend((0..n).map(|j| normal.dot(self.jacobian.linear(j))));
                     let body_bound = -self.gain * (body_gap - beam.safety_distance) + approach;
-                    if self.speeds.max_rate(&self.body_row, yaw) >= -body_bound {
+                    if self.speeds.max_rate_at(&self.body_row, yaw_sc) >= -body_bound {
                         out.push(&self.body_row, body_bound, f64::INFINITY)?;
                         body_row = true;
                         stats.body_rows += 1;
@@ -479,7 +480,7 @@ impl Constraint<Configuration> for ProximityConstraint {
                     }
                 }
             }
-            if self.speeds.max_rate(&self.row, yaw) < -bound {
+            if self.speeds.max_rate_at(&self.row, yaw_sc) < -bound {
                 if body_row {
                     stats.rows += 1;
                 } else {

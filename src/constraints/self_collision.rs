@@ -144,7 +144,8 @@ impl Constraint<Configuration> for SelfCollision {
         self.ji.resize(n);
         self.jj.resize(n);
         self.shapes.in_base(config, &mut self.placed);
-        let yaw = 0.0; // rows are relative to the base: its columns are zero
+        // (sin, cos) of a zero yaw: rows are relative to the base, its columns are zero.
+        let yaw_sc = (0.0, 1.0);
         for (k, &(a, b)) in self.pairs.iter().enumerate() {
             let (ba, bb) = (self.shapes.body(a), self.shapes.body(b));
             if !(ba.active && bb.active) {
@@ -172,7 +173,7 @@ impl Constraint<Configuration> for SelfCollision {
             let cannot_bind = self
                 .speeds
                 .as_ref()
-                .is_some_and(|s| s.max_rate(&self.row, yaw) < -bound);
+                .is_some_and(|s| s.max_rate_at(&self.row, yaw_sc) < -bound);
             if !cannot_bind {
                 out.push(&self.row, bound, f64::INFINITY)?;
             }

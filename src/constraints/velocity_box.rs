@@ -20,6 +20,12 @@ impl VelocityBox {
     /// row's value can change. A row `a·q̇ ≥ lo` with `lo < −max_rate` can
     /// never bind inside the box.
     pub fn max_rate(&self, a: &[f64], yaw: f64) -> f64 {
+        self.max_rate_at(a, yaw.sin_cos())
+    }
+
+    /// [`VelocityBox::max_rate`] with the base yaw's `(sin, cos)` computed
+    /// once for many rows.
+    pub fn max_rate_at(&self, a: &[f64], (s, co): (f64, f64)) -> f64 {
         let base = self.base.as_ref().map(|(c, _)| c.clone()).unwrap_or(0..0);
         let mut total: f64 = a
             .iter()
@@ -29,7 +35,6 @@ impl VelocityBox {
             .map(|(_, (a, v))| a.abs() * v)
             .sum();
         if let Some((c, [vx, vy, vw])) = &self.base {
-            let (s, co) = yaw.sin_cos();
             let (ax, ay) = (a[c.start], a[c.start + 1]);
             // In base axes the box is |u| ≤ V_x, |w| ≤ V_y.
             total +=
