@@ -119,6 +119,11 @@ pub struct ProximityConstraint {
     smoothed: Vec<BeamFilter>,
     now: f64,
     velocity: Vec<f64>,
+    /// This sensor's beams that saw something: beam, origin and direction
+    /// in `{w}`.
+    seen: Vec<(usize, Vec3, Vec3)>,
+    /// The bodies this sensor's readings may be self-measurements of.
+    candidates: Vec<usize>,
 }
 
 impl ProximityConstraint {
@@ -158,6 +163,8 @@ impl ProximityConstraint {
             smoothed: Vec::new(),
             now: 0.0,
             velocity: Vec::new(),
+            seen: Vec::new(),
+            candidates: Vec::new(),
         })
     }
 
@@ -332,168 +339,201 @@ impl Constraint<Configuration> for ProximityConstraint {
         let tracking = self.tracking;
         let tracks = &mut self.tracks;
         let velocity = (self.velocity.len() == n).then_some(&self.velocity);
-        for (i, beam) in self.suite.beams.iter().enumerate() {
-            let d = self.readings.distances[i];
-            if d.is_nan() || d < 0.0 {
-                stats.invalid += 1;
-                continue;
-            }
-            if d >= beam.range {
-                stats.nothing_seen += 1;
-                continue;
-            }
-            let pose = config.world_from(beam.frame);
-            let (origin, dir) = (
-                pose.transform_point(beam.origin),
-                pose.transform_vector(beam.direction),
-            );
-            let hit = origin + dir * d;
-            let sensor = &self.suite.sensors[beam.sensor];
+        let transparent = &self.transparent;
+        for (s, sensor) in self.suite.sensors.iter().enumerate() {
             let margin = sensor.self_margin;
-            let (transparent, spheres) = (&self.transparent, &self.spheres);
             let cone = sensor.cone_half_angle.tan();
-            let own = self
-                .shapes
-                .bodies()
+            // The beams that saw something, where they are, and the box
+            // holding every point a reading can come from (the cones out to
+            // their readings).
+            self.seen.clear();
+            let mut reach = Aabb::EMPTY;
+            for i in sensor.beams.clone() {
+                let beam = &self.suite.beams[i];
+                let d = self.readings.distances[i];
+                if d.is_nan() || d < 0.0 {
+                    stats.invalid += 1;
+                    continue;
+                }
+                if d >= beam.range {
+                    stats.nothing_seen += 1;
+                    continue;
+                }
+                let pose = config.world_from(beam.frame);
+                let (origin, dir) = (
+                    pose.transform_point(beam.origin),
+                    pose.transform_vector(beam.direction),
+                );
+                let spread = d * cone;
+                reach.add(origin, spread);
+                reach.add(origin + dir * d, spread);
+                self.seen.push((i, origin, dir));
+            }
+            if self.seen.is_empty() {
+                continue;
+            }
+            // The bodies a reading of this sensor can be a self-measurement
+            // of: active, visible to it, and near enough to what it reads.
+            self.candidates.clear();
+            self.candidates.extend(
+                self.shapes
+                    .bodies()
+                    .iter()
+                    .zip(&self.spheres)
+                    .enumerate()
+                    .filter(|(k, (b, (centre, radius)))| {
+                        b.active
+                            && !transparent.contains(&(sensor.kind, BodyId(*k)))
+                            && reach.distance_squared(*centre) <= (radius + margin).powi(2)
+                    })
+                    .map(|(k, _)| k),
+            );
+            // The body a sensor looking out from inside it (a lidar in the
+            // chassis) measures from.
+            let housing = transparent
                 .iter()
-                .zip(&self.placed)
-                .enumerate()
-                .any(|(k, (b, s))| {
-                    if !b.active || b.frame == beam.frame || transparent.contains(&(sensor.kind, BodyId(k))) {
+                .find(|(k, b)| *k == sensor.kind && self.shapes.body(*b).active)
+                .map(|(_, b)| *b);
+            for &(i, origin, dir) in &self.seen {
+                let beam = &self.suite.beams[i];
+                let d = self.readings.distances[i];
+                let hit = origin + dir * d;
+                let own = self.candidates.iter().any(|&k| {
+                    let (body, shape, sphere) =
+                        (self.shapes.body(BodyId(k)), &self.placed[k], self.spheres[k]);
+                    if body.frame == beam.frame {
                         return false;
                     }
                     if cone == 0.0 {
-                        (hit - spheres[k].0).norm() <= spheres[k].1 + margin
-                            && point_distance(hit, s) <= margin
+                        (hit - sphere.0).norm_squared() <= (sphere.1 + margin).powi(2)
+                            && point_distance(hit, shape) <= margin
                     } else {
                         // The sensor reports the nearest hit in its cone: the
                         // reading is its own body if the body enters the cone
                         // no farther than the reading. A body the sensor sits
                         // in (a neighbour link's capsule overlapping its own)
                         // it looks out through, as its rays do.
-                        point_distance(origin, s) > 1e-9
-                            && cone_reaches(origin, dir, d, cone, margin, spheres[k], s)
+                        point_distance(origin, shape) > 1e-9
+                            && cone_reaches(origin, dir, d, cone, margin, sphere, shape)
                     }
                 });
-            if own {
-                stats.self_hits += 1;
-                continue;
-            }
-            // A reading is on a known object when the object alone is what
-            // the sensor would read at that range (see `whole_cone`): a hit
-            // near the object but in front of it is not on it.
-            let known = self.known.iter().any(|k| {
-                let spread = if k.whole_cone { cone } else { 0.0 };
-                k.sensors.contains(&beam.sensor)
-                    && cone_reading(origin, dir, spread, &k.shape, d + k.margin)
-                        .is_some_and(|t| t >= d - k.margin)
-            });
-            if known {
-                stats.known_object += 1;
-                continue;
-            }
-            // The robot point the damper moves and the distance it keeps.
-            let housing = transparent
-                .iter()
-                .find(|(k, b)| *k == sensor.kind && self.shapes.body(*b).active)
-                .map(|(_, b)| *b);
-            let (frame, point, normal, gap) = match housing {
-                // A sensor looking out from inside a body (a lidar in the
-                // chassis): the body's point nearest to the sensed point,
-                // which keeps a turning chassis's corners off an obstacle
-                // seen at a grazing angle; the gap is measured from the body.
-                Some(h) => {
-                    let body = self.shapes.body(h);
-                    let (on_body, gap) = nearest_point(hit, &self.placed[h.0]);
-                    let normal = (on_body - hit).try_normalize().unwrap_or(-dir);
-                    let in_frame = config.world_from(body.frame).inverse().transform_point(on_body);
-                    (body.frame, in_frame, normal, gap + beam.outline)
+                if own {
+                    stats.self_hits += 1;
+                    continue;
                 }
-                // A sensor on a link's surface: the sensor itself, along its
-                // beam (eq. 8).
-                None => (beam.frame, beam.origin + beam.direction * beam.outline, -dir, d),
-            };
-            self.row.clear();
-            if config.arm_columns(frame).is_empty() {
-                // A point fixed on the base (a lidar's chassis point): only
-                // the base columns, in closed form — x, y translate it, yaw
-                // turns it about the base's vertical axis.
-                let world_point = config.world_from(frame).transform_point(point);
-                let lever = world_point - config.world_from_base().translation;
-                let b = config.base_columns();
-                self.row.resize(n, 0.0);
-                self.row[b.start] = normal.x;
-                self.row[b.start + 1] = normal.y;
-                self.row[b.start + 2] = normal.dot(Vec3::Z.cross(lever));
-            } else {
-                config.jacobian_world(frame, point, &mut self.jacobian)?;
-                self.row
-                    .extend((0..n).map(|j| normal.dot(self.jacobian.linear(j))));
-            }
-            let (gap, approach) = match &tracking {
-                Some(p) => {
-                    let own = velocity.map_or(0.0, |v| self.row.iter().zip(v).map(|(a, b)| a * b).sum());
-                    let stamp = self.now - self.readings.age[i];
-                    let sector = self.sector_of[i];
-                    let (first, len) = self.sector_span[sector];
-                    tracks[sector].offer(gap, own, stamp, i - first, len);
-                    let approach = tracks[sector].approach(p);
-                    let smoothed = self.smoothed[i].filter(p, gap, own - approach, sensor.noise_sigma, stamp);
-                    (smoothed, approach)
+                // A reading is on a known object when the object alone is what
+                // the sensor would read at that range (see `whole_cone`): a hit
+                // near the object but in front of it is not on it.
+                let known = self.known.iter().any(|k| {
+                    let spread = if k.whole_cone { cone } else { 0.0 };
+                    k.sensors.contains(&s)
+                        && cone_reading(origin, dir, spread, &k.shape, d + k.margin)
+                            .is_some_and(|t| t >= d - k.margin)
+                });
+                if known {
+                    stats.known_object += 1;
+                    continue;
                 }
-                None => (gap, 0.0),
-            };
-            let bound = -self.gain * (gap - beam.safety_distance) + approach;
-            let mut body_row = false;
-            if self.body_rows && housing.is_none() {
-                // The sensed point is an obstacle point: keep the robot's
-                // body nearest to it off it too, when that is not the
-                // sensor (a person beside a wrist seen by a forearm sensor
-                // touches the wrist long before the sensor).
-                let nearest = self
-                    .shapes
-                    .bodies()
-                    .iter()
-                    .zip(&self.placed)
-                    .enumerate()
-                    .filter(|(k, (b, _))| b.active && !transparent.contains(&(sensor.kind, BodyId(*k))))
-                    .map(|(_, (b, s))| (b.frame, nearest_point(hit, s)))
-                    .min_by(|a, b| a.1.1.total_cmp(&b.1.1));
-                if let Some((body_frame, (on_body, body_gap))) =
-                    nearest.filter(|(_, (_, g))| *g < gap - NEARER)
-                {
-                    let normal = (on_body - hit).try_normalize().unwrap_or(-dir);
-                    let in_frame = config.world_from(body_frame).inverse().transform_point(on_body);
-                    config.jacobian_world(body_frame, in_frame, &mut self.jacobian)?;
-                    self.body_row.clear();
-                    self.body_row
+                // The robot point the damper moves and the distance it keeps.
+                let (frame, point, normal, gap) = match housing {
+                    // A sensor looking out from inside a body (a lidar in the
+                    // chassis): the body's point nearest to the sensed point,
+                    // which keeps a turning chassis's corners off an obstacle
+                    // seen at a grazing angle; the gap is measured from the body.
+                    Some(h) => {
+                        let body = self.shapes.body(h);
+                        let (on_body, gap) = nearest_point(hit, &self.placed[h.0]);
+                        let normal = (on_body - hit).try_normalize().unwrap_or(-dir);
+                        let in_frame = config.world_from(body.frame).inverse().transform_point(on_body);
+                        (body.frame, in_frame, normal, gap + beam.outline)
+                    }
+                    // A sensor on a link's surface: the sensor itself, along its
+                    // beam (eq. 8).
+                    None => (beam.frame, beam.origin + beam.direction * beam.outline, -dir, d),
+                };
+                self.row.clear();
+                if config.arm_columns(frame).is_empty() {
+                    // A point fixed on the base (a lidar's chassis point): only
+                    // the base columns, in closed form — x, y translate it, yaw
+                    // turns it about the base's vertical axis.
+                    let world_point = config.world_from(frame).transform_point(point);
+                    let lever = world_point - config.world_from_base().translation;
+                    let b = config.base_columns();
+                    self.row.resize(n, 0.0);
+                    self.row[b.start] = normal.x;
+                    self.row[b.start + 1] = normal.y;
+                    self.row[b.start + 2] = normal.dot(Vec3::Z.cross(lever));
+                } else {
+                    config.jacobian_world(frame, point, &mut self.jacobian)?;
+                    self.row
                         .extend((0..n).map(|j| normal.dot(self.jacobian.linear(j))));
-                    let body_bound = -self.gain * (body_gap - beam.safety_distance) + approach;
-                    if self.speeds.max_rate_at(&self.body_row, yaw_sc) >= -body_bound {
-                        out.push(&self.body_row, body_bound, f64::INFINITY)?;
-                        body_row = true;
-                        stats.body_rows += 1;
-                        if body_gap - beam.safety_distance < stats.min_margin {
-                            stats.min_margin = body_gap - beam.safety_distance;
-                            stats.min_margin_beam = i;
+                }
+                let (gap, approach) = match &tracking {
+                    Some(p) => {
+                        let own = velocity.map_or(0.0, |v| self.row.iter().zip(v).map(|(a, b)| a * b).sum());
+                        let stamp = self.now - self.readings.age[i];
+                        let sector = self.sector_of[i];
+                        let (first, len) = self.sector_span[sector];
+                        tracks[sector].offer(gap, own, stamp, i - first, len);
+                        let approach = tracks[sector].approach(p);
+                        let smoothed =
+                            self.smoothed[i].filter(p, gap, own - approach, sensor.noise_sigma, stamp);
+                        (smoothed, approach)
+                    }
+                    None => (gap, 0.0),
+                };
+                let bound = -self.gain * (gap - beam.safety_distance) + approach;
+                let mut body_row = false;
+                if self.body_rows && housing.is_none() {
+                    // The sensed point is an obstacle point: keep the robot's
+                    // body nearest to it off it too, when that is not the
+                    // sensor (a person beside a wrist seen by a forearm sensor
+                    // touches the wrist long before the sensor).
+                    let nearest = self
+                        .shapes
+                        .bodies()
+                        .iter()
+                        .zip(&self.placed)
+                        .enumerate()
+                        .filter(|(k, (b, _))| b.active && !transparent.contains(&(sensor.kind, BodyId(*k))))
+                        .map(|(_, (b, s))| (b.frame, nearest_point(hit, s)))
+                        .min_by(|a, b| a.1.1.total_cmp(&b.1.1));
+                    if let Some((body_frame, (on_body, body_gap))) =
+                        nearest.filter(|(_, (_, g))| *g < gap - NEARER)
+                    {
+                        let normal = (on_body - hit).try_normalize().unwrap_or(-dir);
+                        let in_frame = config.world_from(body_frame).inverse().transform_point(on_body);
+                        config.jacobian_world(body_frame, in_frame, &mut self.jacobian)?;
+                        self.body_row.clear();
+                        self.body_row
+                            .extend((0..n).map(|j| normal.dot(self.jacobian.linear(j))));
+                        let body_bound = -self.gain * (body_gap - beam.safety_distance) + approach;
+                        if self.speeds.max_rate_at(&self.body_row, yaw_sc) >= -body_bound {
+                            out.push(&self.body_row, body_bound, f64::INFINITY)?;
+                            body_row = true;
+                            stats.body_rows += 1;
+                            if body_gap - beam.safety_distance < stats.min_margin {
+                                stats.min_margin = body_gap - beam.safety_distance;
+                                stats.min_margin_beam = i;
+                            }
                         }
                     }
                 }
-            }
-            if self.speeds.max_rate_at(&self.row, yaw_sc) < -bound {
-                if body_row {
-                    stats.rows += 1;
-                } else {
-                    stats.cannot_bind += 1;
+                if self.speeds.max_rate_at(&self.row, yaw_sc) < -bound {
+                    if body_row {
+                        stats.rows += 1;
+                    } else {
+                        stats.cannot_bind += 1;
+                    }
+                    continue;
                 }
-                continue;
-            }
-            out.push(&self.row, bound, f64::INFINITY)?;
-            stats.rows += 1;
-            stats.max_approach = stats.max_approach.max(approach);
-            if gap - beam.safety_distance < stats.min_margin {
-                stats.min_margin = gap - beam.safety_distance;
-                stats.min_margin_beam = i;
+                out.push(&self.row, bound, f64::INFINITY)?;
+                stats.rows += 1;
+                stats.max_approach = stats.max_approach.max(approach);
+                if gap - beam.safety_distance < stats.min_margin {
+                    stats.min_margin = gap - beam.safety_distance;
+                    stats.min_margin_beam = i;
+                }
             }
         }
         if let Some(p) = &tracking {
@@ -504,6 +544,38 @@ impl Constraint<Configuration> for ProximityConstraint {
         }
         self.stats = stats;
         Ok(())
+    }
+}
+
+/// An axis-aligned box in `{w}`.
+#[derive(Clone, Copy, Debug)]
+struct Aabb {
+    min: [f64; 3],
+    max: [f64; 3],
+}
+
+impl Aabb {
+    /// The box holding nothing.
+    const EMPTY: Aabb = Aabb {
+        min: [f64::INFINITY; 3],
+        max: [f64::NEG_INFINITY; 3],
+    };
+
+    /// Grows the box to hold the ball of `radius` about `p`.
+    fn add(&mut self, p: Vec3, radius: f64) {
+        for (k, c) in p.to_array().into_iter().enumerate() {
+            self.min[k] = self.min[k].min(c - radius);
+            self.max[k] = self.max[k].max(c + radius);
+        }
+    }
+
+    /// The squared distance from `p` to the box (0 inside).
+    fn distance_squared(&self, p: Vec3) -> f64 {
+        p.to_array()
+            .into_iter()
+            .enumerate()
+            .map(|(k, c)| (self.min[k] - c).max(c - self.max[k]).max(0.0).powi(2))
+            .sum()
     }
 }
 

@@ -471,3 +471,61 @@ fn capsule_box_agrees_with_points_sampled_along_the_axis() {
         );
     }
 }
+
+#[test]
+fn closed_form_segment_box_distance_agrees_with_parry() {
+    let mut rng = Rng(0x5eed_0003);
+    let mut apart = 0;
+    for i in 0..3000 {
+        let pose = Pose::from_parts(
+            rng.vec(0.3),
+            crate::spatial::Quat::from_rotation_vector(rng.vec(3.0)),
+        );
+        let b = Cuboid::new(
+            pose,
+            Vec3::new(rng.range(0.0, 0.4), rng.range(0.05, 0.4), rng.range(0.05, 0.4)),
+        )
+        .unwrap();
+        let p0 = rng.vec(1.0);
+        // Every fourth segment is parallel to one of the box's axes, where
+        // the nearest points are not unique.
+        let dir = if i % 4 == 0 {
+            pose.transform_vector([Vec3::X, Vec3::Y, Vec3::Z][i % 3])
+        } else {
+            rng.unit()
+        };
+        let p1 = p0 + dir * rng.range(0.0, 0.8);
+        let (pose_b, shape_b) = super::convert::to_parry_cuboid(&b);
+        let axis = Segment::new(to_parry_vec(p0), to_parry_vec(p1));
+        let reference = query::contact(&PPose::IDENTITY, &axis, &pose_b, &shape_b, f64::INFINITY)
+            .unwrap()
+            .unwrap();
+        let ours = super::boxes::segment_cuboid_apart(p0, p1, &b);
+        if reference.dist > 1e-6 {
+            let d = ours.unwrap_or_else(|| panic!("#{i}: apart by {} but not found so", reference.dist));
+            apart += 1;
+            assert_relative_eq!(d.distance, reference.dist, epsilon = 1e-8);
+            // Witnesses: a on the segment, b on the box, a − b = d n.
+            let t = (d.point_a - p0).dot(p1 - p0) / (p1 - p0).norm_squared().max(1e-300);
+            let on_segment = p0 + (p1 - p0) * t.clamp(0.0, 1.0);
+            assert!((d.point_a - on_segment).norm() < 1e-9, "#{i}: a off the segment");
+            assert!(
+                point_cuboid(d.point_b, &b).distance.abs() < 1e-9,
+                "#{i}: b off the box"
+            );
+            let gap = d.point_a - d.point_b - d.normal * d.distance;
+            assert!(
+                gap.norm() < 1e-9,
+                "#{i}: witnesses inconsistent by {}",
+                gap.norm()
+            );
+        } else if reference.dist < -1e-6 {
+            assert!(
+                ours.is_none(),
+                "#{i}: the segment enters the box by {}",
+                -reference.dist
+            );
+        }
+    }
+    assert!(apart > 1000, "only {apart} apart cases");
+}
