@@ -148,3 +148,48 @@ fn jacobian_of_the_arm_chain_matches_the_whole_body_in_base_axes() {
         assert!((r * arm.angular(k) - whole.angular(j)).norm() < 1e-12);
     }
 }
+
+#[test]
+fn rate_rows_are_the_normal_times_the_finite_difference_jacobian() {
+    let model = yumi_ridgeback::whole_body().unwrap();
+    let mut rng = Rng::new(8);
+    let mut cfg = model.configure(&vec![0.0; model.dof()]).unwrap();
+    let mut row = vec![0.0; model.dof()];
+    for _ in 0..10 {
+        let q = rng.vector(model.dof(), 2.5);
+        cfg.update(&model, &q).unwrap();
+        for name in model.frame_names() {
+            let frame = model.frame(name).unwrap();
+            let point = rng.vec3(0.15);
+            let Some(normal) = rng.vec3(1.0).try_normalize() else {
+                continue;
+            };
+            let ctx = format!("frame {name}, point {point:?}, q = {q:?}");
+            // In the world: the row replaces the point Jacobian.
+            let p_world = cfg.world_from(frame).transform_point(point);
+            cfg.rate_world(frame, p_world, normal, &mut row).unwrap();
+            let fd = finite_difference(&q, point, |q| model.configure(q).unwrap().world_from(frame));
+            for (j, r) in row.iter().enumerate() {
+                let expected = normal.dot(fd.linear(j));
+                assert!(
+                    (r - expected).abs() < 1e-6,
+                    "world column {j}: {r} vs {expected}; {ctx}"
+                );
+            }
+            // Relative to the base, added to what is there, scaled.
+            let p_base = cfg.base_from(frame).transform_point(point);
+            row.fill(1.0);
+            cfg.add_rate_base(frame, p_base, normal, -2.0, &mut row).unwrap();
+            let fd = finite_difference(&q, point, |q| model.configure(q).unwrap().base_from(frame));
+            for (j, r) in row.iter().enumerate() {
+                let expected = 1.0 - 2.0 * normal.dot(fd.linear(j));
+                assert!(
+                    (r - expected).abs() < 2e-6,
+                    "base column {j}: {r} vs {expected}; {ctx}"
+                );
+            }
+        }
+    }
+    let frame = model.frame(yumi_ridgeback::TCP_R).unwrap();
+    assert!(cfg.rate_world(frame, Vec3::ZERO, Vec3::X, &mut row[1..]).is_err());
+}

@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::geometry::{Capsule, Shape};
-use crate::kinematics::{Configuration, Jacobian};
+use crate::kinematics::Configuration;
 use crate::sensors::{Readings, SensorKind, SensorSuite};
 use crate::spatial::Vec3;
 use crate::stack::{Constraint, Rows};
@@ -103,7 +103,6 @@ pub struct ProximityConstraint {
     known: Vec<KnownObject>,
     stats: ProximityStats,
     placed: Vec<Shape>,
-    jacobian: Jacobian,
     row: Vec<f64>,
     body_row: Vec<f64>,
     body_rows: bool,
@@ -150,7 +149,6 @@ impl ProximityConstraint {
             known: Vec::new(),
             stats: ProximityStats::default(),
             placed: Vec::new(),
-            jacobian: Jacobian::zeros(0),
             row: Vec::new(),
             body_row: Vec::new(),
             body_rows: false,
@@ -319,7 +317,6 @@ impl ProximityConstraint {
 impl Constraint<Configuration> for ProximityConstraint {
     fn fill(&mut self, config: &Configuration, out: &mut Rows) -> Result<()> {
         let n = out.n();
-        self.jacobian.resize(n);
         self.shapes.in_world(config, &mut self.placed);
         // Bounding spheres, so the self-measurement test rarely needs an
         // exact point-to-shape distance.
@@ -441,32 +438,27 @@ impl Constraint<Configuration> for ProximityConstraint {
                     // which keeps a turning chassis's corners off an obstacle
                     // seen at a grazing angle; the gap is measured from the body.
                     Some(h) => {
-                        let body = self.shapes.body(h);
                         let (on_body, gap) = nearest_point(hit, &self.placed[h.0]);
                         let normal = (on_body - hit).try_normalize().unwrap_or(-dir);
-                        let in_frame = config.world_from(body.frame).inverse().transform_point(on_body);
-                        (body.frame, in_frame, normal, gap + beam.outline)
+                        (self.shapes.body(h).frame, on_body, normal, gap + beam.outline)
                     }
                     // A sensor on a link's surface: the sensor itself, along its
                     // beam (eq. 8).
-                    None => (beam.frame, beam.origin + beam.direction * beam.outline, -dir, d),
+                    None => (beam.frame, origin + dir * beam.outline, -dir, d),
                 };
                 self.row.clear();
+                self.row.resize(n, 0.0);
                 if config.arm_columns(frame).is_empty() {
                     // A point fixed on the base (a lidar's chassis point): only
                     // the base columns, in closed form — x, y translate it, yaw
                     // turns it about the base's vertical axis.
-                    let world_point = config.world_from(frame).transform_point(point);
-                    let lever = world_point - config.world_from_base().translation;
+                    let lever = point - config.world_from_base().translation;
                     let b = config.base_columns();
-                    self.row.resize(n, 0.0);
                     self.row[b.start] = normal.x;
                     self.row[b.start + 1] = normal.y;
                     self.row[b.start + 2] = normal.dot(Vec3::Z.cross(lever));
                 } else {
-                    config.jacobian_world(frame, point, &mut self.jacobian)?;
-                    self.row
-                        .extend((0..n).map(|j| normal.dot(self.jacobian.linear(j))));
+                    config.rate_world(frame, point, normal, &mut self.row)?;
                 }
                 let (gap, approach) = match &tracking {
                     Some(p) => {
@@ -502,11 +494,8 @@ impl Constraint<Configuration> for ProximityConstraint {
                         nearest.filter(|(_, (_, g))| *g < gap - NEARER)
                     {
                         let normal = (on_body - hit).try_normalize().unwrap_or(-dir);
-                        let in_frame = config.world_from(body_frame).inverse().transform_point(on_body);
-                        config.jacobian_world(body_frame, in_frame, &mut self.jacobian)?;
-                        self.body_row.clear();
-                        self.body_row
-                            .extend((0..n).map(|j| normal.dot(self.jacobian.linear(j))));
+                        self.body_row.resize(n, 0.0);
+                        config.rate_world(body_frame, on_body, normal, &mut self.body_row)?;
                         let body_bound = -self.gain * (body_gap - beam.safety_distance) + approach;
                         if self.speeds.max_rate_at(&self.body_row, yaw_sc) >= -body_bound {
                             out.push(&self.body_row, body_bound, f64::INFINITY)?;

@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::geometry::{Distance, Shape, distance};
-use crate::kinematics::{Configuration, Jacobian, WholeBody};
+use crate::kinematics::{Configuration, WholeBody};
 use crate::stack::{Constraint, Rows};
 
 use super::shapes::{BodyId, RobotShapes};
@@ -32,8 +32,6 @@ pub struct SelfCollision {
     safety_distance: f64,
     speeds: Option<VelocityBox>,
     placed: Vec<Shape>,
-    ji: Jacobian,
-    jj: Jacobian,
     distances: Vec<f64>,
     row: Vec<f64>,
 }
@@ -85,8 +83,6 @@ impl SelfCollision {
             safety_distance,
             speeds: None,
             placed: Vec::new(),
-            ji: Jacobian::zeros(0),
-            jj: Jacobian::zeros(0),
             distances,
             row: Vec::new(),
         })
@@ -141,8 +137,6 @@ impl SelfCollision {
 impl Constraint<Configuration> for SelfCollision {
     fn fill(&mut self, config: &Configuration, out: &mut Rows) -> Result<()> {
         let n = out.n();
-        self.ji.resize(n);
-        self.jj.resize(n);
         self.shapes.in_base(config, &mut self.placed);
         // (sin, cos) of a zero yaw: rows are relative to the base, its columns are zero.
         let yaw_sc = (0.0, 1.0);
@@ -155,21 +149,10 @@ impl Constraint<Configuration> for SelfCollision {
             let d = distance(&self.placed[a.0], &self.placed[b.0]);
             self.distances[k] = d.distance;
             let bound = -self.gain * (d.distance - self.safety_distance);
-            let base_from_a = config.base_from(ba.frame);
-            let base_from_b = config.base_from(bb.frame);
-            config.jacobian_base(
-                ba.frame,
-                base_from_a.inverse().transform_point(d.point_a),
-                &mut self.ji,
-            )?;
-            config.jacobian_base(
-                bb.frame,
-                base_from_b.inverse().transform_point(d.point_b),
-                &mut self.jj,
-            )?;
             self.row.clear();
-            self.row
-                .extend((0..n).map(|j| d.normal.dot(self.ji.linear(j) - self.jj.linear(j))));
+            self.row.resize(n, 0.0);
+            config.add_rate_base(ba.frame, d.point_a, d.normal, 1.0, &mut self.row)?;
+            config.add_rate_base(bb.frame, d.point_b, d.normal, -1.0, &mut self.row)?;
             let cannot_bind = self
                 .speeds
                 .as_ref()

@@ -457,6 +457,77 @@ impl Configuration {
         Ok(())
     }
 
+    /// Adds `scale · nᵀ J(p)` to `row` (length dof), with `J(p)` the linear
+    /// part of [`Configuration::jacobian_base`] at the point `p_base` `[m]`
+    /// fixed on `frame`'s link, given in {m}, and `normal` in {m} axes: the
+    /// rate at which the point moves along `normal`, as a row over q̇,
+    /// without building the Jacobian. Only the arm columns of `frame` change.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] unless `row` has one entry per joint;
+    /// [`Error::InvalidParameter`] for an unknown frame.
+    pub fn add_rate_base(
+        &self,
+        frame: FrameId,
+        p_base: Vec3,
+        normal: Vec3,
+        scale: f64,
+        row: &mut [f64],
+    ) -> Result<()> {
+        self.check_row(frame, row)?;
+        let (start, n) = self.columns[frame.0];
+        for j in start..start + n {
+            let a = &self.axes[j];
+            let (v, _) = joint_column(a.kind, a.axis, a.origin, p_base);
+            row[j] += scale * normal.dot(v);
+        }
+        Ok(())
+    }
+
+    /// Sets `row` (length dof) to `nᵀ J(p)`, with `J(p)` the linear part of
+    /// [`Configuration::jacobian_world`] at the point `p_world` `[m]` fixed on
+    /// `frame`'s link, given in {w}, and `normal` in {w} axes: the rate at
+    /// which the point moves along `normal` in the world, as a row over q̇.
+    ///
+    /// # Errors
+    /// As [`Configuration::add_rate_base`].
+    pub fn rate_world(&self, frame: FrameId, p_world: Vec3, normal: Vec3, row: &mut [f64]) -> Result<()> {
+        self.check_row(frame, row)?;
+        row.fill(0.0);
+        let base_from_world = self.world_from_base.inverse();
+        let (p, n_base) = (
+            base_from_world.transform_point(p_world),
+            base_from_world.transform_vector(normal),
+        );
+        self.add_rate_base(frame, p, n_base, 1.0, row)?;
+        let cols = PlanarBase::columns(self.world_from_base.translation, p_world);
+        for (j, (v, _)) in self.base_cols.clone().zip(cols) {
+            row[j] = normal.dot(v);
+        }
+        Ok(())
+    }
+
+    fn check_row(&self, frame: FrameId, row: &[f64]) -> Result<()> {
+        if row.len() != self.q.len() {
+            return Err(Error::DimensionMismatch {
+                what: "rate row".into(),
+                expected: self.q.len(),
+                got: row.len(),
+            });
+        }
+        if frame.0 >= self.base_from.len() {
+            return Err(Error::InvalidParameter {
+                name: "frame".into(),
+                reason: format!(
+                    "frame id {} out of range ({} frames)",
+                    frame.0,
+                    self.base_from.len()
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// Fills `out` (6 × dof) with the geometric Jacobian of the point
     /// `point_in_frame` `[m]` fixed on `frame`'s link, in {w} axes (eq. (2)):
     /// the arm columns are those of [`Configuration::jacobian_base`] turned
