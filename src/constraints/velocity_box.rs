@@ -26,14 +26,15 @@ impl VelocityBox {
     /// [`VelocityBox::max_rate`] with the base yaw's `(sin, cos)` computed
     /// once for many rows.
     pub fn max_rate_at(&self, a: &[f64], (s, co): (f64, f64)) -> f64 {
-        let base = self.base.as_ref().map(|(c, _)| c.clone()).unwrap_or(0..0);
-        let mut total: f64 = a
-            .iter()
-            .zip(&self.speeds)
-            .enumerate()
-            .filter(|(i, _)| !base.contains(i))
-            .map(|(_, (a, v))| a.abs() * v)
-            .sum();
+        let n = a.len().min(self.speeds.len());
+        let (a, speeds) = (&a[..n], &self.speeds[..n]);
+        let base = self
+            .base
+            .as_ref()
+            .map_or(n..n, |(c, _)| c.start.min(n)..c.end.min(n));
+        let joints = |a: &[f64], v: &[f64]| -> f64 { a.iter().zip(v).map(|(a, v)| a.abs() * v).sum() };
+        let mut total =
+            joints(&a[..base.start], &speeds[..base.start]) + joints(&a[base.end..], &speeds[base.end..]);
         if let Some((c, [vx, vy, vw])) = &self.base {
             let (ax, ay) = (a[c.start], a[c.start + 1]);
             // In base axes the box is |u| ≤ V_x, |w| ≤ V_y.

@@ -159,6 +159,8 @@ pub struct Workspace {
     /// it (`usize::MAX` until needed).
     soft_proj: Vec<f64>,
     soft_slot: Vec<usize>,
+    /// `a·q̇` of every row of the level at its start.
+    row_alpha: Vec<f64>,
     /// Rows of the current least-squares problem: index into `soft` and
     /// target bound.
     active: Vec<(usize, f64)>,
@@ -286,24 +288,35 @@ impl Workspace {
         self.soft.clear();
         self.soft_alpha.clear();
         self.soft_norm2.clear();
+        // Every row's value at the level's start (kept for `fix_level`
+        // when the level does not move).
+        let at_zero = self.x.iter().all(|v| *v == 0.0);
+        self.row_alpha.clear();
         let mut satisfied = true;
         for i in 0..rows.len() {
             let r = rows.row(i);
+            let alpha = if at_zero { 0.0 } else { dot(r.a, &self.x) };
+            self.row_alpha.push(alpha);
             if r.lo == f64::NEG_INFINITY && r.hi == f64::INFINITY {
                 continue;
             }
-            let alpha = dot(r.a, &self.x);
             if violation(alpha, r.lo, r.hi) > SATISFIED_TOL * (1.0 + r.lo.abs().min(r.hi.abs())) {
                 satisfied = false;
             }
-            if r.a.iter().all(|v| *v == 0.0) {
+        }
+        if satisfied || self.p == 0 {
+            return LevelEnd::Solved { iterations: 0 };
+        }
+        for i in 0..rows.len() {
+            let r = rows.row(i);
+            if (r.lo == f64::NEG_INFINITY && r.hi == f64::INFINITY) || r.a.iter().all(|v| *v == 0.0) {
                 continue;
             }
             self.soft.push(i);
-            self.soft_alpha.push(alpha);
+            self.soft_alpha.push(self.row_alpha[i]);
             self.soft_norm2.push(dot(r.a, r.a));
         }
-        if satisfied || self.p == 0 || self.soft.is_empty() {
+        if self.soft.is_empty() {
             return LevelEnd::Solved { iterations: 0 };
         }
         let m = self.soft.len();
@@ -647,15 +660,20 @@ impl Workspace {
     }
 
     /// Fixes a solved level: pins its equalities and violated rows, keeps the
-    /// others as hard rows, and updates the free directions.
-    fn fix_level(&mut self, rows: &Rows) {
+    /// others as hard rows, and updates the free directions. `unmoved`: the
+    /// level left q̇ where it started, so the row values from its start hold.
+    fn fix_level(&mut self, rows: &Rows, unmoved: bool) {
         let n = self.n;
         let pinned_before = self.n_pinned;
-        for row in rows.iter() {
+        for (i, row) in rows.iter().enumerate() {
             if row.lo == f64::NEG_INFINITY && row.hi == f64::INFINITY {
                 continue;
             }
-            let r = dot(row.a, &self.x);
+            let r = if unmoved {
+                self.row_alpha[i]
+            } else {
+                dot(row.a, &self.x)
+            };
             let a_norm = norm(row.a);
             if a_norm == 0.0 {
                 continue;
@@ -791,7 +809,7 @@ pub(crate) fn solve_levels(
                 report.iterations = iterations;
                 any_solve |= iterations > 0;
                 if ws.p > 0 {
-                    ws.fix_level(level.rows);
+                    ws.fix_level(level.rows, iterations == 0);
                 }
             }
             LevelEnd::Deadline => {

@@ -207,6 +207,9 @@ impl Rows {
 
 /// What is wrong with a row, if anything.
 fn row_problem(r: &RowRef<'_>) -> Option<String> {
+    if row_is_sound(r) {
+        return None;
+    }
     if let Some(j) = r.a.iter().position(|v| !v.is_finite()) {
         return Some(format!("coefficient {j} is {}", r.a[j]));
     }
@@ -225,9 +228,61 @@ fn row_problem(r: &RowRef<'_>) -> Option<String> {
     None
 }
 
+/// The common case of [`row_problem`], without branches per coefficient:
+/// `v · 0` is zero for a finite `v` and NaN otherwise, so the sum of those
+/// products is zero exactly when every coefficient is finite.
+fn row_is_sound(r: &RowRef<'_>) -> bool {
+    let mut lanes = [0.0f64; 4];
+    let mut chunks = r.a.chunks_exact(4);
+    for c in &mut chunks {
+        for (lane, v) in lanes.iter_mut().zip(c) {
+            *lane += v * 0.0;
+        }
+    }
+    let tail: f64 = chunks.remainder().iter().map(|v| v * 0.0).sum();
+    lanes.iter().sum::<f64>() + tail == 0.0
+        && r.lo <= r.hi
+        && r.lo < f64::INFINITY
+        && r.hi > f64::NEG_INFINITY
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn validation_names_each_kind_of_bad_row_and_accepts_huge_finite_ones() {
+        let inf = f64::INFINITY;
+        let bad: [(&[f64], f64, f64, &str); 7] = [
+            (&[1.0, f64::NAN, 0.0, 0.0, 0.0], 0.0, 1.0, "coefficient 1 is NaN"),
+            (&[0.0, 0.0, 0.0, 0.0, -inf], 0.0, 1.0, "coefficient 4 is -inf"),
+            (&[inf, 0.0, 0.0, 0.0, 0.0], 0.0, 1.0, "coefficient 0 is inf"),
+            (&[1.0; 5], f64::NAN, 1.0, "a bound is NaN"),
+            (&[1.0; 5], inf, inf, "lower bound is +inf"),
+            (&[1.0; 5], -inf, -inf, "upper bound is -inf"),
+            (&[1.0; 5], 2.0, 1.0, "lower bound 2 exceeds upper bound 1"),
+        ];
+        for (a, lo, hi, reason) in bad {
+            let mut rows = Rows::new(5);
+            rows.push(&[0.0; 5], -1.0, 1.0).unwrap();
+            rows.push(a, lo, hi).unwrap();
+            match rows.validate("level") {
+                Err(Error::InvalidRow {
+                    row: 1, reason: r, ..
+                }) => assert_eq!(r, reason),
+                other => panic!("{a:?} [{lo}, {hi}]: {other:?}"),
+            }
+        }
+        let mut rows = Rows::new(5);
+        rows.push(
+            &[f64::MAX, f64::MAX, -f64::MAX, f64::MAX, f64::MIN_POSITIVE],
+            -inf,
+            inf,
+        )
+        .unwrap();
+        rows.push_equality(&[1e300; 5], -1e300).unwrap();
+        assert!(rows.validate("level").is_ok());
+    }
 
     #[test]
     fn violation_is_the_raw_residual() {
