@@ -7,7 +7,7 @@ use crate::sensors::{Readings, SensorKind, SensorSuite};
 use crate::spatial::Vec3;
 use crate::stack::{Constraint, Rows};
 
-use super::shapes::{BodyId, RobotShapes, nearest_point, point_distance};
+use super::shapes::{BodyId, RobotShapes, nearest_on_box_from, nearest_point, point_distance};
 use super::tracking::{BeamFilter, SectorTrack, Tracking};
 use super::velocity_box::VelocityBox;
 
@@ -122,7 +122,7 @@ pub struct ProximityConstraint {
     /// in `{w}`.
     seen: Vec<(usize, Vec3, Vec3)>,
     /// The bodies this sensor's readings may be self-measurements of.
-    candidates: Vec<usize>,
+    candidates: Vec<Candidate>,
 }
 
 impl ProximityConstraint {
@@ -383,26 +383,34 @@ impl Constraint<Configuration> for ProximityConstraint {
                             && !transparent.contains(&(sensor.kind, BodyId(*k)))
                             && reach.distance_squared(*centre) <= (radius + margin).powi(2)
                     })
-                    .map(|(k, _)| k),
+                    .map(|(k, (b, &(centre, radius)))| Candidate {
+                        body: k,
+                        frame: b.frame,
+                        centre,
+                        reach_squared: (radius + margin).powi(2),
+                    }),
             );
             // The body a sensor looking out from inside it (a lidar in the
-            // chassis) measures from.
+            // chassis) measures from, and its inverse pose if it is a box.
             let housing = transparent
                 .iter()
                 .find(|(k, b)| *k == sensor.kind && self.shapes.body(*b).active)
                 .map(|(_, b)| *b);
+            let housing_box = housing.and_then(|h| match &self.placed[h.0] {
+                Shape::Cuboid(b) => Some((b, b.frame_from_box.inverse())),
+                Shape::Capsule(_) => None,
+            });
             for &(i, origin, dir) in &self.seen {
                 let beam = &self.suite.beams[i];
                 let d = self.readings.distances[i];
                 let hit = origin + dir * d;
-                let own = self.candidates.iter().any(|&k| {
-                    let (body, shape, sphere) =
-                        (self.shapes.body(BodyId(k)), &self.placed[k], self.spheres[k]);
-                    if body.frame == beam.frame {
+                let own = self.candidates.iter().any(|c| {
+                    if c.frame == beam.frame {
                         return false;
                     }
+                    let (shape, sphere) = (&self.placed[c.body], self.spheres[c.body]);
                     if cone == 0.0 {
-                        (hit - sphere.0).norm_squared() <= (sphere.1 + margin).powi(2)
+                        (hit - c.centre).norm_squared() <= c.reach_squared
                             && point_distance(hit, shape) <= margin
                     } else {
                         // The sensor reports the nearest hit in its cone: the
@@ -438,8 +446,16 @@ impl Constraint<Configuration> for ProximityConstraint {
                     // which keeps a turning chassis's corners off an obstacle
                     // seen at a grazing angle; the gap is measured from the body.
                     Some(h) => {
-                        let (on_body, gap) = nearest_point(hit, &self.placed[h.0]);
-                        let normal = (on_body - hit).try_normalize().unwrap_or(-dir);
+                        let (on_body, gap) = match &housing_box {
+                            Some((b, box_from_world)) => nearest_on_box_from(hit, b, box_from_world),
+                            None => nearest_point(hit, &self.placed[h.0]),
+                        };
+                        // Outside the body the gap is the length of the way back.
+                        let normal = if gap > 1e-9 {
+                            (on_body - hit) * (1.0 / gap)
+                        } else {
+                            (on_body - hit).try_normalize().unwrap_or(-dir)
+                        };
                         (self.shapes.body(h).frame, on_body, normal, gap + beam.outline)
                     }
                     // A sensor on a link's surface: the sensor itself, along its
@@ -448,7 +464,8 @@ impl Constraint<Configuration> for ProximityConstraint {
                 };
                 self.row.clear();
                 self.row.resize(n, 0.0);
-                if config.arm_columns(frame).is_empty() {
+                let on_base = config.arm_columns(frame).is_empty();
+                if on_base {
                     // A point fixed on the base (a lidar's chassis point): only
                     // the base columns, in closed form — x, y translate it, yaw
                     // turns it about the base's vertical axis.
@@ -508,7 +525,12 @@ impl Constraint<Configuration> for ProximityConstraint {
                         }
                     }
                 }
-                if self.speeds.max_rate_at(&self.row, yaw_sc) < -bound {
+                let max_rate = if on_base {
+                    self.speeds.max_rate_of_base_row(&self.row, yaw_sc)
+                } else {
+                    self.speeds.max_rate_at(&self.row, yaw_sc)
+                };
+                if max_rate < -bound {
                     if body_row {
                         stats.rows += 1;
                     } else {
@@ -534,6 +556,18 @@ impl Constraint<Configuration> for ProximityConstraint {
         self.stats = stats;
         Ok(())
     }
+}
+
+/// A body a sensor's readings may be self-measurements of.
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    /// Index into the robot's bodies.
+    body: usize,
+    frame: crate::kinematics::FrameId,
+    /// Its bounding sphere's centre in `{w}`, and the square of that
+    /// sphere's radius plus the sensor's self-margin.
+    centre: Vec3,
+    reach_squared: f64,
 }
 
 /// An axis-aligned box in `{w}`.

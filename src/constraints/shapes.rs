@@ -5,7 +5,7 @@
 use crate::error::{Error, Result};
 use crate::geometry::{Distance, Shape, distance};
 use crate::kinematics::{Configuration, FrameId};
-use crate::spatial::Vec3;
+use crate::spatial::{Pose, Vec3};
 
 /// One collision body: a shape given in the coordinates of `frame`.
 #[derive(Clone, Debug, PartialEq)]
@@ -154,7 +154,17 @@ pub fn nearest_point(p: Vec3, shape: &Shape) -> (Vec3, f64) {
 /// (negative inside): clamp into the box in its own frame; inside, push out
 /// through the nearest face.
 fn nearest_on_box(p: Vec3, b: &crate::geometry::Cuboid) -> (Vec3, f64) {
-    let local = b.frame_from_box.inverse().transform_point(p);
+    nearest_on_box_from(p, b, &b.frame_from_box.inverse())
+}
+
+/// [`nearest_point`] on a box whose inverse pose `box_from_frame` is known
+/// (one inverse for many points).
+pub(crate) fn nearest_on_box_from(
+    p: Vec3,
+    b: &crate::geometry::Cuboid,
+    box_from_frame: &Pose,
+) -> (Vec3, f64) {
+    let local = box_from_frame.transform_point(p);
     let h = b.half_extents;
     let clamped = Vec3::new(
         local.x.clamp(-h.x, h.x),

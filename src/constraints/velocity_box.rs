@@ -33,14 +33,27 @@ impl VelocityBox {
             .as_ref()
             .map_or(n..n, |(c, _)| c.start.min(n)..c.end.min(n));
         let joints = |a: &[f64], v: &[f64]| -> f64 { a.iter().zip(v).map(|(a, v)| a.abs() * v).sum() };
-        let mut total =
+        let total =
             joints(&a[..base.start], &speeds[..base.start]) + joints(&a[base.end..], &speeds[base.end..]);
-        if let Some((c, [vx, vy, vw])) = &self.base {
-            let (ax, ay) = (a[c.start], a[c.start + 1]);
-            // In base axes the box is |u| ≤ V_x, |w| ≤ V_y.
-            total +=
-                (co * ax + s * ay).abs() * vx + (-s * ax + co * ay).abs() * vy + a[c.start + 2].abs() * vw;
+        total + self.base_rate(a, (s, co))
+    }
+
+    /// [`VelocityBox::max_rate_at`] for a row that is zero outside the base's
+    /// columns (a point fixed on the base).
+    pub fn max_rate_of_base_row(&self, a: &[f64], sc: (f64, f64)) -> f64 {
+        match &self.base {
+            Some(_) => self.base_rate(a, sc),
+            None => self.max_rate_at(a, sc),
         }
-        total
+    }
+
+    /// The base columns' share of [`VelocityBox::max_rate_at`].
+    fn base_rate(&self, a: &[f64], (s, co): (f64, f64)) -> f64 {
+        let Some((c, [vx, vy, vw])) = &self.base else {
+            return 0.0;
+        };
+        let (ax, ay) = (a[c.start], a[c.start + 1]);
+        // In base axes the box is |u| ≤ V_x, |w| ≤ V_y.
+        (co * ax + s * ay).abs() * vx + (-s * ax + co * ay).abs() * vy + a[c.start + 2].abs() * vw
     }
 }

@@ -90,9 +90,10 @@ struct HardRows {
     lo: Vec<f64>,
     hi: Vec<f64>,
     norm: Vec<f64>,
-    /// Distance of the point from the row's nearest bound when last
-    /// evaluated, and the path length [`Workspace::moved`] at that time.
-    dist: Vec<f64>,
+    /// The row's value's distance to its nearest bound when last evaluated
+    /// (`‖a‖` times the point's distance to the row's plane), and the path
+    /// length [`Workspace::moved`] at that time.
+    margin: Vec<f64>,
     moved_at: Vec<f64>,
     in_work: Vec<bool>,
 }
@@ -104,7 +105,7 @@ impl HardRows {
         self.lo.clear();
         self.hi.clear();
         self.norm.clear();
-        self.dist.clear();
+        self.margin.clear();
         self.moved_at.clear();
         self.in_work.clear();
     }
@@ -119,7 +120,7 @@ impl HardRows {
         self.lo.push(lo);
         self.hi.push(hi);
         self.norm.push(norm);
-        self.dist.push((alpha - lo).min(hi - alpha).max(0.0) / norm);
+        self.margin.push((alpha - lo).min(hi - alpha).max(0.0));
         self.moved_at.push(moved);
         self.in_work.push(false);
     }
@@ -297,7 +298,7 @@ impl Workspace {
             let r = rows.row(i);
             let alpha = if at_zero { 0.0 } else { dot(r.a, &self.x) };
             self.row_alpha.push(alpha);
-            if r.lo == f64::NEG_INFINITY && r.hi == f64::INFINITY {
+            if r.lo <= alpha && alpha <= r.hi {
                 continue;
             }
             if violation(alpha, r.lo, r.hi) > SATISFIED_TOL * (1.0 + r.lo.abs().min(r.hi.abs())) {
@@ -513,15 +514,17 @@ impl Workspace {
                 if self.hard.in_work[j] {
                     continue;
                 }
-                let lower = self.hard.dist[j] - (self.moved - self.hard.moved_at[j]);
-                if lower > t * dnorm {
+                // The point's distance to the row's plane, less the path
+                // since, exceeds the step: `margin/‖a‖ − Δ > t ‖d‖`.
+                let reach = t * dnorm + (self.moved - self.hard.moved_at[j]);
+                if self.hard.margin[j] > reach * self.hard.norm[j] {
                     continue;
                 }
                 let a = self.hard.row(j);
                 let alpha = dot(a, &self.x);
                 let beta = dot(a, &self.dx);
                 let (lo, hi, a_norm) = (self.hard.lo[j], self.hard.hi[j], self.hard.norm[j]);
-                self.hard.dist[j] = (alpha - lo).min(hi - alpha).max(0.0) / a_norm;
+                self.hard.margin[j] = (alpha - lo).min(hi - alpha).max(0.0);
                 self.hard.moved_at[j] = self.moved;
                 let thr = BLOCK_TOL * a_norm * dnorm;
                 let (gap, upper) = if beta > thr && hi < f64::INFINITY {
