@@ -66,6 +66,9 @@ pub struct ProximityStats {
     /// The fastest approach speed fed forward into a row `[m/s]` (0
     /// without tracking).
     pub max_approach: f64,
+    /// Rows (among `rows`) marked redundant: implied by their neighbours
+    /// inside the velocity limits (see [`ProximityConstraint`]).
+    pub redundant: usize,
 }
 
 /// For each beam i at `p_i(q)` looking along the unit `v_i(q)` and reading
@@ -123,6 +126,8 @@ pub struct ProximityConstraint {
     seen: Vec<(usize, Vec3, Vec3)>,
     /// The bodies this sensor's readings may be self-measurements of.
     candidates: Vec<Candidate>,
+    /// This sensor's rows on a point fixed on the base, in beam order.
+    base_rows: Vec<BaseRow>,
 }
 
 impl ProximityConstraint {
@@ -163,6 +168,7 @@ impl ProximityConstraint {
             velocity: Vec::new(),
             seen: Vec::new(),
             candidates: Vec::new(),
+            base_rows: Vec::new(),
         })
     }
 
@@ -344,6 +350,7 @@ impl Constraint<Configuration> for ProximityConstraint {
             // holding every point a reading can come from (the cones out to
             // their readings).
             self.seen.clear();
+            self.base_rows.clear();
             let mut reach = Aabb::EMPTY;
             for i in sensor.beams.clone() {
                 let beam = &self.suite.beams[i];
@@ -538,7 +545,15 @@ impl Constraint<Configuration> for ProximityConstraint {
                     }
                     continue;
                 }
-                out.push(&self.row, bound, f64::INFINITY)?;
+                if on_base {
+                    let b = config.base_columns().start;
+                    self.base_rows.push(BaseRow {
+                        a: [self.row[b], self.row[b + 1], self.row[b + 2]],
+                        bound,
+                    });
+                } else {
+                    out.push(&self.row, bound, f64::INFINITY)?;
+                }
                 stats.rows += 1;
                 stats.max_approach = stats.max_approach.max(approach);
                 if gap - beam.safety_distance < stats.min_margin {
@@ -546,6 +561,13 @@ impl Constraint<Configuration> for ProximityConstraint {
                     stats.min_margin_beam = i;
                 }
             }
+            stats.redundant += push_base_rows(
+                &self.base_rows,
+                &self.speeds,
+                config.base_columns().start,
+                yaw_sc,
+                out,
+            );
         }
         if let Some(p) = &tracking {
             for (track, (first, _)) in tracks.iter_mut().zip(&self.sector_span) {
@@ -556,6 +578,83 @@ impl Constraint<Configuration> for ProximityConstraint {
         self.stats = stats;
         Ok(())
     }
+}
+
+/// A row `a·q̇_base ≥ bound` on a point fixed on the base: its base columns
+/// (x, y, yaw) only.
+#[derive(Clone, Copy, Debug)]
+struct BaseRow {
+    a: [f64; 3],
+    bound: f64,
+}
+
+/// Pushes one sensor's rows on a point fixed on the base, in beam order,
+/// with the base's columns starting at `base`, and marks redundant each row
+/// implied by the last unmarked row before it and the row after it (see
+/// [`implied`]); returns how many it marked. Every marked row rests on an
+/// unmarked one before it and on a later one, so the implications end in
+/// unmarked rows.
+fn push_base_rows(
+    rows: &[BaseRow],
+    speeds: &VelocityBox,
+    base: usize,
+    sc: (f64, f64),
+    out: &mut Rows,
+) -> usize {
+    let mut kept: Option<usize> = None;
+    let mut marked = 0;
+    for (i, row) in rows.iter().enumerate() {
+        let redundant = match (kept, rows.get(i + 1)) {
+            (Some(j), Some(next)) => implied(row, &rows[j], next, speeds, sc),
+            _ => false,
+        };
+        out.push_with(row.bound, f64::INFINITY, |a| {
+            a[base..base + 3].copy_from_slice(&row.a)
+        });
+        if redundant {
+            out.mark_redundant(out.len() - 1);
+            marked += 1;
+        } else {
+            kept = Some(i);
+        }
+    }
+    marked
+}
+
+/// True if `row` holds wherever `p` and `q` hold inside the velocity limits:
+/// with `λ, μ ≥ 0` and `r = a − λ a_p − μ a_q`,
+///
+/// ```text
+/// a·q̇ = λ a_p·q̇ + μ a_q·q̇ + r·q̇ ≥ λ b_p + μ b_q − max r·q̇ ≥ b
+/// ```
+///
+/// The multipliers are the least-squares fit of `a` by `a_p` and `a_q`, when
+/// both are non-negative (rows of a surface seen by neighbouring beams are
+/// nearly such combinations; along a straight edge facing a face of the
+/// base exactly).
+/// Rounding is allowed 1e-12 relative to the bound, below the solvers'
+/// tolerances.
+fn implied(row: &BaseRow, p: &BaseRow, q: &BaseRow, speeds: &VelocityBox, sc: (f64, f64)) -> bool {
+    let dot = |u: &[f64; 3], v: &[f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    // In the basis {a_p, u = a_q − a_p}, which stays well conditioned when
+    // the two rows are nearly alike: a ≈ α a_p + β u, so λ = α − β, μ = β.
+    let u = [0, 1, 2].map(|k| q.a[k] - p.a[k]);
+    let (pp, pu, uu) = (dot(&p.a, &p.a), dot(&p.a, &u), dot(&u, &u));
+    let (ap, au) = (dot(&row.a, &p.a), dot(&row.a, &u));
+    let det = pp * uu - pu * pu;
+    if det.is_nan() || det <= 1e-9 * pp * uu {
+        return false;
+    }
+    let inv = 1.0 / det;
+    let (alpha, beta) = ((ap * uu - au * pu) * inv, (au * pp - ap * pu) * inv);
+    if alpha < beta || beta < 0.0 {
+        return false;
+    }
+    let r = [0, 1, 2].map(|k| row.a[k] - alpha * p.a[k] - beta * u[k]);
+    let bound = alpha * p.bound + beta * (q.bound - p.bound);
+    speeds
+        .max_rate_of_base(r, sc)
+        .is_some_and(|rate| bound - rate >= row.bound - 1e-12 * (1.0 + row.bound.abs()))
 }
 
 /// A body a sensor's readings may be self-measurements of.

@@ -47,13 +47,21 @@ impl VelocityBox {
         }
     }
 
+    /// `max a·q̇_base` over the base's limits for the base columns' entries
+    /// `a` (x, y, yaw) of a row; `None` without a base.
+    pub fn max_rate_of_base(&self, a: [f64; 3], (s, co): (f64, f64)) -> Option<f64> {
+        let (_, [vx, vy, vw]) = self.base.as_ref()?;
+        let [ax, ay, aw] = a;
+        Some((co * ax + s * ay).abs() * vx + (-s * ax + co * ay).abs() * vy + aw.abs() * vw)
+    }
+
     /// The base columns' share of [`VelocityBox::max_rate_at`].
     fn base_rate(&self, a: &[f64], (s, co): (f64, f64)) -> f64 {
-        let Some((c, [vx, vy, vw])) = &self.base else {
+        let Some((c, _)) = &self.base else {
             return 0.0;
         };
-        let (ax, ay) = (a[c.start], a[c.start + 1]);
         // In base axes the box is |u| ≤ V_x, |w| ≤ V_y.
-        (co * ax + s * ay).abs() * vx + (-s * ax + co * ay).abs() * vy + a[c.start + 2].abs() * vw
+        self.max_rate_of_base([a[c.start], a[c.start + 1], a[c.start + 2]], (s, co))
+            .unwrap_or(0.0)
     }
 }

@@ -283,19 +283,25 @@ impl Workspace {
         Some(self.soft_slot[k])
     }
 
-    /// Solves one level (its rows are soft, everything earlier is fixed).
-    fn solve_level(&mut self, rows: &Rows, deadline: Option<Instant>) -> LevelEnd {
+    /// Solves one level (its rows are soft, everything earlier is fixed),
+    /// without the rows marked redundant unless `with_redundant`.
+    fn solve_level(&mut self, rows: &Rows, with_redundant: bool, deadline: Option<Instant>) -> LevelEnd {
         let n = self.n;
         self.soft.clear();
         self.soft_alpha.clear();
         self.soft_norm2.clear();
         // Every row's value at the level's start (kept for `fix_level`
-        // when the level does not move).
+        // when the level does not move; NaN for a row left out).
         let at_zero = self.x.iter().all(|v| *v == 0.0);
         self.row_alpha.clear();
         let mut satisfied = true;
+        let skipped = |i: usize| !with_redundant && rows.is_redundant(i);
         for i in 0..rows.len() {
             let r = rows.row(i);
+            if skipped(i) {
+                self.row_alpha.push(f64::NAN);
+                continue;
+            }
             let alpha = if at_zero { 0.0 } else { dot(r.a, &self.x) };
             self.row_alpha.push(alpha);
             if r.lo <= alpha && alpha <= r.hi {
@@ -310,7 +316,10 @@ impl Workspace {
         }
         for i in 0..rows.len() {
             let r = rows.row(i);
-            if (r.lo == f64::NEG_INFINITY && r.hi == f64::INFINITY) || r.a.iter().all(|v| *v == 0.0) {
+            if skipped(i)
+                || (r.lo == f64::NEG_INFINITY && r.hi == f64::INFINITY)
+                || r.a.iter().all(|v| *v == 0.0)
+            {
                 continue;
             }
             self.soft.push(i);
@@ -662,14 +671,35 @@ impl Workspace {
         Some(worst)
     }
 
+    /// True if a row of the level not marked redundant is violated at q̇
+    /// by more than the pinning tolerance (so the rows marked redundant
+    /// must be taken in). `unmoved` as in [`Workspace::fix_level`].
+    fn unmet(&self, rows: &Rows, unmoved: bool) -> bool {
+        rows.iter().enumerate().any(|(i, row)| {
+            if rows.is_redundant(i) {
+                return false;
+            }
+            let r = if unmoved {
+                self.row_alpha[i]
+            } else {
+                dot(row.a, &self.x)
+            };
+            violation(r, row.lo, row.hi) > PINNED_TOL * (1.0 + r.abs())
+        })
+    }
+
     /// Fixes a solved level: pins its equalities and violated rows, keeps the
     /// others as hard rows, and updates the free directions. `unmoved`: the
     /// level left q̇ where it started, so the row values from its start hold.
-    fn fix_level(&mut self, rows: &Rows, unmoved: bool) {
+    /// Without `with_redundant`, the rows marked redundant are left out: the
+    /// others all hold, so they do too.
+    fn fix_level(&mut self, rows: &Rows, unmoved: bool, with_redundant: bool) {
         let n = self.n;
         let pinned_before = self.n_pinned;
         for (i, row) in rows.iter().enumerate() {
-            if row.lo == f64::NEG_INFINITY && row.hi == f64::INFINITY {
+            if (row.lo == f64::NEG_INFINITY && row.hi == f64::INFINITY)
+                || (!with_redundant && rows.is_redundant(i))
+            {
                 continue;
             }
             let r = if unmoved {
@@ -806,13 +836,26 @@ pub(crate) fn solve_levels(
             continue;
         }
         ws.x_saved.clone_from(&ws.x);
-        match ws.solve_level(level.rows, opts.deadline) {
+        let mut end = ws.solve_level(level.rows, false, opts.deadline);
+        let mut with_redundant = false;
+        let mut earlier = 0;
+        if let LevelEnd::Solved { iterations } = end
+            && level.rows.redundant_count() > 0
+            && ws.unmet(level.rows, iterations == 0)
+        {
+            // The level cannot be met: its redundant rows count too. The
+            // solve goes on from where it stopped.
+            with_redundant = true;
+            earlier = iterations;
+            end = ws.solve_level(level.rows, true, opts.deadline);
+        }
+        match end {
             LevelEnd::Solved { iterations } => {
                 report.status = LevelStatus::Solved;
-                report.iterations = iterations;
-                any_solve |= iterations > 0;
+                report.iterations = earlier + iterations;
+                any_solve |= earlier + iterations > 0;
                 if ws.p > 0 {
-                    ws.fix_level(level.rows, iterations == 0);
+                    ws.fix_level(level.rows, earlier + iterations == 0, with_redundant);
                 }
             }
             LevelEnd::Deadline => {
@@ -832,7 +875,7 @@ pub(crate) fn solve_levels(
         } else {
             ws.x_saved.clone_from(&ws.x);
             let final_rows = std::mem::take(&mut ws.final_rows);
-            let end = ws.solve_level(&final_rows, opts.deadline);
+            let end = ws.solve_level(&final_rows, true, opts.deadline);
             ws.final_rows = final_rows;
             match end {
                 LevelEnd::Solved { .. } => {}

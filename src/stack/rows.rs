@@ -8,12 +8,21 @@ use crate::error::{Error, Result};
 /// coefficient vectors `a` are stored row-major, each of length `n`, so a
 /// buffer can be cleared and refilled every control cycle without
 /// allocating once it has grown to its working size.
+///
+/// An inequality row may be marked *redundant* ([`Rows::mark_redundant`]):
+/// its writer vouches that it holds whenever the level's unmarked rows hold
+/// and q̇ lies inside the joint speed limits (which a stack imposes at its
+/// top level). A solver may then leave it out of the level as long as the
+/// unmarked rows can all be met, and must take it in otherwise; the answer
+/// is the same either way.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Rows {
     n: usize,
     a: Vec<f64>,
     lo: Vec<f64>,
     hi: Vec<f64>,
+    redundant: Vec<bool>,
+    redundant_count: usize,
 }
 
 /// One row of a [`Rows`] buffer, borrowed.
@@ -80,6 +89,33 @@ impl Rows {
         self.a.clear();
         self.lo.clear();
         self.hi.clear();
+        self.redundant.clear();
+        self.redundant_count = 0;
+    }
+
+    /// Marks row `i` redundant (see [`Rows`]); an equality is never
+    /// redundant and stays unmarked.
+    ///
+    /// # Panics
+    /// If `i >= len()`.
+    pub fn mark_redundant(&mut self, i: usize) {
+        if self.lo[i] < self.hi[i] && !self.redundant[i] {
+            self.redundant[i] = true;
+            self.redundant_count += 1;
+        }
+    }
+
+    /// True if row `i` is marked redundant.
+    ///
+    /// # Panics
+    /// If `i >= len()`.
+    pub fn is_redundant(&self, i: usize) -> bool {
+        self.redundant[i]
+    }
+
+    /// Number of rows marked redundant.
+    pub fn redundant_count(&self) -> usize {
+        self.redundant_count
     }
 
     /// Appends `lo ≤ a·q̇ ≤ hi`. The bounds are checked when the stack is
@@ -98,6 +134,7 @@ impl Rows {
         self.a.extend_from_slice(a);
         self.lo.push(lo);
         self.hi.push(hi);
+        self.redundant.push(false);
         Ok(())
     }
 
@@ -117,6 +154,7 @@ impl Rows {
         fill(&mut self.a[start..]);
         self.lo.push(lo);
         self.hi.push(hi);
+        self.redundant.push(false);
     }
 
     /// Appends every row of `other`.
@@ -134,6 +172,8 @@ impl Rows {
         self.a.extend_from_slice(&other.a);
         self.lo.extend_from_slice(&other.lo);
         self.hi.extend_from_slice(&other.hi);
+        self.redundant.extend_from_slice(&other.redundant);
+        self.redundant_count += other.redundant_count;
         Ok(())
     }
 

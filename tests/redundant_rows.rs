@@ -1,0 +1,265 @@
+//! Rows marked redundant ([`Rows::mark_redundant`]): the solver's answer
+//! does not depend on the marks, whether the marked rows' level can be met
+//! or not, and every row the proximity constraint marks is implied by its
+//! level's unmarked rows inside the velocity limits — checked with Clarabel
+//! as an independent linear-programming solver.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use taskstack::constraints::{JointLimits, ProximityConstraint, VelocityBox};
+use taskstack::robots::yumi_ridgeback::{
+    self, BASE_VELOCITY_LIMITS, home_q, robot_shapes, sensor_suite, soft_limits,
+};
+use taskstack::sensors::Readings;
+use taskstack::stack::{Constraint, Method, Rows, SolveOptions, Stack};
+
+/// SplitMix64, seeded.
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.uniform()
+    }
+    fn vector(&mut self, n: usize) -> Vec<f64> {
+        (0..n).map(|_| self.range(-1.0, 1.0)).collect()
+    }
+}
+
+/// A stack over `n` variables: a speed box `|q̇ⱼ| ≤ Vⱼ`; an inequality level
+/// of random rows `a·q̇ ≥ b` and of rows implied by two of them inside the
+/// box, marked redundant when `mark`; then equality tasks pulling q̇ out of
+/// the inequalities. `infeasible` makes two of the unmarked rows conflict.
+fn stack(seed: u64, mark: bool, infeasible: bool) -> Stack<()> {
+    let mut rng = Rng(seed);
+    let n = if seed.is_multiple_of(3) {
+        17
+    } else {
+        3 + (seed % 5) as usize
+    };
+    let speeds: Vec<f64> = (0..n).map(|_| rng.range(0.5, 2.0)).collect();
+    let mut stack = Stack::new(n).unwrap();
+    let mut limits = Rows::new(n);
+    for (j, v) in speeds.iter().enumerate() {
+        limits.push_with(-v, *v, |a| a[j] = 1.0);
+    }
+    let top = stack.add_level("box");
+    stack.add_rows(top, "limits", limits).unwrap();
+
+    let mut rows = Rows::new(n);
+    let kept = 3 + (seed % 4) as usize;
+    let mut base: Vec<(Vec<f64>, f64)> = Vec::new();
+    for _ in 0..kept {
+        let a = rng.vector(n);
+        let b = rng.range(-0.6, 0.3);
+        rows.push(&a, b, f64::INFINITY).unwrap();
+        base.push((a, b));
+    }
+    if infeasible {
+        // a·q̇ ≥ 0.5 and −a·q̇ ≥ 0.5 cannot both hold.
+        let a = rng.vector(n);
+        let minus: Vec<f64> = a.iter().map(|v| -v).collect();
+        rows.push(&a, 0.5, f64::INFINITY).unwrap();
+        rows.push(&minus, 0.5, f64::INFINITY).unwrap();
+        base.push((a, 0.5));
+        base.push((minus, 0.5));
+    }
+    for _ in 0..2 * kept {
+        let (p, q) = (
+            rng.uniform() as usize % base.len(),
+            rng.uniform() as usize % base.len(),
+        );
+        let (l, m) = (rng.range(0.0, 1.0), rng.range(0.0, 1.0));
+        let e: Vec<f64> = rng.vector(n).into_iter().map(|v| 0.05 * v).collect();
+        let a: Vec<f64> = (0..n)
+            .map(|j| l * base[p].0[j] + m * base[q].0[j] + e[j])
+            .collect();
+        let rate: f64 = e.iter().zip(&speeds).map(|(e, v)| e.abs() * v).sum();
+        let b = l * base[p].1 + m * base[q].1 - rate - rng.range(0.0, 0.1);
+        rows.push(&a, b, f64::INFINITY).unwrap();
+        if mark {
+            rows.mark_redundant(rows.len() - 1);
+        }
+    }
+    let level = stack.add_level("inequalities");
+    stack.add_rows(level, "rows", rows).unwrap();
+
+    let mut tasks = Rows::new(n);
+    for _ in 0..(n / 2).max(1) {
+        let a = rng.vector(n);
+        tasks.push_equality(&a, rng.range(-3.0, 3.0)).unwrap();
+    }
+    let level = stack.add_level("tasks");
+    stack.add_rows(level, "tasks", tasks).unwrap();
+    stack
+}
+
+#[test]
+fn marks_change_nothing_whether_or_not_the_level_can_be_met() {
+    let mut met = 0;
+    let mut unmet = 0;
+    for seed in 0..400u64 {
+        let infeasible = seed.is_multiple_of(4);
+        let marked = stack(seed, true, infeasible)
+            .solve(&(), &SolveOptions::default())
+            .unwrap();
+        let plain = stack(seed, false, infeasible)
+            .solve(&(), &SolveOptions::default())
+            .unwrap();
+        for s in [&marked, &plain] {
+            assert!(s.complete, "seed {seed}: {:?}", s.levels);
+            assert!(
+                s.levels.iter().all(|l| l.method == Method::ActiveSet),
+                "seed {seed}"
+            );
+        }
+        let gap = marked
+            .qdot
+            .iter()
+            .zip(&plain.qdot)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(gap < 1e-9, "seed {seed}: marked and plain differ by {gap}");
+        // The slack of the inequality level, with every row counted.
+        assert!((marked.levels[1].slack_norm - plain.levels[1].slack_norm).abs() < 1e-9);
+        if plain.levels[1].slack_norm > 1e-6 {
+            unmet += 1;
+        } else {
+            met += 1;
+        }
+    }
+    println!("levels met {met}, not met {unmet}");
+    assert!(met > 150 && unmet > 50, "met {met}, not met {unmet}");
+}
+
+/// `min a·v` over the base velocities `v = (ẋ, ẏ, ψ̇)` that keep every
+/// `kept` row `a_k·v ≥ b_k` inside the base's limits at yaw `yaw` (in the
+/// base's own axes), by Clarabel; `None` if that set is empty.
+fn lp_min(a: [f64; 3], kept: &[([f64; 3], f64)], limits: [f64; 3], yaw: f64) -> Option<f64> {
+    let (s, c) = yaw.sin_cos();
+    // Rows of `A v ≤ b` (Clarabel: A v + s = b, s ≥ 0).
+    let mut rows: Vec<([f64; 3], f64)> = kept.iter().map(|(a, b)| (a.map(|v| -v), -b)).collect();
+    for (dir, limit) in [
+        ([c, s, 0.0], limits[0]),
+        ([-s, c, 0.0], limits[1]),
+        ([0.0, 0.0, 1.0], limits[2]),
+    ] {
+        rows.push((dir, limit));
+        rows.push((dir.map(|v| -v), limit));
+    }
+    let (mut i, mut j, mut v) = (Vec::new(), Vec::new(), Vec::new());
+    for (r, (row, _)) in rows.iter().enumerate() {
+        for (k, &x) in row.iter().enumerate() {
+            if x != 0.0 {
+                i.push(r);
+                j.push(k);
+                v.push(x);
+            }
+        }
+    }
+    let a_mat = CscMatrix::new_from_triplets(rows.len(), 3, i, j, v);
+    let b: Vec<f64> = rows.iter().map(|(_, b)| *b).collect();
+    let p = CscMatrix::new(3, 3, vec![0; 4], vec![], vec![]);
+    let settings = DefaultSettings::<f64> {
+        verbose: false,
+        ..Default::default()
+    };
+    let cones = [SupportedConeT::NonnegativeConeT(rows.len())];
+    let mut solver = DefaultSolver::new(&p, &a, &a_mat, &b, &cones, settings).unwrap();
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Some(solver.solution.obj_val),
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => None,
+        other => panic!("the LP ended {other:?}"),
+    }
+}
+
+/// The front lidar's readings of a wall `wall` ahead of it and a person (a
+/// circle of radius 0.2 m at `person`, in the lidar's frame).
+fn front_scan(suite: &taskstack::sensors::SensorSuite, wall: f64, person: [f64; 2]) -> Readings {
+    let mut readings = Readings::empty(suite.beam_count());
+    let lidar = &suite.sensors[suite.sensor("lidar_front").unwrap()];
+    for i in lidar.beams.clone() {
+        let beam = &suite.beams[i];
+        let (dx, dy) = (beam.direction.x, beam.direction.y);
+        let mut t = if dx > 1e-9 { wall / dx } else { f64::INFINITY };
+        // |t d − c|² = R²: t² − 2 t (d·c) + |c|² − R² = 0.
+        let along = dx * person[0] + dy * person[1];
+        let disc = along * along - (person[0].powi(2) + person[1].powi(2) - 0.04);
+        if disc >= 0.0 && along - disc.sqrt() > 0.0 {
+            t = t.min(along - disc.sqrt());
+        }
+        readings.distances[i] = t.min(beam.range);
+    }
+    readings
+}
+
+#[test]
+fn every_lidar_row_marked_redundant_is_implied_by_the_unmarked_ones() {
+    let model = yumi_ridgeback::whole_body().unwrap();
+    let (shapes, _) = robot_shapes(&model).unwrap();
+    let suite = sensor_suite(&model).unwrap();
+    let limits = JointLimits::new(soft_limits(&model), 0.5)
+        .unwrap()
+        .with_planar_base(model.base(), BASE_VELOCITY_LIMITS)
+        .unwrap();
+    let speeds: VelocityBox = limits.velocity_box();
+    let mut rng = Rng(11);
+    let (mut marked, mut checked) = (0, 0);
+    for case in 0..12 {
+        let yaw = rng.range(-3.0, 3.0);
+        let config = model.configure(&home_q(&model, [0.3, -0.2, yaw])).unwrap();
+        let mut proximity =
+            ProximityConstraint::new(suite.clone(), shapes.clone(), 2.0, speeds.clone()).unwrap();
+        let wall = rng.range(0.5, 1.2);
+        let person = [rng.range(0.3, 0.8), rng.range(-0.8, 0.8)];
+        proximity.set_readings(&front_scan(&suite, wall, person)).unwrap();
+        let mut rows = Rows::new(model.dof());
+        proximity.fill(&config, &mut rows).unwrap();
+        let stats = proximity.stats();
+        assert_eq!(stats.redundant, rows.redundant_count(), "case {case}");
+        let base = model.base();
+        let row3 = |i: usize| {
+            let a = rows.row(i).a;
+            assert!(
+                a.iter().enumerate().all(|(j, v)| base.contains(&j) || *v == 0.0),
+                "a lidar row moves only the base"
+            );
+            (
+                [a[base.start], a[base.start + 1], a[base.start + 2]],
+                rows.row(i).lo,
+            )
+        };
+
+        let kept: Vec<([f64; 3], f64)> = (0..rows.len())
+            .filter(|&i| !rows.is_redundant(i))
+            .map(row3)
+            .collect();
+        for i in (0..rows.len()).filter(|&i| rows.is_redundant(i)) {
+            let (a, b) = row3(i);
+            if let Some(min) = lp_min(a, &kept, BASE_VELOCITY_LIMITS, yaw) {
+                assert!(
+                    min >= b - 1e-7 * (1.0 + b.abs()),
+                    "case {case}, row {i}: min {min} < {b}"
+                );
+                checked += 1;
+            }
+        }
+        marked += rows.redundant_count();
+        println!(
+            "case {case}: {} rows, {} marked redundant, {} kept",
+            rows.len(),
+            rows.redundant_count(),
+            kept.len()
+        );
+    }
+    // The rows of the wall facing the chassis's front face rest on their
+    // neighbours; those the chassis's corners see turn, and are needed.
+    assert!(marked > 150 && checked == marked, "checked {checked} of {marked}");
+}
