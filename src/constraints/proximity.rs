@@ -128,6 +128,9 @@ pub struct ProximityConstraint {
     candidates: Vec<Candidate>,
     /// This sensor's rows on a point fixed on the base, in beam order.
     base_rows: Vec<BaseRow>,
+    /// Each beam's range (apart from the rest of the beam, which most
+    /// readings, seeing nothing, do not need).
+    ranges: Vec<f64>,
 }
 
 impl ProximityConstraint {
@@ -145,6 +148,7 @@ impl ProximityConstraint {
             });
         }
         let readings = Readings::empty(suite.beam_count());
+        let ranges = suite.beams.iter().map(|b| b.range).collect();
         Ok(ProximityConstraint {
             suite,
             shapes,
@@ -169,6 +173,7 @@ impl ProximityConstraint {
             seen: Vec::new(),
             candidates: Vec::new(),
             base_rows: Vec::new(),
+            ranges,
         })
     }
 
@@ -353,16 +358,16 @@ impl Constraint<Configuration> for ProximityConstraint {
             self.base_rows.clear();
             let mut reach = Aabb::EMPTY;
             for i in sensor.beams.clone() {
-                let beam = &self.suite.beams[i];
                 let d = self.readings.distances[i];
                 if d.is_nan() || d < 0.0 {
                     stats.invalid += 1;
                     continue;
                 }
-                if d >= beam.range {
+                if d >= self.ranges[i] {
                     stats.nothing_seen += 1;
                     continue;
                 }
+                let beam = &self.suite.beams[i];
                 let pose = config.world_from(beam.frame);
                 let (origin, dir) = (
                     pose.transform_point(beam.origin),
