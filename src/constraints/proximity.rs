@@ -412,6 +412,22 @@ impl Constraint<Configuration> for ProximityConstraint {
                 Shape::Cuboid(b) => Some((b, b.frame_from_box.inverse())),
                 Shape::Capsule(_) => None,
             });
+            // A housing box fixed on the base with the base's axes (the
+            // chassis): its nearest points are found in the base's frame,
+            // where neither it nor a sensor fixed on the base moves.
+            let base_from_world = config.world_from_base().inverse();
+            let aligned_housing = housing.and_then(|h| {
+                let body = self.shapes.body(h);
+                match &body.shape {
+                    Shape::Cuboid(b) if config.arm_columns(body.frame).is_empty() => {
+                        let base_from_box = config.base_from(body.frame) * b.frame_from_box;
+                        let axes_along =
+                            (0..3).all(|k| (base_from_box.rotation.col(k) - unit(k)).norm_squared() < 1e-24);
+                        axes_along.then_some((base_from_box.translation, b.half_extents))
+                    }
+                    _ => None,
+                }
+            });
             for &(i, origin, dir) in &self.seen {
                 let beam = &self.suite.beams[i];
                 let d = self.readings.distances[i];
@@ -451,44 +467,62 @@ impl Constraint<Configuration> for ProximityConstraint {
                     stats.known_object += 1;
                     continue;
                 }
-                // The robot point the damper moves and the distance it keeps.
-                let (frame, point, normal, gap) = match housing {
-                    // A sensor looking out from inside a body (a lidar in the
-                    // chassis): the body's point nearest to the sensed point,
-                    // which keeps a turning chassis's corners off an obstacle
-                    // seen at a grazing angle; the gap is measured from the body.
-                    Some(h) => {
-                        let (on_body, gap) = match &housing_box {
-                            Some((b, box_from_world)) => nearest_on_box_from(hit, b, box_from_world),
-                            None => nearest_point(hit, &self.placed[h.0]),
-                        };
-                        // Outside the body the gap is the length of the way back.
-                        let normal = if gap > 1e-9 {
-                            (on_body - hit) * (1.0 / gap)
-                        } else {
-                            (on_body - hit).try_normalize().unwrap_or(-dir)
-                        };
-                        (self.shapes.body(h).frame, on_body, normal, gap + beam.outline)
-                    }
-                    // A sensor on a link's surface: the sensor itself, along its
-                    // beam (eq. 8).
-                    None => (beam.frame, origin + dir * beam.outline, -dir, d),
-                };
+                // The row of the robot point the damper moves, and the
+                // distance it keeps.
                 self.row.clear();
                 self.row.resize(n, 0.0);
-                let on_base = config.arm_columns(frame).is_empty();
-                if on_base {
-                    // A point fixed on the base (a lidar's chassis point): only
-                    // the base columns, in closed form — x, y translate it, yaw
-                    // turns it about the base's vertical axis.
-                    let lever = point - config.world_from_base().translation;
-                    let b = config.base_columns();
-                    self.row[b.start] = normal.x;
-                    self.row[b.start + 1] = normal.y;
-                    self.row[b.start + 2] = normal.dot(Vec3::Z.cross(lever));
-                } else {
-                    config.rate_world(frame, point, normal, &mut self.row)?;
-                }
+                let aligned = aligned_housing.and_then(|(centre, half)| {
+                    let (gap, row) = aligned_box_row(
+                        base_from_world.transform_point(hit) - centre,
+                        centre,
+                        half,
+                        yaw_sc,
+                    )?;
+                    let b = config.base_columns().start;
+                    self.row[b..b + 3].copy_from_slice(&row);
+                    Some(gap + beam.outline)
+                });
+                let (gap, on_base) = match aligned {
+                    Some(gap) => (gap, true),
+                    None => {
+                        let (frame, point, normal, gap) = match housing {
+                            // A sensor looking out from inside a body (a lidar in the
+                            // chassis): the body's point nearest to the sensed point,
+                            // which keeps a turning chassis's corners off an obstacle
+                            // seen at a grazing angle; the gap is measured from the body.
+                            Some(h) => {
+                                let (on_body, gap) = match &housing_box {
+                                    Some((b, box_from_world)) => nearest_on_box_from(hit, b, box_from_world),
+                                    None => nearest_point(hit, &self.placed[h.0]),
+                                };
+                                // Outside the body the gap is the length of the way back.
+                                let normal = if gap > 1e-9 {
+                                    (on_body - hit) * (1.0 / gap)
+                                } else {
+                                    (on_body - hit).try_normalize().unwrap_or(-dir)
+                                };
+                                (self.shapes.body(h).frame, on_body, normal, gap + beam.outline)
+                            }
+                            // A sensor on a link's surface: the sensor itself, along its
+                            // beam (eq. 8).
+                            None => (beam.frame, origin + dir * beam.outline, -dir, d),
+                        };
+                        let on_base = config.arm_columns(frame).is_empty();
+                        if on_base {
+                            // A point fixed on the base (a lidar's chassis point): only
+                            // the base columns, in closed form — x, y translate it, yaw
+                            // turns it about the base's vertical axis.
+                            let lever = point - config.world_from_base().translation;
+                            let b = config.base_columns();
+                            self.row[b.start] = normal.x;
+                            self.row[b.start + 1] = normal.y;
+                            self.row[b.start + 2] = normal.dot(Vec3::Z.cross(lever));
+                        } else {
+                            config.rate_world(frame, point, normal, &mut self.row)?;
+                        }
+                        (gap, on_base)
+                    }
+                };
                 let (gap, approach) = match &tracking {
                     Some(p) => {
                         let own = velocity.map_or(0.0, |v| self.row.iter().zip(v).map(|(a, b)| a * b).sum());
@@ -583,6 +617,40 @@ impl Constraint<Configuration> for ProximityConstraint {
         self.stats = stats;
         Ok(())
     }
+}
+
+/// The unit vector along axis `k`.
+fn unit(k: usize) -> Vec3 {
+    [Vec3::X, Vec3::Y, Vec3::Z][k]
+}
+
+/// For a point at `local` from the centre `centre` of a box fixed on the
+/// base with the base's axes and half extents `half` (all in the base's
+/// frame), outside the box: its distance to the box and the base columns
+/// (x, y, yaw, in `{w}`) of the row of the box's nearest point along the
+/// unit vector from the point to it, at base yaw `(sin, cos)`; `None`
+/// inside. The yaw column `n·(ẑ × p)` does not depend on the yaw.
+fn aligned_box_row(local: Vec3, centre: Vec3, half: Vec3, (s, c): (f64, f64)) -> Option<(f64, [f64; 3])> {
+    let clamped = Vec3::new(
+        local.x.clamp(-half.x, half.x),
+        local.y.clamp(-half.y, half.y),
+        local.z.clamp(-half.z, half.z),
+    );
+    let back = clamped - local;
+    let gap = back.norm();
+    if gap <= 1e-9 {
+        return None;
+    }
+    let normal = back * (1.0 / gap);
+    let on_box = centre + clamped;
+    Some((
+        gap,
+        [
+            c * normal.x - s * normal.y,
+            s * normal.x + c * normal.y,
+            on_box.x * normal.y - on_box.y * normal.x,
+        ],
+    ))
 }
 
 /// A row `a·q̇_base ≥ bound` on a point fixed on the base: its base columns

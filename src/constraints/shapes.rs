@@ -159,6 +159,7 @@ fn nearest_on_box(p: Vec3, b: &crate::geometry::Cuboid) -> (Vec3, f64) {
 
 /// [`nearest_point`] on a box whose inverse pose `box_from_frame` is known
 /// (one inverse for many points).
+#[inline]
 pub(crate) fn nearest_on_box_from(
     p: Vec3,
     b: &crate::geometry::Cuboid,
