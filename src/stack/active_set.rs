@@ -1071,14 +1071,11 @@ mod tests {
             ],
         );
         let rows: Vec<_> = p.levels.iter().map(|l| p.level_rows(l)).collect();
-        let inputs: Vec<_> = p
-            .levels
+        let names: Vec<std::sync::Arc<str>> = p.levels.iter().map(|l| l.name.as_str().into()).collect();
+        let inputs: Vec<_> = names
             .iter()
             .zip(&rows)
-            .map(|(l, r)| super::LevelInput {
-                name: &l.name,
-                rows: r,
-            })
+            .map(|(name, rows)| super::LevelInput { name, rows })
             .collect();
         let mut ws = super::Workspace::new();
         let opts = SolveOptions::default();

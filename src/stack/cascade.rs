@@ -27,6 +27,8 @@
 
 use std::time::Instant;
 
+use std::sync::Arc;
+
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT, SupportedConeT::*,
@@ -37,7 +39,8 @@ use super::solution::{LevelReport, LevelStatus, Method, Solution, SolveOptions};
 
 /// One level handed to the solver: a name for the report and its rows.
 pub(crate) struct LevelInput<'a> {
-    pub name: &'a str,
+    /// Shared with the report, so that naming a level allocates nothing.
+    pub name: &'a Arc<str>,
     pub rows: &'a Rows,
 }
 

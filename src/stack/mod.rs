@@ -28,5 +28,5 @@ mod stack;
 
 pub use problem::{Problem, ProblemLevel, Row};
 pub use rows::{RowRef, Rows};
-pub use solution::{LevelReport, LevelStatus, Method, Solution, SolveOptions};
+pub use solution::{LevelName, LevelReport, LevelStatus, Method, Solution, SolveOptions};
 pub use stack::{Constraint, Handle, LevelId, Stack, Task, TaskRows};

@@ -12,6 +12,8 @@
 //!    {"name": "task",   "rows": [{"a": [1, 1, 0], "lo": 2.0, "hi": 2.0}]}]}
 //! ```
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use super::active_set::Workspace;
@@ -162,14 +164,11 @@ impl Problem {
     /// As [`Problem::validate`].
     pub fn solve(&self, options: &SolveOptions) -> Result<Solution> {
         let rows = self.validated_rows()?;
-        let inputs: Vec<LevelInput<'_>> = self
-            .levels
+        let names: Vec<Arc<str>> = self.levels.iter().map(|l| Arc::from(l.name.as_str())).collect();
+        let inputs: Vec<LevelInput<'_>> = names
             .iter()
             .zip(&rows)
-            .map(|(l, r)| LevelInput {
-                name: &l.name,
-                rows: r,
-            })
+            .map(|(name, rows)| LevelInput { name, rows })
             .collect();
         let ones;
         let weights = match &self.weights {

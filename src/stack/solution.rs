@@ -1,6 +1,7 @@
 //! What a solve is asked for ([`SolveOptions`]) and what it reports
 //! ([`Solution`], [`LevelReport`], [`LevelStatus`]).
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
@@ -101,7 +102,7 @@ impl LevelStatus {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LevelReport {
     /// The level's name.
-    pub name: String,
+    pub name: LevelName,
     /// Number of rows the level held in this solve.
     pub rows: usize,
     /// `‖v(q̇)‖₂`: the norm of this level's row violations at the returned
@@ -119,11 +120,61 @@ pub struct LevelReport {
     pub method: Method,
 }
 
+/// A level's name in a report: shared with the stack, so that reporting it
+/// every control cycle allocates nothing. Reads as a `str`.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct LevelName(Arc<str>);
+
+impl LevelName {
+    /// The name.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl std::ops::Deref for LevelName {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.0
+    }
+}
+
+impl std::fmt::Display for LevelName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl PartialEq<str> for LevelName {
+    fn eq(&self, other: &str) -> bool {
+        *self.0 == *other
+    }
+}
+
+impl PartialEq<&str> for LevelName {
+    fn eq(&self, other: &&str) -> bool {
+        *self.0 == **other
+    }
+}
+
+impl PartialEq<String> for LevelName {
+    fn eq(&self, other: &String) -> bool {
+        *self.0 == **other
+    }
+}
+
+impl From<&str> for LevelName {
+    fn from(name: &str) -> Self {
+        LevelName(Arc::from(name))
+    }
+}
+
 impl LevelReport {
     /// The report of a level not (yet) solved: no slack, no iterations.
-    pub(crate) fn not_reached(name: &str, rows: usize, method: Method) -> Self {
+    pub(crate) fn not_reached(name: &Arc<str>, rows: usize, method: Method) -> Self {
         LevelReport {
-            name: name.to_string(),
+            name: LevelName(Arc::clone(name)),
             rows,
             slack_norm: 0.0,
             status: LevelStatus::NotReached,

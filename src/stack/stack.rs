@@ -2,6 +2,7 @@
 
 use std::any::Any;
 use std::marker::PhantomData;
+use std::sync::Arc;
 
 use super::active_set::Workspace;
 use super::backend::solve_levels;
@@ -103,7 +104,7 @@ struct Entry<C> {
 
 /// A named level: its entries and the buffer their rows are assembled into.
 struct Level<C> {
-    name: String,
+    name: Arc<str>,
     entries: Vec<Entry<C>>,
     rows: Rows,
 }
@@ -184,7 +185,7 @@ impl<C: 'static> Stack<C> {
     /// Appends a level below all existing ones.
     pub fn add_level(&mut self, name: impl Into<String>) -> LevelId {
         self.levels.push(Level {
-            name: name.into(),
+            name: Arc::from(name.into()),
             entries: Vec::new(),
             rows: Rows::new(self.n),
         });
@@ -193,7 +194,7 @@ impl<C: 'static> Stack<C> {
 
     /// Names of the levels, highest priority first.
     pub fn level_names(&self) -> impl Iterator<Item = &str> + '_ {
-        self.levels.iter().map(|l| l.name.as_str())
+        self.levels.iter().map(|l| &*l.name)
     }
 
     /// Places `task` in `level` with feedback gain `gain` `[1/s]`: its rows
@@ -410,7 +411,7 @@ impl<C: 'static> Stack<C> {
                 .levels
                 .iter()
                 .map(|l| ProblemLevel {
-                    name: l.name.clone(),
+                    name: l.name.to_string(),
                     rows: l
                         .rows
                         .iter()
@@ -423,7 +424,7 @@ impl<C: 'static> Stack<C> {
 
     /// The rows of each level as last assembled, highest priority first.
     pub fn assembled(&self) -> impl Iterator<Item = (&str, &Rows)> + '_ {
-        self.levels.iter().map(|l| (l.name.as_str(), &l.rows))
+        self.levels.iter().map(|l| (&*l.name, &l.rows))
     }
 }
 
