@@ -2,7 +2,10 @@
 //! kinematics, rows from all 2,178 readings and every self-collision pair,
 //! and the solve — not the simulator. Two situations: the robot at the pick
 //! table with a person walking by 1 m off, and a cluttered one with a person
-//! 0.25 m in front of the base, between the arms.
+//! 0.25 m in front of the base, between the arms. Each is timed with the
+//! active-set solver (`control_cycle/…`) and, side by side in the same run,
+//! with the reference Clarabel cascade (`control_cycle_clarabel_cascade/…`);
+//! the two answers' difference in q̇ is printed.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -10,10 +13,12 @@ use taskstack::robots::yumi_ridgeback::{Controller, ControllerParams, home_q, ho
 use taskstack::scenarios::{PickPlaceScene, build_world};
 use taskstack::sensors::Readings;
 use taskstack::sim::{Person, SensorNoise, SensorSim, Walk};
+use taskstack::stack::Method;
 
-fn setup(base: [f64; 3], person: [f64; 2]) -> (Controller, Vec<f64>, Readings) {
+fn setup(base: [f64; 3], person: [f64; 2], method: Method) -> (Controller, Vec<f64>, Readings) {
     let params = ControllerParams {
         deadline: None,
+        method,
         ..Default::default()
     };
     let mut c = Controller::new(params).expect("the controller builds");
@@ -48,13 +53,15 @@ fn setup(base: [f64; 3], person: [f64; 2]) -> (Controller, Vec<f64>, Readings) {
     (c, q, readings)
 }
 
+const CASES: [(&str, [f64; 3], [f64; 2]); 2] = [
+    ("pick_table_person_1m", [1.2, 0.0, 0.0], [1.0, -1.7]),
+    ("cluttered_person_between_arms", [0.0, 0.0, 0.0], [0.98, 0.0]),
+];
+
 fn cycle(crit: &mut Criterion) {
     let mut group = crit.benchmark_group("control_cycle");
-    for (name, base, person) in [
-        ("pick_table_person_1m", [1.2, 0.0, 0.0], [1.0, -1.7]),
-        ("cluttered_person_between_arms", [0.0, 0.0, 0.0], [0.98, 0.0]),
-    ] {
-        let (mut c, q, readings) = setup(base, person);
+    for (name, base, person) in CASES {
+        let (mut c, q, readings) = setup(base, person, Method::ActiveSet);
         let report = c.step(&q, &readings).expect("a cycle runs");
         let rows: Vec<usize> = report.solution.levels.iter().map(|l| l.rows).collect();
         eprintln!(
@@ -64,6 +71,27 @@ fn cycle(crit: &mut Criterion) {
         assert!(report.solution.complete, "{name}: {:?}", report.solution.levels);
         group.bench_function(name, |b| {
             b.iter(|| black_box(c.step(&q, &readings).expect("a cycle runs")))
+        });
+    }
+    group.finish();
+    // The same cycles with the reference cascade, side by side (tens of
+    // milliseconds each, so fewer samples).
+    let mut group = crit.benchmark_group("control_cycle_clarabel_cascade");
+    group.sample_size(20);
+    for (name, base, person) in CASES {
+        let (mut fast, q, readings) = setup(base, person, Method::ActiveSet);
+        let (mut c, _, _) = setup(base, person, Method::Clarabel);
+        let a = fast.step(&q, &readings).expect("a cycle runs").solution;
+        let b = c.step(&q, &readings).expect("a cycle runs").solution;
+        let gap = a
+            .qdot
+            .iter()
+            .zip(&b.qdot)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        eprintln!("{name}: the active set and the cascade differ by {gap:.2e} in q̇");
+        group.bench_function(name, |bench| {
+            bench.iter(|| black_box(c.step(&q, &readings).expect("a cycle runs")))
         });
     }
     group.finish();

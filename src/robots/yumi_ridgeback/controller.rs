@@ -20,7 +20,7 @@ use crate::geometry::Shape;
 use crate::kinematics::{Configuration, WholeBody};
 use crate::sensors::{Readings, SensorSuite};
 use crate::spatial::Pose;
-use crate::stack::{Handle, Solution, SolveOptions, Stack};
+use crate::stack::{Handle, Method, Solution, SolveOptions, Stack};
 use crate::tasks::{BaseTask, DEFAULT_GAIN, PoseTask, RelativePoseTask};
 
 use super::shapes::{Bodies, robot_shapes};
@@ -70,6 +70,10 @@ pub struct ControllerParams {
     /// sensor ([`ProximityConstraint::set_nearest_body_rows`]). Default
     /// false (the paper's rows); the safety campaign turns it on.
     pub nearest_body_rows: bool,
+    /// The stack's solver: [`Method::ActiveSet`] (default) or the reference
+    /// cascade [`Method::Clarabel`] (for comparison; tens of milliseconds a
+    /// cycle).
+    pub method: Method,
 }
 
 impl Default for ControllerParams {
@@ -88,6 +92,7 @@ impl Default for ControllerParams {
             stale_speed_scale: 0.25,
             tracking: None,
             nearest_body_rows: false,
+            method: Method::ActiveSet,
         }
     }
 }
@@ -354,7 +359,10 @@ impl Controller {
     /// setters reject it).
     pub fn step(&mut self, q: &[f64], readings: &Readings) -> Result<CycleReport> {
         let t0 = Instant::now();
-        let mut options = SolveOptions::default();
+        let mut options = SolveOptions {
+            method: self.params.method,
+            ..SolveOptions::default()
+        };
         if let Some(budget) = self.params.deadline {
             options = options.with_deadline(t0 + Duration::from_secs_f64(budget));
         }
