@@ -128,6 +128,8 @@ pub struct ProximityConstraint {
     candidates: Vec<Candidate>,
     /// This sensor's rows on a point fixed on the base, in beam order.
     base_rows: Vec<BaseRow>,
+    /// The known objects (indices into `known`) this sensor ignores.
+    known_here: Vec<usize>,
     /// Each beam's range (apart from the rest of the beam, which most
     /// readings, seeing nothing, do not need).
     ranges: Vec<f64>,
@@ -173,6 +175,7 @@ impl ProximityConstraint {
             seen: Vec::new(),
             candidates: Vec::new(),
             base_rows: Vec::new(),
+            known_here: Vec::new(),
             ranges,
         })
     }
@@ -381,6 +384,15 @@ impl Constraint<Configuration> for ProximityConstraint {
             if self.seen.is_empty() {
                 continue;
             }
+            // The known objects this sensor ignores.
+            self.known_here.clear();
+            self.known_here.extend(
+                self.known
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, k)| k.sensors.contains(&s))
+                    .map(|(j, _)| j),
+            );
             // The bodies a reading of this sensor can be a self-measurement
             // of: active, visible to it, and near enough to what it reads.
             self.candidates.clear();
@@ -457,11 +469,11 @@ impl Constraint<Configuration> for ProximityConstraint {
                 // A reading is on a known object when the object alone is what
                 // the sensor would read at that range (see `whole_cone`): a hit
                 // near the object but in front of it is not on it.
-                let known = self.known.iter().any(|k| {
+                let known = self.known_here.iter().any(|&j| {
+                    let k = &self.known[j];
                     let spread = if k.whole_cone { cone } else { 0.0 };
-                    k.sensors.contains(&s)
-                        && cone_reading(origin, dir, spread, &k.shape, d + k.margin)
-                            .is_some_and(|t| t >= d - k.margin)
+                    cone_reading(origin, dir, spread, &k.shape, d + k.margin)
+                        .is_some_and(|t| t >= d - k.margin)
                 });
                 if known {
                     stats.known_object += 1;

@@ -40,6 +40,7 @@ impl VelocityBox {
 
     /// [`VelocityBox::max_rate_at`] for a row that is zero outside the base's
     /// columns (a point fixed on the base).
+    #[inline]
     pub fn max_rate_of_base_row(&self, a: &[f64], sc: (f64, f64)) -> f64 {
         match &self.base {
             Some(_) => self.base_rate(a, sc),

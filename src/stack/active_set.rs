@@ -28,6 +28,7 @@
 //! cascade — when a level does not converge within its iteration limit or a
 //! number turns non-finite.
 
+use std::ops::Range;
 use std::time::Instant;
 
 use super::cascade::LevelInput;
@@ -90,6 +91,8 @@ struct HardRows {
     lo: Vec<f64>,
     hi: Vec<f64>,
     norm: Vec<f64>,
+    /// Each row's columns from its first to its last non-zero.
+    span: Vec<(u32, u32)>,
     /// The row's value's distance to its nearest bound when last evaluated
     /// (`‖a‖` times the point's distance to the row's plane), and the path
     /// length [`Workspace::moved`] at that time.
@@ -105,6 +108,7 @@ impl HardRows {
         self.lo.clear();
         self.hi.clear();
         self.norm.clear();
+        self.span.clear();
         self.margin.clear();
         self.moved_at.clear();
         self.in_work.clear();
@@ -115,8 +119,16 @@ impl HardRows {
     fn row(&self, j: usize) -> &[f64] {
         &self.a[j * self.n..(j + 1) * self.n]
     }
-    fn push(&mut self, a: &[f64], lo: f64, hi: f64, alpha: f64, norm: f64, moved: f64) {
+    /// `a·x` and `a·d` of row `j`, over its non-zero span.
+    fn dots(&self, j: usize, x: &[f64], d: &[f64]) -> (f64, f64) {
+        let (s, e) = (self.span[j].0 as usize, self.span[j].1 as usize);
+        let a = &self.row(j)[s..e];
+        (dot(a, &x[s..e]), dot(a, &d[s..e]))
+    }
+    #[allow(clippy::too_many_arguments)]
+    fn push(&mut self, a: &[f64], span: Range<usize>, lo: f64, hi: f64, alpha: f64, norm: f64, moved: f64) {
         self.a.extend_from_slice(a);
+        self.span.push((span.start as u32, span.end as u32));
         self.lo.push(lo);
         self.hi.push(hi);
         self.norm.push(norm);
@@ -529,9 +541,7 @@ impl Workspace {
                 if self.hard.margin[j] > reach * self.hard.norm[j] {
                     continue;
                 }
-                let a = self.hard.row(j);
-                let alpha = dot(a, &self.x);
-                let beta = dot(a, &self.dx);
+                let (alpha, beta) = self.hard.dots(j, &self.x, &self.dx);
                 let (lo, hi, a_norm) = (self.hard.lo[j], self.hard.hi[j], self.hard.norm[j]);
                 self.hard.margin[j] = (alpha - lo).min(hi - alpha).max(0.0);
                 self.hard.moved_at[j] = self.moved;
@@ -707,15 +717,28 @@ impl Workspace {
             } else {
                 dot(row.a, &self.x)
             };
-            let a_norm = norm(row.a);
+            // The columns between the first and the last non-zero (a lidar
+            // row has three), over which its products are taken.
+            let Some(first) = row.a.iter().position(|v| *v != 0.0) else {
+                continue;
+            };
+            let last = row.a.iter().rposition(|v| *v != 0.0).map_or(first, |l| l + 1);
+            let a_norm = norm(&row.a[first..last]);
             if a_norm == 0.0 {
                 continue;
             }
             if row.is_equality() || violation(r, row.lo, row.hi) > PINNED_TOL * (1.0 + r.abs()) {
                 self.add_pin(row.a, a_norm);
             } else {
-                self.hard
-                    .push(row.a, row.lo.min(r), row.hi.max(r), r, a_norm, self.moved);
+                self.hard.push(
+                    row.a,
+                    first..last,
+                    row.lo.min(r),
+                    row.hi.max(r),
+                    r,
+                    a_norm,
+                    self.moved,
+                );
             }
         }
         if self.n_pinned == pinned_before {

@@ -149,8 +149,13 @@ impl Rows {
     /// Appends a row whose coefficients are written by `fill` into a zeroed
     /// slice of length `n` (handy for sparse rows, no temporary vector).
     pub fn push_with(&mut self, lo: f64, hi: f64, fill: impl FnOnce(&mut [f64])) {
+        const ZEROS: [f64; 32] = [0.0; 32];
         let start = self.a.len();
-        self.a.resize(start + self.n, 0.0);
+        if self.n <= ZEROS.len() {
+            self.a.extend_from_slice(&ZEROS[..self.n]);
+        } else {
+            self.a.resize(start + self.n, 0.0);
+        }
         fill(&mut self.a[start..]);
         self.lo.push(lo);
         self.hi.push(hi);
@@ -212,7 +217,8 @@ impl Rows {
     /// `‖v(x)‖₂`, the norm of the rows' violations at `x`.
     pub fn violation_norm(&self, x: &[f64]) -> f64 {
         self.iter()
-            .map(|r| r.violation(x).powi(2))
+            .filter(|r| r.lo > f64::NEG_INFINITY || r.hi < f64::INFINITY)
+            .map(|r| violation(super::dense::dot(r.a, x), r.lo, r.hi).powi(2))
             .fold(0.0, |a, b| a + b)
             .sqrt()
     }
