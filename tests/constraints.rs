@@ -7,7 +7,7 @@ use taskstack::constraints::{
     Body, BodyId, JointLimits, KnownObject, ProximityConstraint, ProximityStats, RobotShapes, SelfCollision,
     VelocityBox, point_distance,
 };
-use taskstack::geometry::{Cuboid, Shape};
+use taskstack::geometry::{Capsule, Cuboid, Shape};
 use taskstack::kinematics::{Configuration, WholeBody};
 use taskstack::robots::yumi_ridgeback::{
     self, BASE_VELOCITY_LIMITS, Bodies, Controller, ControllerParams, FOREARM_SAFETY, Frames, LIDAR_RANGE,
@@ -799,7 +799,23 @@ fn filter_a_near_person_adds_one_row() {
 fn filter_invalid_readings_and_nothing_seen_add_no_row() {
     let r = robot();
     let config = home(&r);
-    let mut px = r.proximity(r.shapes.clone());
+    // A 5 mm ball on the elbow link 8 mm beside f4_r's origin, across its
+    // beam: f4_r sits against another body (as it sat against the elbow's
+    // capsule when the forearm ring was at the elbow end; at the wrist end
+    // no sensor touches another body at home).
+    let f4 = r.beam("f4_r");
+    let (o, v) = r.beam_in_world(&config, f4);
+    let helper = if v.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
+    let beside = o + v.cross(helper).try_normalize().unwrap() * 0.008;
+    let elbow = r.frames.links_r[3];
+    let at = config.world_from(elbow).inverse().transform_point(beside);
+    let mut shapes = r.shapes.clone();
+    shapes.add(
+        "ball",
+        elbow,
+        Shape::Capsule(Capsule::new(at, at, 0.005).unwrap()),
+    );
+    let mut px = r.proximity(shapes);
     let mut readings = Readings::empty(r.suite.beam_count());
     // Faulty: NaN, negative, −∞ (a positive zero is a valid, very near reading).
     readings.distances[r.beam("f1_r")] = f64::NAN;
@@ -817,7 +833,7 @@ fn filter_invalid_readings_and_nothing_seen_add_no_row() {
     assert_counts_add_up(&s);
     println!("faulty/out-of-range readings: {s:?}");
     // −0.0 is not negative (`-0.0 < 0.0` is false): a reading of zero, right
-    // on the sensor — inside the forearm's own 1 cm margin, so a self-hit.
+    // on the sensor — within the ball's 1 cm self-margin, so a self-hit.
     assert_eq!(s.invalid, 3, "{s:?}");
     assert_eq!(s.self_hits, 1, "{s:?}");
     assert_eq!(s.nothing_seen, r.suite.beam_count() - 4, "{s:?}");

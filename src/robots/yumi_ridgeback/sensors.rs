@@ -3,8 +3,8 @@
 //! The paper does not publish its sensor poses; this layout covers the
 //! forearm and the wrist all round:
 //! - `f1…f4` on each arm's forearm (`yumi_link_5_*`), on its capsule's
-//!   surface near its elbow end ([`FOREARM_RING`]), looking outward at 90° steps
-//!   around the axis; safety distance 0.15 m;
+//!   surface at its wrist end ([`FOREARM_RING`]), looking outward at 90°
+//!   steps around the axis; safety distance 0.15 m;
 //! - `f5…f8` on each wrist (`yumi_link_7_*`), around the gripper capsule's
 //!   axis at its middle, looking outward likewise; safety distance 0.10 m;
 //! - all time-of-flight, 0.5 m range (the paper's figures saturate there),
@@ -13,6 +13,29 @@
 //!   `lidar_rear` facing −x: 270° at 0.25° (1,081 beams each), 10 m, 25 ms;
 //!   each beam's safety distance is the distance from the lidar to the
 //!   chassis outline along the beam plus [`LIDAR_MARGIN`].
+//!
+//! The two rings bracket the wrist link (`yumi_link_6_*`, which carries no
+//! sensor and is the widest body of the wrist: radius 0.059 m against the
+//! forearm's 0.053 m and the gripper's 0.0445 m). A 12.5° cone widens by
+//! only 2.2 cm per 10 cm of range, so a ring sees beside a link only in a
+//! thin slice around its own plane. The gripper ring's plane lies 5–17 cm
+//! in front of the wrist link's capsule along the tool axis (for every
+//! joint angle), so no wrist cone reaches the space beside the wrist link
+//! within the wrist's safety distance. With the forearm ring at the elbow
+//! end, the wrist link's capsule lay up to 15 cm ahead of its plane as well,
+//! and the wrist link was blind from both sides (a person standing beside
+//! it touched it while every sensor read more than its safety distance);
+//! at the wrist end, the forearm ring's plane passes through the wrist
+//! link's capsule (−8…+8 cm along the forearm axis over joint 5's range).
+//! The elbow (`yumi_link_4_*`) is now seen only past the edges of the
+//! forearm cones, but the elbow-end ring saw little of it: over joint 4's
+//! and joint 5's soft ranges (13 × 13 angles, the other joints at home) a
+//! forearm sensor is inside a neighbour link's capsule, or has one in its
+//! cone within 0.15 m, in 286 of the 676 sensor poses at the wrist end
+//! against 494 at the elbow end, where `f3` and `f4` were so at every
+//! angle. At the wrist end `f1` faces the wrist link and sits inside its
+//! capsule at every angle (the simulation and the self-measurement filter
+//! let a sensor look out through a body it sits in).
 
 use crate::error::Result;
 use crate::kinematics::{FrameId, WholeBody};
@@ -23,9 +46,9 @@ use super::Frames;
 use super::shapes::{CHASSIS_BOX, GRIPPER_CAPSULE, LINK_CAPSULES};
 
 /// Where the forearm ring sits along the forearm capsule's axis, from its
-/// elbow end (0) to its wrist end (1): near the elbow, clear of the wrist
-/// link's capsule.
-pub const FOREARM_RING: f64 = 0.05;
+/// elbow end (0) to its wrist end (1): at the wrist end, beside the wrist
+/// link (see the module docs).
+pub const FOREARM_RING: f64 = 0.95;
 /// Time-of-flight range `[m]`.
 pub const TOF_RANGE: f64 = 0.5;
 /// Time-of-flight update period `[s]`.
