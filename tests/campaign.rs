@@ -78,3 +78,21 @@ fn campaign_seed_replays_exactly() {
     assert_eq!(x.min_clearance_m, y.min_clearance_m);
     assert_eq!(x.time_inside_safety_s, y.time_inside_safety_s);
 }
+
+/// Seed 19: a person whose walk ends against the container's side stands by
+/// the right wrist while the tool draws back before release. With the
+/// forearm sensors at the elbow end of the forearm the wrist link
+/// (`yumi_link_6_r`, between the two rings, carrying no sensor) touched
+/// them 9 mm deep while every sensor read more than its safety distance;
+/// with the ring at the forearm's wrist end the forearm sensors see them.
+#[test]
+fn issue_seed_19_person_beside_the_wrist_link() {
+    let r = run_one(&options(), 19).unwrap();
+    println!(
+        "seed 19: failed phase {:?}, person clearance {:.4} m, first contact {:?}",
+        r.failed_phase, r.min_person_clearance_m, r.first_person_contact
+    );
+    assert_eq!(r.error, None);
+    assert_eq!(r.person_collision_cycles, 0, "{:?}", r.first_person_contact);
+    assert!(r.min_person_clearance_m > 0.0, "{}", r.min_person_clearance_m);
+}
