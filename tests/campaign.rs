@@ -84,7 +84,7 @@ fn campaign_seed_replays_exactly() {
 /// forearm sensors at the elbow end of the forearm the wrist link
 /// (`yumi_link_6_r`, between the two rings, carrying no sensor) touched
 /// them 9 mm deep while every sensor read more than its safety distance;
-/// with the ring at the forearm's wrist end the forearm sensors see them.
+/// with the ring nearer the wrist the forearm sensors see them.
 #[test]
 fn issue_seed_19_person_beside_the_wrist_link() {
     let r = run_one(&options(), 19).unwrap();

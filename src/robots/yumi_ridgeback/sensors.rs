@@ -3,8 +3,8 @@
 //! The paper does not publish its sensor poses; this layout covers the
 //! forearm and the wrist all round:
 //! - `f1…f4` on each arm's forearm (`yumi_link_5_*`), on its capsule's
-//!   surface at its wrist end ([`FOREARM_RING`]), looking outward at 90°
-//!   steps around the axis; safety distance 0.15 m;
+//!   surface at 60 % of its axis from the elbow end ([`FOREARM_RING`]),
+//!   looking outward at 90° steps around the axis; safety distance 0.15 m;
 //! - `f5…f8` on each wrist (`yumi_link_7_*`), around the gripper capsule's
 //!   axis at its middle, looking outward likewise; safety distance 0.10 m;
 //! - all time-of-flight, 0.5 m range (the paper's figures saturate there),
@@ -20,22 +20,30 @@
 //! only 2.2 cm per 10 cm of range, so a ring sees beside a link only in a
 //! thin slice around its own plane. The gripper ring's plane lies 5–17 cm
 //! in front of the wrist link's capsule along the tool axis (for every
-//! joint angle), so no wrist cone reaches the space beside the wrist link
-//! within the wrist's safety distance. With the forearm ring at the elbow
-//! end, the wrist link's capsule lay up to 15 cm ahead of its plane as well,
-//! and the wrist link was blind from both sides (a person standing beside
-//! it touched it while every sensor read more than its safety distance);
-//! at the wrist end, the forearm ring's plane passes through the wrist
-//! link's capsule (−8…+8 cm along the forearm axis over joint 5's range).
-//! The elbow (`yumi_link_4_*`) is now seen only past the edges of the
-//! forearm cones, but the elbow-end ring saw little of it: over joint 4's
-//! and joint 5's soft ranges (13 × 13 angles, the other joints at home) a
-//! forearm sensor is inside a neighbour link's capsule, or has one in its
-//! cone within 0.15 m, in 286 of the 676 sensor poses at the wrist end
-//! against 494 at the elbow end, where `f3` and `f4` were so at every
-//! angle. At the wrist end `f1` faces the wrist link and sits inside its
-//! capsule at every angle (the simulation and the self-measurement filter
-//! let a sensor look out through a body it sits in).
+//! joint angle). With the forearm ring near the elbow end (0.05, as
+//! before), the wrist link's capsule lay −1…+15 cm ahead of its plane over
+//! joint 5's range, and a person standing beside the wrist link touched it
+//! while every sensor read more than its safety distance (the safety
+//! campaign's seed 19: the contact point 12.8 cm ahead of the forearm
+//! ring's plane and 13.8 cm behind the gripper ring's). At 0.6 the ring is
+//! 4.5 cm nearer the wrist and the wrist link's capsule lies −5…+11 cm
+//! ahead of its plane. With horizontal approaches of a person (a 0.25 m
+//! capsule) to 2 cm of a body, at 30 arm poses of a campaign run, some
+//! sensor reads the person inside its safety distance for 165 of 169
+//! approaches to the wrist link (151 with the ring near the elbow), 28 of 61
+//! to the elbow (`yumi_link_4_*`; 42 before), and all of those to the
+//! forearm and gripper. Nearer the wrist still (0.95) covers the wrist link
+//! no better (167 of 169), and in the head-on sweep a person walking at the
+//! right arm at 1.4 m/s then reaches the chassis, and one walking at the
+//! base with the plain dampers reaches the left gripper at 0.4 m/s.
+//!
+//! Over joint 4's and joint 5's soft ranges (13 × 13 angles, the other
+//! joints at home) a forearm sensor is inside a neighbour link's capsule,
+//! or has one in its cone within 0.15 m, in 299 of the 676 sensor poses at
+//! 0.6 against 494 at 0.05, where `f3` and `f4` were so at every angle. At
+//! 0.6 `f1` faces the wrist link and sits inside its capsule at every angle
+//! (the simulation and the self-measurement filter let a sensor look out
+//! through a body it sits in).
 
 use crate::error::Result;
 use crate::kinematics::{FrameId, WholeBody};
@@ -46,9 +54,9 @@ use super::Frames;
 use super::shapes::{CHASSIS_BOX, GRIPPER_CAPSULE, LINK_CAPSULES};
 
 /// Where the forearm ring sits along the forearm capsule's axis, from its
-/// elbow end (0) to its wrist end (1): at the wrist end, beside the wrist
-/// link (see the module docs).
-pub const FOREARM_RING: f64 = 0.95;
+/// elbow end (0) to its wrist end (1): nearer the wrist, so that the wrist
+/// link (which carries no sensor) is not blind (see the module docs).
+pub const FOREARM_RING: f64 = 0.6;
 /// Time-of-flight range `[m]`.
 pub const TOF_RANGE: f64 = 0.5;
 /// Time-of-flight update period `[s]`.
