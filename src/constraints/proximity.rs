@@ -481,8 +481,9 @@ impl Constraint<Configuration> for ProximityConstraint {
                 }
                 // The row of the robot point the damper moves, and the
                 // distance it keeps.
-                self.row.clear();
-                self.row.resize(n, 0.0);
+                // A row on a point fixed on the base is its base columns
+                // alone (`base_row`); any other is the whole `self.row`.
+                let b = config.base_columns().start;
                 let aligned = aligned_housing.and_then(|(centre, half)| {
                     let (gap, row) = aligned_box_row(
                         base_from_world.transform_point(hit) - centre,
@@ -490,13 +491,13 @@ impl Constraint<Configuration> for ProximityConstraint {
                         half,
                         yaw_sc,
                     )?;
-                    let b = config.base_columns().start;
-                    self.row[b..b + 3].copy_from_slice(&row);
-                    Some(gap + beam.outline)
+                    Some((gap + beam.outline, row))
                 });
-                let (gap, on_base) = match aligned {
-                    Some(gap) => (gap, true),
+                let (gap, base_row) = match aligned {
+                    Some((gap, row)) => (gap, Some(row)),
                     None => {
+                        self.row.clear();
+                        self.row.resize(n, 0.0);
                         let (frame, point, normal, gap) = match housing {
                             // A sensor looking out from inside a body (a lidar in the
                             // chassis): the body's point nearest to the sensed point,
@@ -519,25 +520,24 @@ impl Constraint<Configuration> for ProximityConstraint {
                             // beam (eq. 8).
                             None => (beam.frame, origin + dir * beam.outline, -dir, d),
                         };
-                        let on_base = config.arm_columns(frame).is_empty();
-                        if on_base {
+                        if config.arm_columns(frame).is_empty() {
                             // A point fixed on the base (a lidar's chassis point): only
                             // the base columns, in closed form — x, y translate it, yaw
                             // turns it about the base's vertical axis.
                             let lever = point - config.world_from_base().translation;
-                            let b = config.base_columns();
-                            self.row[b.start] = normal.x;
-                            self.row[b.start + 1] = normal.y;
-                            self.row[b.start + 2] = normal.dot(Vec3::Z.cross(lever));
+                            (gap, Some([normal.x, normal.y, normal.dot(Vec3::Z.cross(lever))]))
                         } else {
                             config.rate_world(frame, point, normal, &mut self.row)?;
+                            (gap, None)
                         }
-                        (gap, on_base)
                     }
                 };
                 let (gap, approach) = match &tracking {
                     Some(p) => {
-                        let own = velocity.map_or(0.0, |v| self.row.iter().zip(v).map(|(a, b)| a * b).sum());
+                        let own = velocity.map_or(0.0, |v| match &base_row {
+                            Some(a) => a[0] * v[b] + a[1] * v[b + 1] + a[2] * v[b + 2],
+                            None => self.row.iter().zip(v).map(|(a, b)| a * b).sum(),
+                        });
                         let stamp = self.now - self.readings.age[i];
                         let sector = self.sector_of[i];
                         let (first, len) = self.sector_span[sector];
@@ -583,10 +583,15 @@ impl Constraint<Configuration> for ProximityConstraint {
                         }
                     }
                 }
-                let max_rate = if on_base {
-                    self.speeds.max_rate_of_base_row(&self.row, yaw_sc)
-                } else {
-                    self.speeds.max_rate_at(&self.row, yaw_sc)
+                let max_rate = match &base_row {
+                    Some(a) => self.speeds.max_rate_of_base(*a, yaw_sc).unwrap_or_else(|| {
+                        // Base joints limited one by one.
+                        a.iter()
+                            .zip(&self.speeds.speeds[b..b + 3])
+                            .map(|(a, v)| a.abs() * v)
+                            .sum()
+                    }),
+                    None => self.speeds.max_rate_at(&self.row, yaw_sc),
                 };
                 if max_rate < -bound {
                     if body_row {
@@ -596,14 +601,9 @@ impl Constraint<Configuration> for ProximityConstraint {
                     }
                     continue;
                 }
-                if on_base {
-                    let b = config.base_columns().start;
-                    self.base_rows.push(BaseRow {
-                        a: [self.row[b], self.row[b + 1], self.row[b + 2]],
-                        bound,
-                    });
-                } else {
-                    out.push(&self.row, bound, f64::INFINITY)?;
+                match base_row {
+                    Some(a) => self.base_rows.push(BaseRow { a, bound }),
+                    None => out.push(&self.row, bound, f64::INFINITY)?,
                 }
                 stats.rows += 1;
                 stats.max_approach = stats.max_approach.max(approach);

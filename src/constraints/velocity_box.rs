@@ -38,16 +38,6 @@ impl VelocityBox {
         total + self.base_rate(a, (s, co))
     }
 
-    /// [`VelocityBox::max_rate_at`] for a row that is zero outside the base's
-    /// columns (a point fixed on the base).
-    #[inline]
-    pub fn max_rate_of_base_row(&self, a: &[f64], sc: (f64, f64)) -> f64 {
-        match &self.base {
-            Some(_) => self.base_rate(a, sc),
-            None => self.max_rate_at(a, sc),
-        }
-    }
-
     /// `max a·q̇_base` over the base's limits for the base columns' entries
     /// `a` (x, y, yaw) of a row; `None` without a base.
     pub fn max_rate_of_base(&self, a: [f64; 3], (s, co): (f64, f64)) -> Option<f64> {
