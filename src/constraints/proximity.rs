@@ -448,11 +448,12 @@ impl Constraint<Configuration> for ProximityConstraint {
                     if c.frame == beam.frame {
                         return false;
                     }
-                    let (shape, sphere) = (&self.placed[c.body], self.spheres[c.body]);
+                    let shape = &self.placed[c.body];
                     if cone == 0.0 {
                         (hit - c.centre).norm_squared() <= c.reach_squared
                             && point_distance(hit, shape) <= margin
                     } else {
+                        let sphere = self.spheres[c.body];
                         // The sensor reports the nearest hit in its cone: the
                         // reading is its own body if the body enters the cone
                         // no farther than the reading. A body the sensor sits
@@ -770,10 +771,17 @@ impl Aabb {
 
     /// Grows the box to hold the ball of `radius` about `p`.
     fn add(&mut self, p: Vec3, radius: f64) {
-        for (k, c) in p.to_array().into_iter().enumerate() {
-            self.min[k] = self.min[k].min(c - radius);
-            self.max[k] = self.max[k].max(c + radius);
-        }
+        let (lo, hi) = (&mut self.min, &mut self.max);
+        (lo[0], lo[1], lo[2]) = (
+            lo[0].min(p.x - radius),
+            lo[1].min(p.y - radius),
+            lo[2].min(p.z - radius),
+        );
+        (hi[0], hi[1], hi[2]) = (
+            hi[0].max(p.x + radius),
+            hi[1].max(p.y + radius),
+            hi[2].max(p.z + radius),
+        );
     }
 
     /// The squared distance from `p` to the box (0 inside).

@@ -33,6 +33,8 @@ pub struct CycleRecord {
     pub lidar_min: f64,
     /// Rows per level.
     pub rows: Vec<usize>,
+    /// Obstacle rows marked redundant (among the collision level's).
+    pub redundant_rows: usize,
     /// The controller's cycle time `[µs]`.
     pub cycle_us: f64,
     /// Ground truth: the smallest robot–obstacle distance `[m]`.
@@ -82,6 +84,7 @@ impl CycleRecord {
             tof,
             lidar_min,
             rows: report.solution.levels.iter().map(|l| l.rows).collect(),
+            redundant_rows: report.proximity.redundant,
             cycle_us: report.cycle_time * 1e6,
             clearance: truth.nearest.map_or(f64::INFINITY, |c| c.distance),
             min_margin: report.proximity.min_margin,
@@ -92,7 +95,8 @@ impl CycleRecord {
 
 /// Writes `records` as CSV with a header row: time, phase, q by joint name,
 /// the right tool pose, its target, the relative pose, every arm sensor,
-/// the minimum lidar reading, rows per level, cycle time, clearance, the
+/// the minimum lidar reading, rows per level, the obstacle rows marked
+/// redundant, cycle time, clearance, the
 /// smallest obstacle-row margin and the fastest approach fed forward.
 ///
 /// # Errors
@@ -121,7 +125,16 @@ pub fn write_csv(
             .iter()
             .map(|l| format!("rows_{}", l.replace(' ', "_"))),
     );
-    header.extend(["cycle_us", "clearance", "min_margin", "max_approach"].map(String::from));
+    header.extend(
+        [
+            "rows_redundant",
+            "cycle_us",
+            "clearance",
+            "min_margin",
+            "max_approach",
+        ]
+        .map(String::from),
+    );
     writeln!(out, "{}", header.join(","))?;
     for r in records {
         let mut cols: Vec<String> = vec![format!("{:.3}", r.t), r.phase.to_string()];
@@ -132,6 +145,7 @@ pub fn write_csv(
         cols.extend(r.tof.iter().map(|v| format!("{v:.4}")));
         cols.push(format!("{:.4}", r.lidar_min));
         cols.extend(r.rows.iter().map(|v| v.to_string()));
+        cols.push(r.redundant_rows.to_string());
         cols.push(format!("{:.1}", r.cycle_us));
         cols.push(format!("{:.4}", r.clearance));
         cols.push(format!("{:.4}", r.min_margin));

@@ -149,13 +149,8 @@ impl Rows {
     /// Appends a row whose coefficients are written by `fill` into a zeroed
     /// slice of length `n` (handy for sparse rows, no temporary vector).
     pub fn push_with(&mut self, lo: f64, hi: f64, fill: impl FnOnce(&mut [f64])) {
-        const ZEROS: [f64; 32] = [0.0; 32];
         let start = self.a.len();
-        if self.n <= ZEROS.len() {
-            self.a.extend_from_slice(&ZEROS[..self.n]);
-        } else {
-            self.a.resize(start + self.n, 0.0);
-        }
+        self.a.extend(std::iter::repeat_n(0.0, self.n));
         fill(&mut self.a[start..]);
         self.lo.push(lo);
         self.hi.push(hi);
@@ -235,6 +230,16 @@ impl Rows {
     /// Validates rows `first..` and names `entry` (the task or constraint
     /// that wrote them) in the error.
     pub(crate) fn validate_range(&self, first: usize, level: &str, entry: Option<&str>) -> Result<()> {
+        // The common case in one pass over the block: every coefficient
+        // finite and every bound pair sound; otherwise row by row, to name
+        // the first bad one.
+        let bounds_sound = self.lo[first..]
+            .iter()
+            .zip(&self.hi[first..])
+            .all(|(&lo, &hi)| lo <= hi && lo < f64::INFINITY && hi > f64::NEG_INFINITY);
+        if bounds_sound && all_finite(&self.a[first * self.n..]) {
+            return Ok(());
+        }
         for i in first..self.len() {
             if let Some(mut reason) = row_problem(&self.row(i)) {
                 if let Some(entry) = entry {
@@ -274,12 +279,17 @@ fn row_problem(r: &RowRef<'_>) -> Option<String> {
     None
 }
 
-/// The common case of [`row_problem`], without branches per coefficient:
-/// `v · 0` is zero for a finite `v` and NaN otherwise, so the sum of those
-/// products is zero exactly when every coefficient is finite.
+/// The common case of [`row_problem`].
 fn row_is_sound(r: &RowRef<'_>) -> bool {
+    all_finite(r.a) && r.lo <= r.hi && r.lo < f64::INFINITY && r.hi > f64::NEG_INFINITY
+}
+
+/// True if every value is finite, without a branch per value: `v · 0` is
+/// zero for a finite `v` and NaN otherwise, so the sum of those products is
+/// zero exactly when every value is finite.
+fn all_finite(values: &[f64]) -> bool {
     let mut lanes = [0.0f64; 4];
-    let mut chunks = r.a.chunks_exact(4);
+    let mut chunks = values.chunks_exact(4);
     for c in &mut chunks {
         for (lane, v) in lanes.iter_mut().zip(c) {
             *lane += v * 0.0;
@@ -287,9 +297,6 @@ fn row_is_sound(r: &RowRef<'_>) -> bool {
     }
     let tail: f64 = chunks.remainder().iter().map(|v| v * 0.0).sum();
     lanes.iter().sum::<f64>() + tail == 0.0
-        && r.lo <= r.hi
-        && r.lo < f64::INFINITY
-        && r.hi > f64::NEG_INFINITY
 }
 
 #[cfg(test)]
