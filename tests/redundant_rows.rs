@@ -263,3 +263,98 @@ fn every_lidar_row_marked_redundant_is_implied_by_the_unmarked_ones() {
     // neighbours; those the chassis's corners see turn, and are needed.
     assert!(marked > 150 && checked == marked, "checked {checked} of {marked}");
 }
+
+#[test]
+fn rows_reused_while_a_scan_repeats_are_those_a_fresh_fill_makes() {
+    let model = yumi_ridgeback::whole_body().unwrap();
+    let (shapes, _) = robot_shapes(&model).unwrap();
+    let suite = sensor_suite(&model).unwrap();
+    let limits = JointLimits::new(soft_limits(&model), 0.5)
+        .unwrap()
+        .with_planar_base(model.base(), BASE_VELOCITY_LIMITS)
+        .unwrap();
+    let speeds = limits.velocity_box();
+    let new_constraint = || {
+        let mut p = ProximityConstraint::new(suite.clone(), shapes.clone(), 2.0, speeds.clone()).unwrap();
+        // As in the controller: the lidars look out through the chassis.
+        let chassis = p.shapes_mut().find("chassis").unwrap();
+        p.set_transparent(taskstack::sensors::SensorKind::Lidar, &[chassis]);
+        p
+    };
+    let mut kept = new_constraint();
+    let mut rng = Rng(12);
+    let readings = front_scan(&suite, 0.8, [0.5, 0.4]);
+    let (mut reused, mut fills) = (0, 0);
+    let home = home_q(&model, [0.0; 3]);
+    for step in 0..60 {
+        // The base drives and turns; every tenth cycle the arms move too,
+        // sometimes low, near the lidar's plane.
+        let mut q = home.clone();
+        let base = model.base();
+        q[base.start] = 0.01 * step as f64;
+        q[base.start + 1] = -0.005 * step as f64;
+        q[base.start + 2] = 0.03 * step as f64;
+        if step % 10 == 9 {
+            for j in model.right_arm() {
+                q[j] += rng.range(-1.5, 1.5);
+            }
+        }
+        let config = model.configure(&q).unwrap();
+        kept.set_readings(&readings).unwrap();
+        let mut rows = Rows::new(model.dof());
+        kept.fill(&config, &mut rows).unwrap();
+        let mut fresh = new_constraint();
+        fresh.set_readings(&readings).unwrap();
+        let mut want = Rows::new(model.dof());
+        fresh.fill(&config, &mut want).unwrap();
+        let (got_stats, want_stats) = (kept.stats(), fresh.stats());
+        reused += got_stats.reused_sensors;
+        fills += 1;
+        assert_eq!(counts(&got_stats), counts(&want_stats), "step {step}");
+        // The same up to rounding: the reused rows were made at another
+        // pose of the base.
+        assert!(
+            (got_stats.min_margin - want_stats.min_margin).abs() < 1e-12,
+            "step {step}"
+        );
+        assert_eq!(rows.len(), want.len(), "step {step}");
+        for i in 0..rows.len() {
+            let (a, b) = (rows.row(i), want.row(i));
+            assert_eq!(rows.is_redundant(i), want.is_redundant(i), "step {step}, row {i}");
+            assert!(
+                (a.lo - b.lo).abs() < 1e-12,
+                "step {step}, row {i}: {} vs {}",
+                a.lo,
+                b.lo
+            );
+            for (x, y) in a.a.iter().zip(b.a) {
+                assert!(
+                    (x - y).abs() < 1e-12,
+                    "step {step}, row {i}: {:?} vs {:?}",
+                    a.a,
+                    b.a
+                );
+            }
+        }
+    }
+    println!("{reused} sensor fills reused in {fills} cycles");
+    assert!(
+        reused >= fills,
+        "the lidars' rows are reused: {reused} in {fills} cycles"
+    );
+}
+
+/// The counts of [`taskstack::constraints::ProximityStats`] a reuse must
+/// repeat exactly (all but whether it was a reuse).
+fn counts(s: &taskstack::constraints::ProximityStats) -> [usize; 8] {
+    [
+        s.readings,
+        s.rows,
+        s.invalid,
+        s.nothing_seen,
+        s.self_hits,
+        s.known_object,
+        s.cannot_bind,
+        s.redundant,
+    ]
+}

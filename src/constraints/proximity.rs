@@ -69,6 +69,9 @@ pub struct ProximityStats {
     /// Rows (among `rows`) marked redundant: implied by their neighbours
     /// inside the velocity limits (see [`ProximityConstraint`]).
     pub redundant: usize,
+    /// Sensors whose rows were those of the fill before, their readings
+    /// unchanged (see [`ProximityConstraint`]).
+    pub reused_sensors: usize,
 }
 
 /// For each beam i at `p_i(q)` looking along the unit `v_i(q)` and reading
@@ -96,6 +99,15 @@ pub struct ProximityStats {
 /// frame nor those declared transparent to it), hits a [`KnownObject`] for this sensor, or cannot bind
 /// inside the velocity limits (`max n_iᵀ J_i q̇ < ε_r (d_i − d_si)`, exact).
 /// [`ProximityConstraint::stats`] counts each reason.
+///
+/// The rows of a sensor fixed on the base (a lidar) are built in the base's
+/// frame. A row implied by its neighbours inside the velocity limits is
+/// marked redundant ([`Rows::mark_redundant`]). While such a sensor's
+/// readings do not change (a lidar scans every 25 ms, the controller runs
+/// every 8 ms), no moving body comes near what it reads and no setting
+/// changes, its rows are reused from the fill before, turned to the base's
+/// present yaw (`ProximityStats::reused_sensors`); not with tracking, whose
+/// bounds change every cycle.
 #[derive(Clone, Debug)]
 pub struct ProximityConstraint {
     suite: SensorSuite,
@@ -130,6 +142,16 @@ pub struct ProximityConstraint {
     base_rows: Vec<BaseRow>,
     /// The known objects (indices into `known`) this sensor ignores.
     known_here: Vec<usize>,
+    /// Whether each of `base_rows` was marked redundant.
+    base_marks: Vec<bool>,
+    /// Each sensor's frame, if all its beams share one.
+    sensor_frame: Vec<Option<crate::kinematics::FrameId>>,
+    /// Each sensor's rows from its last fresh fill, where they can be
+    /// reused (see [`SensorCache`]).
+    caches: Vec<SensorCache>,
+    /// Bumped by every setter that can change a row: a cache from an older
+    /// generation is stale.
+    generation: u64,
     /// Each beam's range (apart from the rest of the beam, which most
     /// readings, seeing nothing, do not need).
     ranges: Vec<f64>,
@@ -151,6 +173,19 @@ impl ProximityConstraint {
         }
         let readings = Readings::empty(suite.beam_count());
         let ranges = suite.beams.iter().map(|b| b.range).collect();
+        let sensor_frame = suite
+            .sensors
+            .iter()
+            .map(|sensor| {
+                let frame = suite.beams.get(sensor.beams.start)?.frame;
+                sensor
+                    .beams
+                    .clone()
+                    .all(|i| suite.beams[i].frame == frame)
+                    .then_some(frame)
+            })
+            .collect();
+        let sensor_count = suite.sensors.len();
         Ok(ProximityConstraint {
             suite,
             shapes,
@@ -176,6 +211,10 @@ impl ProximityConstraint {
             candidates: Vec::new(),
             base_rows: Vec::new(),
             known_here: Vec::new(),
+            base_marks: Vec::new(),
+            sensor_frame,
+            caches: vec![SensorCache::default(); sensor_count],
+            generation: 0,
             ranges,
         })
     }
@@ -223,6 +262,7 @@ impl ProximityConstraint {
             t.validate()?;
         }
         self.tracking = tracking;
+        self.generation += 1;
         self.tracks.clear();
         self.sector_of.clear();
         self.sector_span.clear();
@@ -276,6 +316,7 @@ impl ProximityConstraint {
     /// first. Off by default (the paper's rows).
     pub fn set_nearest_body_rows(&mut self, on: bool) {
         self.body_rows = on;
+        self.generation += 1;
     }
 
     /// Sets the joint velocities commanded in the previous cycle, with which
@@ -296,6 +337,7 @@ impl ProximityConstraint {
     /// them is a real obstacle, never a self-measurement. Bodies on a beam's
     /// own frame (the link a sensor sits on) are always transparent to it.
     pub fn set_transparent(&mut self, kind: SensorKind, bodies: &[BodyId]) {
+        self.generation += 1;
         self.transparent.retain(|(k, _)| *k != kind);
         self.transparent.extend(bodies.iter().map(|b| (kind, *b)));
     }
@@ -303,6 +345,7 @@ impl ProximityConstraint {
     /// Sets the known objects whose readings add no row.
     pub fn set_known_objects(&mut self, known: Vec<KnownObject>) {
         self.known = known;
+        self.generation += 1;
     }
 
     /// The sensors.
@@ -312,6 +355,7 @@ impl ProximityConstraint {
 
     /// The robot's bodies (to switch the held object on and off).
     pub fn shapes_mut(&mut self) -> &mut RobotShapes {
+        self.generation += 1;
         &mut self.shapes
     }
 
@@ -354,36 +398,14 @@ impl Constraint<Configuration> for ProximityConstraint {
         for (s, sensor) in self.suite.sensors.iter().enumerate() {
             let margin = sensor.self_margin;
             let cone = sensor.cone_half_angle.tan();
-            // The beams that saw something, where they are, and the box
-            // holding every point a reading can come from (the cones out to
-            // their readings).
-            self.seen.clear();
-            self.base_rows.clear();
-            let mut reach = Aabb::EMPTY;
-            for i in sensor.beams.clone() {
-                let d = self.readings.distances[i];
-                if d.is_nan() || d < 0.0 {
-                    stats.invalid += 1;
-                    continue;
-                }
-                if d >= self.ranges[i] {
-                    stats.nothing_seen += 1;
-                    continue;
-                }
-                let beam = &self.suite.beams[i];
-                let pose = config.world_from(beam.frame);
-                let (origin, dir) = (
-                    pose.transform_point(beam.origin),
-                    pose.transform_vector(beam.direction),
-                );
-                let spread = d * cone;
-                reach.add(origin, spread);
-                reach.add(origin + dir * d, spread);
-                self.seen.push((i, origin, dir));
-            }
-            if self.seen.is_empty() {
-                continue;
-            }
+            // This sensor's share of the statistics, merged below.
+            let outer = std::mem::replace(
+                &mut stats,
+                ProximityStats {
+                    min_margin: f64::INFINITY,
+                    ..Default::default()
+                },
+            );
             // The known objects this sensor ignores.
             self.known_here.clear();
             self.known_here.extend(
@@ -392,27 +414,6 @@ impl Constraint<Configuration> for ProximityConstraint {
                     .enumerate()
                     .filter(|(_, k)| k.sensors.contains(&s))
                     .map(|(j, _)| j),
-            );
-            // The bodies a reading of this sensor can be a self-measurement
-            // of: active, visible to it, and near enough to what it reads.
-            self.candidates.clear();
-            self.candidates.extend(
-                self.shapes
-                    .bodies()
-                    .iter()
-                    .zip(&self.spheres)
-                    .enumerate()
-                    .filter(|(k, (b, (centre, radius)))| {
-                        b.active
-                            && !transparent.contains(&(sensor.kind, BodyId(*k)))
-                            && reach.distance_squared(*centre) <= (radius + margin).powi(2)
-                    })
-                    .map(|(k, (b, &(centre, radius)))| Candidate {
-                        body: k,
-                        frame: b.frame,
-                        centre,
-                        reach_squared: (radius + margin).powi(2),
-                    }),
             );
             // The body a sensor looking out from inside it (a lidar in the
             // chassis) measures from, and its inverse pose if it is a box.
@@ -440,186 +441,296 @@ impl Constraint<Configuration> for ProximityConstraint {
                     _ => None,
                 }
             });
-            for &(i, origin, dir) in &self.seen {
-                let beam = &self.suite.beams[i];
-                let d = self.readings.distances[i];
-                let hit = origin + dir * d;
-                let own = self.candidates.iter().any(|c| {
-                    if c.frame == beam.frame {
-                        return false;
-                    }
-                    let shape = &self.placed[c.body];
-                    if cone == 0.0 {
-                        (hit - c.centre).norm_squared() <= c.reach_squared
-                            && point_distance(hit, shape) <= margin
-                    } else {
-                        let sphere = self.spheres[c.body];
-                        // The sensor reports the nearest hit in its cone: the
-                        // reading is its own body if the body enters the cone
-                        // no farther than the reading. A body the sensor sits
-                        // in (a neighbour link's capsule overlapping its own)
-                        // it looks out through, as its rays do.
-                        point_distance(origin, shape) > 1e-9
-                            && cone_reaches(origin, dir, d, cone, margin, sphere, shape)
-                    }
-                });
-                if own {
-                    stats.self_hits += 1;
-                    continue;
+            // A sensor fixed on the base, looking out of an axis-aligned box
+            // fixed on the base, with no known object to match and no
+            // tracking: its rows, in the base's frame, depend on its readings
+            // alone — and on moving bodies near what it reads, which the
+            // reuse checks for.
+            let cacheable = tracking.is_none()
+                && aligned_housing.is_some()
+                && self.known_here.is_empty()
+                && self.sensor_frame[s].is_some_and(|f| config.arm_columns(f).is_empty());
+            let b = config.base_columns().start;
+            let cache = &self.caches[s];
+            let reuse = cacheable
+                && cache.valid
+                && cache.generation == self.generation
+                && cache.distances[..] == self.readings.distances[sensor.beams.clone()]
+                && !self.shapes.bodies().iter().zip(&self.spheres).enumerate().any(
+                    |(k, (body, (centre, radius)))| {
+                        body.active
+                            && !config.arm_columns(body.frame).is_empty()
+                            && !transparent.contains(&(sensor.kind, BodyId(k)))
+                            && cache
+                                .reach
+                                .distance_squared(base_from_world.transform_point(*centre))
+                                <= (radius + margin).powi(2)
+                    },
+                );
+            if reuse {
+                for (row, &redundant) in cache.rows.iter().zip(&cache.marks) {
+                    push_base_row(row, redundant, b, yaw_sc, out);
                 }
-                // A reading is on a known object when the object alone is what
-                // the sensor would read at that range (see `whole_cone`): a hit
-                // near the object but in front of it is not on it.
-                let known = self.known_here.iter().any(|&j| {
-                    let k = &self.known[j];
-                    let spread = if k.whole_cone { cone } else { 0.0 };
-                    cone_reading(origin, dir, spread, &k.shape, d + k.margin)
-                        .is_some_and(|t| t >= d - k.margin)
+                stats = outer.merged(&ProximityStats {
+                    reused_sensors: 1,
+                    ..cache.stats
                 });
-                if known {
-                    stats.known_object += 1;
-                    continue;
+                continue;
+            }
+            let mut reach = Aabb::EMPTY;
+            self.base_rows.clear();
+            self.base_marks.clear();
+            'sensor: {
+                // The beams that saw something, where they are, and the box
+                // holding every point a reading can come from (the cones out to
+                // their readings).
+                self.seen.clear();
+                for i in sensor.beams.clone() {
+                    let d = self.readings.distances[i];
+                    if d.is_nan() || d < 0.0 {
+                        stats.invalid += 1;
+                        continue;
+                    }
+                    if d >= self.ranges[i] {
+                        stats.nothing_seen += 1;
+                        continue;
+                    }
+                    let beam = &self.suite.beams[i];
+                    let pose = config.world_from(beam.frame);
+                    let (origin, dir) = (
+                        pose.transform_point(beam.origin),
+                        pose.transform_vector(beam.direction),
+                    );
+                    let spread = d * cone;
+                    reach.add(origin, spread);
+                    reach.add(origin + dir * d, spread);
+                    self.seen.push((i, origin, dir));
                 }
-                // The row of the robot point the damper moves, and the
-                // distance it keeps.
-                // A row on a point fixed on the base is its base columns
-                // alone (`base_row`); any other is the whole `self.row`.
-                let b = config.base_columns().start;
-                let aligned = aligned_housing.and_then(|(centre, half)| {
-                    let (gap, row) = aligned_box_row(
-                        base_from_world.transform_point(hit) - centre,
-                        centre,
-                        half,
-                        yaw_sc,
-                    )?;
-                    Some((gap + beam.outline, row))
-                });
-                let (gap, base_row) = match aligned {
-                    Some((gap, row)) => (gap, Some(row)),
-                    None => {
-                        self.row.clear();
-                        self.row.resize(n, 0.0);
-                        let (frame, point, normal, gap) = match housing {
-                            // A sensor looking out from inside a body (a lidar in the
-                            // chassis): the body's point nearest to the sensed point,
-                            // which keeps a turning chassis's corners off an obstacle
-                            // seen at a grazing angle; the gap is measured from the body.
-                            Some(h) => {
-                                let (on_body, gap) = match &housing_box {
-                                    Some((b, box_from_world)) => nearest_on_box_from(hit, b, box_from_world),
-                                    None => nearest_point(hit, &self.placed[h.0]),
-                                };
-                                // Outside the body the gap is the length of the way back.
-                                let normal = if gap > 1e-9 {
-                                    (on_body - hit) * (1.0 / gap)
-                                } else {
-                                    (on_body - hit).try_normalize().unwrap_or(-dir)
-                                };
-                                (self.shapes.body(h).frame, on_body, normal, gap + beam.outline)
-                            }
-                            // A sensor on a link's surface: the sensor itself, along its
-                            // beam (eq. 8).
-                            None => (beam.frame, origin + dir * beam.outline, -dir, d),
-                        };
-                        if config.arm_columns(frame).is_empty() {
-                            // A point fixed on the base (a lidar's chassis point): only
-                            // the base columns, in closed form — x, y translate it, yaw
-                            // turns it about the base's vertical axis.
-                            let lever = point - config.world_from_base().translation;
-                            (gap, Some([normal.x, normal.y, normal.dot(Vec3::Z.cross(lever))]))
-                        } else {
-                            config.rate_world(frame, point, normal, &mut self.row)?;
-                            (gap, None)
-                        }
-                    }
-                };
-                let (gap, approach) = match &tracking {
-                    Some(p) => {
-                        let own = velocity.map_or(0.0, |v| match &base_row {
-                            Some(a) => a[0] * v[b] + a[1] * v[b + 1] + a[2] * v[b + 2],
-                            None => self.row.iter().zip(v).map(|(a, b)| a * b).sum(),
-                        });
-                        let stamp = self.now - self.readings.age[i];
-                        let sector = self.sector_of[i];
-                        let (first, len) = self.sector_span[sector];
-                        tracks[sector].offer(gap, own, stamp, i - first, len);
-                        let approach = tracks[sector].approach(p);
-                        let smoothed =
-                            self.smoothed[i].filter(p, gap, own - approach, sensor.noise_sigma, stamp);
-                        (smoothed, approach)
-                    }
-                    None => (gap, 0.0),
-                };
-                let bound = -self.gain * (gap - beam.safety_distance) + approach;
-                let mut body_row = false;
-                if self.body_rows && housing.is_none() {
-                    // The sensed point is an obstacle point: keep the robot's
-                    // body nearest to it off it too, when that is not the
-                    // sensor (a person beside a wrist seen by a forearm sensor
-                    // touches the wrist long before the sensor).
-                    let nearest = self
-                        .shapes
+                if self.seen.is_empty() {
+                    break 'sensor;
+                }
+                // The bodies a reading of this sensor can be a self-measurement
+                // of: active, visible to it, and near enough to what it reads.
+                self.candidates.clear();
+                self.candidates.extend(
+                    self.shapes
                         .bodies()
                         .iter()
-                        .zip(&self.placed)
+                        .zip(&self.spheres)
                         .enumerate()
-                        .filter(|(k, (b, _))| b.active && !transparent.contains(&(sensor.kind, BodyId(*k))))
-                        .map(|(_, (b, s))| (b.frame, nearest_point(hit, s)))
-                        .min_by(|a, b| a.1.1.total_cmp(&b.1.1));
-                    if let Some((body_frame, (on_body, body_gap))) =
-                        nearest.filter(|(_, (_, g))| *g < gap - NEARER)
-                    {
-                        let normal = (on_body - hit).try_normalize().unwrap_or(-dir);
-                        self.body_row.resize(n, 0.0);
-                        config.rate_world(body_frame, on_body, normal, &mut self.body_row)?;
-                        let body_bound = -self.gain * (body_gap - beam.safety_distance) + approach;
-                        if self.speeds.max_rate_at(&self.body_row, yaw_sc) >= -body_bound {
-                            out.push(&self.body_row, body_bound, f64::INFINITY)?;
-                            body_row = true;
-                            stats.body_rows += 1;
-                            if body_gap - beam.safety_distance < stats.min_margin {
-                                stats.min_margin = body_gap - beam.safety_distance;
-                                stats.min_margin_beam = i;
+                        .filter(|(k, (b, (centre, radius)))| {
+                            b.active
+                                && !transparent.contains(&(sensor.kind, BodyId(*k)))
+                                && reach.distance_squared(*centre) <= (radius + margin).powi(2)
+                        })
+                        .map(|(k, (b, &(centre, radius)))| Candidate {
+                            body: k,
+                            frame: b.frame,
+                            centre,
+                            reach_squared: (radius + margin).powi(2),
+                        }),
+                );
+                for &(i, origin, dir) in &self.seen {
+                    let beam = &self.suite.beams[i];
+                    let d = self.readings.distances[i];
+                    let hit = origin + dir * d;
+                    let own = self.candidates.iter().any(|c| {
+                        if c.frame == beam.frame {
+                            return false;
+                        }
+                        let shape = &self.placed[c.body];
+                        if cone == 0.0 {
+                            (hit - c.centre).norm_squared() <= c.reach_squared
+                                && point_distance(hit, shape) <= margin
+                        } else {
+                            let sphere = self.spheres[c.body];
+                            // The sensor reports the nearest hit in its cone: the
+                            // reading is its own body if the body enters the cone
+                            // no farther than the reading. A body the sensor sits
+                            // in (a neighbour link's capsule overlapping its own)
+                            // it looks out through, as its rays do.
+                            point_distance(origin, shape) > 1e-9
+                                && cone_reaches(origin, dir, d, cone, margin, sphere, shape)
+                        }
+                    });
+                    if own {
+                        stats.self_hits += 1;
+                        continue;
+                    }
+                    // A reading is on a known object when the object alone is what
+                    // the sensor would read at that range (see `whole_cone`): a hit
+                    // near the object but in front of it is not on it.
+                    let known = self.known_here.iter().any(|&j| {
+                        let k = &self.known[j];
+                        let spread = if k.whole_cone { cone } else { 0.0 };
+                        cone_reading(origin, dir, spread, &k.shape, d + k.margin)
+                            .is_some_and(|t| t >= d - k.margin)
+                    });
+                    if known {
+                        stats.known_object += 1;
+                        continue;
+                    }
+                    // The row of the robot point the damper moves, and the
+                    // distance it keeps.
+                    // A row on a point fixed on the base is its base columns
+                    // alone (`base_row`); any other is the whole `self.row`.
+                    let b = config.base_columns().start;
+                    let aligned = aligned_housing.and_then(|(centre, half)| {
+                        let (gap, row) =
+                            aligned_box_row(base_from_world.transform_point(hit) - centre, centre, half)?;
+                        Some((gap + beam.outline, row))
+                    });
+                    let (gap, base_row) = match aligned {
+                        Some((gap, row)) => (gap, Some(row)),
+                        None => {
+                            self.row.clear();
+                            self.row.resize(n, 0.0);
+                            let (frame, point, normal, gap) = match housing {
+                                // A sensor looking out from inside a body (a lidar in the
+                                // chassis): the body's point nearest to the sensed point,
+                                // which keeps a turning chassis's corners off an obstacle
+                                // seen at a grazing angle; the gap is measured from the body.
+                                Some(h) => {
+                                    let (on_body, gap) = match &housing_box {
+                                        Some((b, box_from_world)) => {
+                                            nearest_on_box_from(hit, b, box_from_world)
+                                        }
+                                        None => nearest_point(hit, &self.placed[h.0]),
+                                    };
+                                    // Outside the body the gap is the length of the way back.
+                                    let normal = if gap > 1e-9 {
+                                        (on_body - hit) * (1.0 / gap)
+                                    } else {
+                                        (on_body - hit).try_normalize().unwrap_or(-dir)
+                                    };
+                                    (self.shapes.body(h).frame, on_body, normal, gap + beam.outline)
+                                }
+                                // A sensor on a link's surface: the sensor itself, along its
+                                // beam (eq. 8).
+                                None => (beam.frame, origin + dir * beam.outline, -dir, d),
+                            };
+                            if config.arm_columns(frame).is_empty() {
+                                // A point fixed on the base (a lidar's chassis point): only
+                                // the base columns, in closed form — x, y translate it, yaw
+                                // turns it about the base's vertical axis.
+                                let lever = point - config.world_from_base().translation;
+                                let world = [normal.x, normal.y, normal.dot(Vec3::Z.cross(lever))];
+                                (gap, Some(BaseRow::from_world(world, yaw_sc, 0.0).a))
+                            } else {
+                                config.rate_world(frame, point, normal, &mut self.row)?;
+                                (gap, None)
+                            }
+                        }
+                    };
+                    let (gap, approach) = match &tracking {
+                        Some(p) => {
+                            let own = velocity.map_or(0.0, |v| match &base_row {
+                                Some(a) => {
+                                    let a = BaseRow { a: *a, bound: 0.0 }.world(yaw_sc);
+                                    a[0] * v[b] + a[1] * v[b + 1] + a[2] * v[b + 2]
+                                }
+                                None => self.row.iter().zip(v).map(|(a, b)| a * b).sum(),
+                            });
+                            let stamp = self.now - self.readings.age[i];
+                            let sector = self.sector_of[i];
+                            let (first, len) = self.sector_span[sector];
+                            tracks[sector].offer(gap, own, stamp, i - first, len);
+                            let approach = tracks[sector].approach(p);
+                            let smoothed =
+                                self.smoothed[i].filter(p, gap, own - approach, sensor.noise_sigma, stamp);
+                            (smoothed, approach)
+                        }
+                        None => (gap, 0.0),
+                    };
+                    let bound = -self.gain * (gap - beam.safety_distance) + approach;
+                    let mut body_row = false;
+                    if self.body_rows && housing.is_none() {
+                        // The sensed point is an obstacle point: keep the robot's
+                        // body nearest to it off it too, when that is not the
+                        // sensor (a person beside a wrist seen by a forearm sensor
+                        // touches the wrist long before the sensor).
+                        let nearest = self
+                            .shapes
+                            .bodies()
+                            .iter()
+                            .zip(&self.placed)
+                            .enumerate()
+                            .filter(|(k, (b, _))| {
+                                b.active && !transparent.contains(&(sensor.kind, BodyId(*k)))
+                            })
+                            .map(|(_, (b, s))| (b.frame, nearest_point(hit, s)))
+                            .min_by(|a, b| a.1.1.total_cmp(&b.1.1));
+                        if let Some((body_frame, (on_body, body_gap))) =
+                            nearest.filter(|(_, (_, g))| *g < gap - NEARER)
+                        {
+                            let normal = (on_body - hit).try_normalize().unwrap_or(-dir);
+                            self.body_row.resize(n, 0.0);
+                            config.rate_world(body_frame, on_body, normal, &mut self.body_row)?;
+                            let body_bound = -self.gain * (body_gap - beam.safety_distance) + approach;
+                            if self.speeds.max_rate_at(&self.body_row, yaw_sc) >= -body_bound {
+                                out.push(&self.body_row, body_bound, f64::INFINITY)?;
+                                body_row = true;
+                                stats.body_rows += 1;
+                                if body_gap - beam.safety_distance < stats.min_margin {
+                                    stats.min_margin = body_gap - beam.safety_distance;
+                                    stats.min_margin_beam = i;
+                                }
                             }
                         }
                     }
-                }
-                let max_rate = match &base_row {
-                    Some(a) => self.speeds.max_rate_of_base(*a, yaw_sc).unwrap_or_else(|| {
-                        // Base joints limited one by one.
-                        a.iter()
-                            .zip(&self.speeds.speeds[b..b + 3])
-                            .map(|(a, v)| a.abs() * v)
-                            .sum()
-                    }),
-                    None => self.speeds.max_rate_at(&self.row, yaw_sc),
-                };
-                if max_rate < -bound {
-                    if body_row {
-                        stats.rows += 1;
-                    } else {
-                        stats.cannot_bind += 1;
+                    let max_rate = match &base_row {
+                        Some(a) => self.speeds.max_rate_of_base(*a, (0.0, 1.0)).unwrap_or_else(|| {
+                            // Base joints limited one by one, along the world's axes.
+                            let a = BaseRow { a: *a, bound: 0.0 }.world(yaw_sc);
+                            a.iter()
+                                .zip(&self.speeds.speeds[b..b + 3])
+                                .map(|(a, v)| a.abs() * v)
+                                .sum()
+                        }),
+                        None => self.speeds.max_rate_at(&self.row, yaw_sc),
+                    };
+                    if max_rate < -bound {
+                        if body_row {
+                            stats.rows += 1;
+                        } else {
+                            stats.cannot_bind += 1;
+                        }
+                        continue;
                     }
-                    continue;
+                    match base_row {
+                        Some(a) => self.base_rows.push(BaseRow { a, bound }),
+                        None => out.push(&self.row, bound, f64::INFINITY)?,
+                    }
+                    stats.rows += 1;
+                    stats.max_approach = stats.max_approach.max(approach);
+                    if gap - beam.safety_distance < stats.min_margin {
+                        stats.min_margin = gap - beam.safety_distance;
+                        stats.min_margin_beam = i;
+                    }
                 }
-                match base_row {
-                    Some(a) => self.base_rows.push(BaseRow { a, bound }),
-                    None => out.push(&self.row, bound, f64::INFINITY)?,
-                }
-                stats.rows += 1;
-                stats.max_approach = stats.max_approach.max(approach);
-                if gap - beam.safety_distance < stats.min_margin {
-                    stats.min_margin = gap - beam.safety_distance;
-                    stats.min_margin_beam = i;
-                }
+                stats.redundant += push_base_rows(
+                    &self.base_rows,
+                    &mut self.base_marks,
+                    &self.speeds,
+                    config.base_columns().start,
+                    yaw_sc,
+                    out,
+                );
             }
-            stats.redundant += push_base_rows(
-                &self.base_rows,
-                &self.speeds,
-                config.base_columns().start,
-                yaw_sc,
-                out,
-            );
+            if cacheable {
+                let cache = &mut self.caches[s];
+                cache.valid = true;
+                cache.generation = self.generation;
+                cache.distances.clear();
+                cache
+                    .distances
+                    .extend_from_slice(&self.readings.distances[sensor.beams.clone()]);
+                cache.reach = reach.in_frame(&base_from_world);
+                cache.rows.clone_from(&self.base_rows);
+                cache.marks.clone_from(&self.base_marks);
+                cache.stats = stats;
+            }
+            stats = outer.merged(&stats);
         }
         if let Some(p) = &tracking {
             for (track, (first, _)) in tracks.iter_mut().zip(&self.sector_span) {
@@ -639,11 +750,10 @@ fn unit(k: usize) -> Vec3 {
 
 /// For a point at `local` from the centre `centre` of a box fixed on the
 /// base with the base's axes and half extents `half` (all in the base's
-/// frame), outside the box: its distance to the box and the base columns
-/// (x, y, yaw, in `{w}`) of the row of the box's nearest point along the
-/// unit vector from the point to it, at base yaw `(sin, cos)`; `None`
-/// inside. The yaw column `n·(ẑ × p)` does not depend on the yaw.
-fn aligned_box_row(local: Vec3, centre: Vec3, half: Vec3, (s, c): (f64, f64)) -> Option<(f64, [f64; 3])> {
+/// frame), outside the box: its distance to the box and the row of the
+/// box's nearest point along the unit vector from the point to it, in the
+/// base's frame (see [`BaseRow`]); `None` inside.
+fn aligned_box_row(local: Vec3, centre: Vec3, half: Vec3) -> Option<(f64, [f64; 3])> {
     let clamped = Vec3::new(
         local.x.clamp(-half.x, half.x),
         local.y.clamp(-half.y, half.y),
@@ -658,20 +768,36 @@ fn aligned_box_row(local: Vec3, centre: Vec3, half: Vec3, (s, c): (f64, f64)) ->
     let on_box = centre + clamped;
     Some((
         gap,
-        [
-            c * normal.x - s * normal.y,
-            s * normal.x + c * normal.y,
-            on_box.x * normal.y - on_box.y * normal.x,
-        ],
+        [normal.x, normal.y, on_box.x * normal.y - on_box.y * normal.x],
     ))
 }
 
 /// A row `a·q̇_base ≥ bound` on a point fixed on the base: its base columns
-/// (x, y, yaw) only.
+/// only, in the base's own frame — `a = (n_u, n_w, n·(ẑ × p))` with `n` and
+/// `p` in base axes, for base velocities `(u, w, ψ̇)` along the base's axes.
+/// None of it moves with the base; [`BaseRow::world`] turns it to the
+/// columns (x, y, yaw) at base yaw `ψ`.
 #[derive(Clone, Copy, Debug)]
 struct BaseRow {
     a: [f64; 3],
     bound: f64,
+}
+
+impl BaseRow {
+    /// The row's x, y, yaw columns at base yaw `(sin ψ, cos ψ)`.
+    fn world(&self, (s, c): (f64, f64)) -> [f64; 3] {
+        let [u, w, yaw] = self.a;
+        [c * u - s * w, s * u + c * w, yaw]
+    }
+
+    /// The base-axes entries of the world columns `a` at base yaw `(sin ψ,
+    /// cos ψ)`.
+    fn from_world(a: [f64; 3], (s, c): (f64, f64), bound: f64) -> Self {
+        BaseRow {
+            a: [c * a[0] + s * a[1], -s * a[0] + c * a[1], a[2]],
+            bound,
+        }
+    }
 }
 
 /// Pushes one sensor's rows on a point fixed on the base, in beam order,
@@ -682,6 +808,7 @@ struct BaseRow {
 /// unmarked rows.
 fn push_base_rows(
     rows: &[BaseRow],
+    marks: &mut Vec<bool>,
     speeds: &VelocityBox,
     base: usize,
     sc: (f64, f64),
@@ -689,16 +816,15 @@ fn push_base_rows(
 ) -> usize {
     let mut kept: Option<usize> = None;
     let mut marked = 0;
+    marks.clear();
     for (i, row) in rows.iter().enumerate() {
         let redundant = match (kept, rows.get(i + 1)) {
-            (Some(j), Some(next)) => implied(row, &rows[j], next, speeds, sc),
+            (Some(j), Some(next)) => implied(row, &rows[j], next, speeds),
             _ => false,
         };
-        out.push_with(row.bound, f64::INFINITY, |a| {
-            a[base..base + 3].copy_from_slice(&row.a)
-        });
+        marks.push(redundant);
+        push_base_row(row, redundant, base, sc, out);
         if redundant {
-            out.mark_redundant(out.len() - 1);
             marked += 1;
         } else {
             kept = Some(i);
@@ -720,7 +846,7 @@ fn push_base_rows(
 /// base exactly).
 /// Rounding is allowed 1e-12 relative to the bound, below the solvers'
 /// tolerances.
-fn implied(row: &BaseRow, p: &BaseRow, q: &BaseRow, speeds: &VelocityBox, sc: (f64, f64)) -> bool {
+fn implied(row: &BaseRow, p: &BaseRow, q: &BaseRow, speeds: &VelocityBox) -> bool {
     let dot = |u: &[f64; 3], v: &[f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
     // In the basis {a_p, u = a_q − a_p}, which stays well conditioned when
     // the two rows are nearly alike: a ≈ α a_p + β u, so λ = α − β, μ = β.
@@ -739,8 +865,18 @@ fn implied(row: &BaseRow, p: &BaseRow, q: &BaseRow, speeds: &VelocityBox, sc: (f
     let r = [0, 1, 2].map(|k| row.a[k] - alpha * p.a[k] - beta * u[k]);
     let bound = alpha * p.bound + beta * (q.bound - p.bound);
     speeds
-        .max_rate_of_base(r, sc)
+        .max_rate_of_base(r, (0.0, 1.0))
         .is_some_and(|rate| bound - rate >= row.bound - 1e-12 * (1.0 + row.bound.abs()))
+}
+
+/// Pushes `row` at base yaw `sc`, marked redundant if `redundant`.
+fn push_base_row(row: &BaseRow, redundant: bool, base: usize, sc: (f64, f64), out: &mut Rows) {
+    out.push_with(row.bound, f64::INFINITY, |a| {
+        a[base..base + 3].copy_from_slice(&row.world(sc))
+    });
+    if redundant {
+        out.mark_redundant(out.len() - 1);
+    }
 }
 
 /// A body a sensor's readings may be self-measurements of.
@@ -755,11 +891,64 @@ struct Candidate {
     reach_squared: f64,
 }
 
+/// A sensor's rows as its last fresh fill made them, reused while they are
+/// what a fresh fill would make: the same generation of settings, the same
+/// readings, and no moving body near any point a reading can come from (the
+/// bodies fixed on the base do not move in the base's frame, where the rows
+/// are kept). A lidar scans every 25 ms and the controller runs every 8 ms,
+/// so two cycles in three see the scan of the cycle before.
+#[derive(Clone, Debug, Default)]
+struct SensorCache {
+    valid: bool,
+    generation: u64,
+    distances: Vec<f64>,
+    /// A box in the base's frame holding every point a reading can come
+    /// from.
+    reach: Aabb,
+    rows: Vec<BaseRow>,
+    marks: Vec<bool>,
+    /// The sensor's share of the statistics.
+    stats: ProximityStats,
+}
+
+impl ProximityStats {
+    /// These statistics and a sensor's share `more` (made with
+    /// `min_margin = +∞`) together.
+    fn merged(&self, more: &ProximityStats) -> ProximityStats {
+        let (min_margin, min_margin_beam) = if more.min_margin < self.min_margin {
+            (more.min_margin, more.min_margin_beam)
+        } else {
+            (self.min_margin, self.min_margin_beam)
+        };
+        ProximityStats {
+            readings: self.readings,
+            rows: self.rows + more.rows,
+            invalid: self.invalid + more.invalid,
+            nothing_seen: self.nothing_seen + more.nothing_seen,
+            self_hits: self.self_hits + more.self_hits,
+            known_object: self.known_object + more.known_object,
+            cannot_bind: self.cannot_bind + more.cannot_bind,
+            min_margin,
+            min_margin_beam,
+            body_rows: self.body_rows + more.body_rows,
+            max_approach: self.max_approach.max(more.max_approach),
+            redundant: self.redundant + more.redundant,
+            reused_sensors: self.reused_sensors + more.reused_sensors,
+        }
+    }
+}
+
 /// An axis-aligned box in `{w}`.
 #[derive(Clone, Copy, Debug)]
 struct Aabb {
     min: [f64; 3],
     max: [f64; 3],
+}
+
+impl Default for Aabb {
+    fn default() -> Self {
+        Aabb::EMPTY
+    }
 }
 
 impl Aabb {
@@ -782,6 +971,29 @@ impl Aabb {
             hi[1].max(p.y + radius),
             hi[2].max(p.z + radius),
         );
+    }
+
+    /// A box in another frame holding this one: its corners through
+    /// `to_from_this`.
+    fn in_frame(&self, to_from_this: &crate::spatial::Pose) -> Aabb {
+        let mut out = Aabb::EMPTY;
+        if self.min[0] > self.max[0] {
+            return out;
+        }
+        for k in 0..8 {
+            let pick = |axis: usize| {
+                if k >> axis & 1 == 0 {
+                    self.min[axis]
+                } else {
+                    self.max[axis]
+                }
+            };
+            out.add(
+                to_from_this.transform_point(Vec3::new(pick(0), pick(1), pick(2))),
+                0.0,
+            );
+        }
+        out
     }
 
     /// The squared distance from `p` to the box (0 inside).
