@@ -3,7 +3,9 @@
 //! and the solve — not the simulator. Two situations: the robot at the pick
 //! table with a person walking by 1 m off, and a cluttered one with a person
 //! 0.25 m in front of the base, between the arms. Each is timed with the
-//! active-set solver (`control_cycle/…`) and, side by side in the same run,
+//! active-set solver — with a new lidar scan every cycle
+//! (`control_cycle/…/new_scan`) and with the scan of the cycle before, whose
+//! rows are reused (`…/repeated_scan`) — and, side by side in the same run,
 //! with the reference Clarabel cascade (`control_cycle_clarabel_cascade/…`);
 //! the two answers' difference in q̇ is printed.
 
@@ -11,7 +13,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use taskstack::robots::yumi_ridgeback::{Controller, ControllerParams, home_q, home_tool_poses_in_body};
 use taskstack::scenarios::{PickPlaceScene, build_world};
-use taskstack::sensors::Readings;
+use taskstack::sensors::{Readings, SensorKind};
 use taskstack::sim::{Person, SensorNoise, SensorSim, Walk};
 use taskstack::stack::Method;
 
@@ -69,7 +71,32 @@ fn cycle(crit: &mut Criterion) {
             report.proximity
         );
         assert!(report.solution.complete, "{name}: {:?}", report.solution.levels);
-        group.bench_function(name, |b| {
+        // A new scan every cycle: two sets of readings, alternately, each
+        // lidar's nearest reading 1 µm apart (nothing can be reused).
+        let mut other = readings.clone();
+        for sensor in c.sensors().sensors.iter().filter(|s| s.kind == SensorKind::Lidar) {
+            if let Some(i) = sensor
+                .beams
+                .clone()
+                .min_by(|&a, &b| readings.distances[a].total_cmp(&readings.distances[b]))
+            {
+                other.distances[i] += 1e-6;
+            }
+        }
+        let scans = [readings.clone(), other];
+        let mut k = 0;
+        group.bench_function(format!("{name}/new_scan"), |b| {
+            b.iter(|| {
+                k += 1;
+                black_box(c.step(&q, &scans[k % 2]).expect("a cycle runs"))
+            })
+        });
+        // The scan of the cycle before (two cycles in three at 8 ms against
+        // the lidars' 25 ms): their rows are reused.
+        c.step(&q, &readings).expect("a cycle runs");
+        let report = c.step(&q, &readings).expect("a cycle runs");
+        eprintln!("{name}: {} sensors reused", report.proximity.reused_sensors);
+        group.bench_function(format!("{name}/repeated_scan"), |b| {
             b.iter(|| black_box(c.step(&q, &readings).expect("a cycle runs")))
         });
     }
