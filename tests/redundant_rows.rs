@@ -4,46 +4,31 @@
 //! level's unmarked rows inside the velocity limits — checked with Clarabel
 //! as an independent linear-programming solver.
 
+mod common;
+
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
-use taskstack::constraints::{JointLimits, ProximityConstraint, VelocityBox};
+use common::Rng;
+use taskstack::constraints::{JointLimits, ProximityConstraint, RobotShapes, VelocityBox};
+use taskstack::kinematics::WholeBody;
 use taskstack::robots::yumi_ridgeback::{
     self, BASE_VELOCITY_LIMITS, home_q, robot_shapes, sensor_suite, soft_limits,
 };
-use taskstack::sensors::Readings;
+use taskstack::sensors::{Readings, SensorSuite};
 use taskstack::stack::{Constraint, Method, Rows, SolveOptions, Stack};
-
-/// SplitMix64, seeded.
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
-    }
-    fn vector(&mut self, n: usize) -> Vec<f64> {
-        (0..n).map(|_| self.range(-1.0, 1.0)).collect()
-    }
-}
 
 /// A stack over `n` variables: a speed box `|q̇ⱼ| ≤ Vⱼ`; an inequality level
 /// of random rows `a·q̇ ≥ b` and of rows implied by two of them inside the
 /// box, marked redundant when `mark`; then equality tasks pulling q̇ out of
 /// the inequalities. `infeasible` makes two of the unmarked rows conflict.
 fn stack(seed: u64, mark: bool, infeasible: bool) -> Stack<()> {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let n = if seed.is_multiple_of(3) {
         17
     } else {
         3 + (seed % 5) as usize
     };
-    let speeds: Vec<f64> = (0..n).map(|_| rng.range(0.5, 2.0)).collect();
+    let speeds: Vec<f64> = (0..n).map(|_| rng.uniform(0.5, 2.0)).collect();
     let mut stack = Stack::new(n).unwrap();
     let mut limits = Rows::new(n);
     for (j, v) in speeds.iter().enumerate() {
@@ -56,14 +41,14 @@ fn stack(seed: u64, mark: bool, infeasible: bool) -> Stack<()> {
     let kept = 3 + (seed % 4) as usize;
     let mut base: Vec<(Vec<f64>, f64)> = Vec::new();
     for _ in 0..kept {
-        let a = rng.vector(n);
-        let b = rng.range(-0.6, 0.3);
+        let a = rng.vector(n, 1.0);
+        let b = rng.uniform(-0.6, 0.3);
         rows.push(&a, b, f64::INFINITY).unwrap();
         base.push((a, b));
     }
     if infeasible {
         // a·q̇ ≥ 0.5 and −a·q̇ ≥ 0.5 cannot both hold.
-        let a = rng.vector(n);
+        let a = rng.vector(n, 1.0);
         let minus: Vec<f64> = a.iter().map(|v| -v).collect();
         rows.push(&a, 0.5, f64::INFINITY).unwrap();
         rows.push(&minus, 0.5, f64::INFINITY).unwrap();
@@ -71,17 +56,15 @@ fn stack(seed: u64, mark: bool, infeasible: bool) -> Stack<()> {
         base.push((minus, 0.5));
     }
     for _ in 0..2 * kept {
-        let (p, q) = (
-            rng.uniform() as usize % base.len(),
-            rng.uniform() as usize % base.len(),
-        );
-        let (l, m) = (rng.range(0.0, 1.0), rng.range(0.0, 1.0));
-        let e: Vec<f64> = rng.vector(n).into_iter().map(|v| 0.05 * v).collect();
+        let mut pick = || ((rng.uniform(0.0, 1.0) * base.len() as f64) as usize).min(base.len() - 1);
+        let (p, q) = (pick(), pick());
+        let (l, m) = (rng.uniform(0.0, 1.0), rng.uniform(0.0, 1.0));
+        let e: Vec<f64> = rng.vector(n, 1.0).into_iter().map(|v| 0.05 * v).collect();
         let a: Vec<f64> = (0..n)
             .map(|j| l * base[p].0[j] + m * base[q].0[j] + e[j])
             .collect();
         let rate: f64 = e.iter().zip(&speeds).map(|(e, v)| e.abs() * v).sum();
-        let b = l * base[p].1 + m * base[q].1 - rate - rng.range(0.0, 0.1);
+        let b = l * base[p].1 + m * base[q].1 - rate - rng.uniform(0.0, 0.1);
         rows.push(&a, b, f64::INFINITY).unwrap();
         if mark {
             rows.mark_redundant(rows.len() - 1);
@@ -92,8 +75,8 @@ fn stack(seed: u64, mark: bool, infeasible: bool) -> Stack<()> {
 
     let mut tasks = Rows::new(n);
     for _ in 0..(n / 2).max(1) {
-        let a = rng.vector(n);
-        tasks.push_equality(&a, rng.range(-3.0, 3.0)).unwrap();
+        let a = rng.vector(n, 1.0);
+        tasks.push_equality(&a, rng.uniform(-3.0, 3.0)).unwrap();
     }
     let level = stack.add_level("tasks");
     stack.add_rows(level, "tasks", tasks).unwrap();
@@ -182,7 +165,7 @@ fn lp_min(a: [f64; 3], kept: &[([f64; 3], f64)], limits: [f64; 3], yaw: f64) -> 
 
 /// The front lidar's readings of a wall `wall` ahead of it and a person (a
 /// circle of radius 0.2 m at `person`, in the lidar's frame).
-fn front_scan(suite: &taskstack::sensors::SensorSuite, wall: f64, person: [f64; 2]) -> Readings {
+fn front_scan(suite: &SensorSuite, wall: f64, person: [f64; 2]) -> Readings {
     let mut readings = Readings::empty(suite.beam_count());
     let lidar = &suite.sensors[suite.sensor("lidar_front").unwrap()];
     for i in lidar.beams.clone() {
@@ -200,8 +183,8 @@ fn front_scan(suite: &taskstack::sensors::SensorSuite, wall: f64, person: [f64; 
     readings
 }
 
-#[test]
-fn every_lidar_row_marked_redundant_is_implied_by_the_unmarked_ones() {
+/// The YuMi's model, bodies, sensors and speed limits.
+fn yumi() -> (WholeBody, RobotShapes, SensorSuite, VelocityBox) {
     let model = yumi_ridgeback::whole_body().unwrap();
     let (shapes, _) = robot_shapes(&model).unwrap();
     let suite = sensor_suite(&model).unwrap();
@@ -209,16 +192,21 @@ fn every_lidar_row_marked_redundant_is_implied_by_the_unmarked_ones() {
         .unwrap()
         .with_planar_base(model.base(), BASE_VELOCITY_LIMITS)
         .unwrap();
-    let speeds: VelocityBox = limits.velocity_box();
-    let mut rng = Rng(11);
+    (model, shapes, suite, limits.velocity_box())
+}
+
+#[test]
+fn every_lidar_row_marked_redundant_is_implied_by_the_unmarked_ones() {
+    let (model, shapes, suite, speeds) = yumi();
+    let mut rng = Rng::new(11);
     let (mut marked, mut checked) = (0, 0);
     for case in 0..12 {
-        let yaw = rng.range(-3.0, 3.0);
+        let yaw = rng.uniform(-3.0, 3.0);
         let config = model.configure(&home_q(&model, [0.3, -0.2, yaw])).unwrap();
         let mut proximity =
             ProximityConstraint::new(suite.clone(), shapes.clone(), 2.0, speeds.clone()).unwrap();
-        let wall = rng.range(0.5, 1.2);
-        let person = [rng.range(0.3, 0.8), rng.range(-0.8, 0.8)];
+        let wall = rng.uniform(0.5, 1.2);
+        let person = [rng.uniform(0.3, 0.8), rng.uniform(-0.8, 0.8)];
         proximity.set_readings(&front_scan(&suite, wall, person)).unwrap();
         let mut rows = Rows::new(model.dof());
         proximity.fill(&config, &mut rows).unwrap();
@@ -266,14 +254,7 @@ fn every_lidar_row_marked_redundant_is_implied_by_the_unmarked_ones() {
 
 #[test]
 fn rows_reused_while_a_scan_repeats_are_those_a_fresh_fill_makes() {
-    let model = yumi_ridgeback::whole_body().unwrap();
-    let (shapes, _) = robot_shapes(&model).unwrap();
-    let suite = sensor_suite(&model).unwrap();
-    let limits = JointLimits::new(soft_limits(&model), 0.5)
-        .unwrap()
-        .with_planar_base(model.base(), BASE_VELOCITY_LIMITS)
-        .unwrap();
-    let speeds = limits.velocity_box();
+    let (model, shapes, suite, speeds) = yumi();
     let new_constraint = || {
         let mut p = ProximityConstraint::new(suite.clone(), shapes.clone(), 2.0, speeds.clone()).unwrap();
         // As in the controller: the lidars look out through the chassis.
@@ -282,7 +263,7 @@ fn rows_reused_while_a_scan_repeats_are_those_a_fresh_fill_makes() {
         p
     };
     let mut kept = new_constraint();
-    let mut rng = Rng(12);
+    let mut rng = Rng::new(12);
     let readings = front_scan(&suite, 0.8, [0.5, 0.4]);
     let (mut reused, mut fills) = (0, 0);
     let home = home_q(&model, [0.0; 3]);
@@ -296,7 +277,7 @@ fn rows_reused_while_a_scan_repeats_are_those_a_fresh_fill_makes() {
         q[base.start + 2] = 0.03 * step as f64;
         if step % 10 == 9 {
             for j in model.right_arm() {
-                q[j] += rng.range(-1.5, 1.5);
+                q[j] += rng.uniform(-1.5, 1.5);
             }
         }
         let config = model.configure(&q).unwrap();
