@@ -574,7 +574,6 @@ impl Constraint<Configuration> for ProximityConstraint {
                     // distance it keeps.
                     // A row on a point fixed on the base is its base columns
                     // alone (`base_row`); any other is the whole `self.row`.
-                    let b = config.base_columns().start;
                     let aligned = aligned_housing.and_then(|(centre, half)| {
                         let (gap, row) =
                             aligned_box_row(base_from_world.transform_point(hit) - centre, centre, half)?;
@@ -626,7 +625,7 @@ impl Constraint<Configuration> for ProximityConstraint {
                         Some(p) => {
                             let own = velocity.map_or(0.0, |v| match &base_row {
                                 Some(a) => {
-                                    let a = BaseRow { a: *a, bound: 0.0 }.world(yaw_sc);
+                                    let a = base_to_world(*a, yaw_sc);
                                     a[0] * v[b] + a[1] * v[b + 1] + a[2] * v[b + 2]
                                 }
                                 None => self.row.iter().zip(v).map(|(a, b)| a * b).sum(),
@@ -681,7 +680,7 @@ impl Constraint<Configuration> for ProximityConstraint {
                     let max_rate = match &base_row {
                         Some(a) => self.speeds.max_rate_of_base(*a, (0.0, 1.0)).unwrap_or_else(|| {
                             // Base joints limited one by one, along the world's axes.
-                            let a = BaseRow { a: *a, bound: 0.0 }.world(yaw_sc);
+                            let a = base_to_world(*a, yaw_sc);
                             a.iter()
                                 .zip(&self.speeds.speeds[b..b + 3])
                                 .map(|(a, v)| a.abs() * v)
@@ -783,11 +782,16 @@ struct BaseRow {
     bound: f64,
 }
 
+/// The x, y, yaw columns of base-axes entries `(u, w, ψ)` at base yaw
+/// `(sin ψ, cos ψ)`.
+fn base_to_world([u, w, yaw]: [f64; 3], (s, c): (f64, f64)) -> [f64; 3] {
+    [c * u - s * w, s * u + c * w, yaw]
+}
+
 impl BaseRow {
     /// The row's x, y, yaw columns at base yaw `(sin ψ, cos ψ)`.
-    fn world(&self, (s, c): (f64, f64)) -> [f64; 3] {
-        let [u, w, yaw] = self.a;
-        [c * u - s * w, s * u + c * w, yaw]
+    fn world(&self, sc: (f64, f64)) -> [f64; 3] {
+        base_to_world(self.a, sc)
     }
 
     /// The base-axes entries of the world columns `a` at base yaw `(sin ψ,

@@ -426,6 +426,10 @@ impl Configuration {
     fn check(&self, frame: FrameId, point: Vec3, out: &Jacobian) -> Result<()> {
         check_out(out, self.q.len())?;
         check_point(point)?;
+        self.check_frame(frame)
+    }
+
+    fn check_frame(&self, frame: FrameId) -> Result<()> {
         if frame.0 >= self.base_from.len() {
             return Err(Error::InvalidParameter {
                 name: "frame".into(),
@@ -475,13 +479,18 @@ impl Configuration {
         row: &mut [f64],
     ) -> Result<()> {
         self.check_row(frame, row)?;
+        self.add_rate_base_checked(frame, p_base, normal, scale, row);
+        Ok(())
+    }
+
+    /// [`Configuration::add_rate_base`] once `frame` and `row` are checked.
+    fn add_rate_base_checked(&self, frame: FrameId, p_base: Vec3, normal: Vec3, scale: f64, row: &mut [f64]) {
         let (start, n) = self.columns[frame.0];
         for j in start..start + n {
             let a = &self.axes[j];
             let (v, _) = joint_column(a.kind, a.axis, a.origin, p_base);
             row[j] += scale * normal.dot(v);
         }
-        Ok(())
     }
 
     /// Sets `row` (length dof) to `nᵀ J(p)`, with `J(p)` the linear part of
@@ -499,7 +508,7 @@ impl Configuration {
             base_from_world.transform_point(p_world),
             base_from_world.transform_vector(normal),
         );
-        self.add_rate_base(frame, p, n_base, 1.0, row)?;
+        self.add_rate_base_checked(frame, p, n_base, 1.0, row);
         let cols = PlanarBase::columns(self.world_from_base.translation, p_world);
         for (j, (v, _)) in self.base_cols.clone().zip(cols) {
             row[j] = normal.dot(v);
@@ -515,17 +524,7 @@ impl Configuration {
                 got: row.len(),
             });
         }
-        if frame.0 >= self.base_from.len() {
-            return Err(Error::InvalidParameter {
-                name: "frame".into(),
-                reason: format!(
-                    "frame id {} out of range ({} frames)",
-                    frame.0,
-                    self.base_from.len()
-                ),
-            });
-        }
-        Ok(())
+        self.check_frame(frame)
     }
 
     /// Fills `out` (6 × dof) with the geometric Jacobian of the point
