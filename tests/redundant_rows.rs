@@ -121,6 +121,32 @@ fn marks_change_nothing_whether_or_not_the_level_can_be_met() {
     assert!(met > 150 && unmet > 50, "met {met}, not met {unmet}");
 }
 
+/// The slack the active set reports for each level (it skips the products
+/// of rows it can prove hold) is each level's violation norm evaluated
+/// directly at the answer, every row counted.
+#[test]
+fn reported_slack_is_the_violation_of_every_row_at_the_answer() {
+    let mut nonzero = 0;
+    for seed in 0..400u64 {
+        let infeasible = seed.is_multiple_of(4);
+        let mut s = stack(seed, true, infeasible);
+        let solution = s.solve(&(), &SolveOptions::default()).unwrap();
+        for ((name, rows), level) in s.assembled().zip(&solution.levels) {
+            let want = rows.violation_norm(&solution.qdot);
+            let tol = 1e-12 * (1.0 + want);
+            assert!(
+                (level.slack_norm - want).abs() <= tol,
+                "seed {seed}, level `{name}`: reported {} vs {want}",
+                level.slack_norm
+            );
+            if want > 1e-6 {
+                nonzero += 1;
+            }
+        }
+    }
+    assert!(nonzero > 100, "{nonzero} levels with slack");
+}
+
 /// `min a·v` over the base velocities `v = (ẋ, ẏ, ψ̇)` that keep every
 /// `kept` row `a_k·v ≥ b_k` inside the base's limits at yaw `yaw` (in the
 /// base's own axes), by Clarabel; `None` if that set is empty.

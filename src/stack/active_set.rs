@@ -83,11 +83,13 @@ struct Active {
     upper: bool,
 }
 
-/// The earlier levels' rows kept as hard inequalities.
+/// The earlier levels' rows kept as hard inequalities. Their coefficients
+/// stay in the levels' own storage: a hard row is named by its level and
+/// its index there.
 #[derive(Default)]
 struct HardRows {
-    n: usize,
-    a: Vec<f64>,
+    /// `(level, row)` of each hard row.
+    source: Vec<(u32, u32)>,
     lo: Vec<f64>,
     hi: Vec<f64>,
     norm: Vec<f64>,
@@ -102,9 +104,8 @@ struct HardRows {
 }
 
 impl HardRows {
-    fn clear(&mut self, n: usize) {
-        self.n = n;
-        self.a.clear();
+    fn clear(&mut self) {
+        self.source.clear();
         self.lo.clear();
         self.hi.clear();
         self.norm.clear();
@@ -116,18 +117,29 @@ impl HardRows {
     fn len(&self) -> usize {
         self.lo.len()
     }
-    fn row(&self, j: usize) -> &[f64] {
-        &self.a[j * self.n..(j + 1) * self.n]
+    /// The coefficients of row `j`.
+    fn row<'a>(&self, levels: &[LevelInput<'a>], j: usize) -> &'a [f64] {
+        let (level, row) = self.source[j];
+        levels[level as usize].rows.row(row as usize).a
     }
     /// `a·x` and `a·d` of row `j`, over its non-zero span.
-    fn dots(&self, j: usize, x: &[f64], d: &[f64]) -> (f64, f64) {
+    fn dots(&self, levels: &[LevelInput<'_>], j: usize, x: &[f64], d: &[f64]) -> (f64, f64) {
         let (s, e) = (self.span[j].0 as usize, self.span[j].1 as usize);
-        let a = &self.row(j)[s..e];
+        let a = &self.row(levels, j)[s..e];
         (dot(a, &x[s..e]), dot(a, &d[s..e]))
     }
     #[allow(clippy::too_many_arguments)]
-    fn push(&mut self, a: &[f64], span: Range<usize>, lo: f64, hi: f64, alpha: f64, norm: f64, moved: f64) {
-        self.a.extend_from_slice(a);
+    fn push(
+        &mut self,
+        source: (usize, usize),
+        span: Range<usize>,
+        lo: f64,
+        hi: f64,
+        alpha: f64,
+        norm: f64,
+        moved: f64,
+    ) {
+        self.source.push((source.0 as u32, source.1 as u32));
         self.span.push((span.start as u32, span.end as u32));
         self.lo.push(lo);
         self.hi.push(hi);
@@ -209,7 +221,7 @@ impl Workspace {
         self.z.clear();
         self.p = n;
         self.z_identity = true;
-        self.hard.clear(n);
+        self.hard.clear();
         self.work.clear();
         self.work_proj.clear();
         self.factored = 0;
@@ -297,7 +309,13 @@ impl Workspace {
 
     /// Solves one level (its rows are soft, everything earlier is fixed),
     /// without the rows marked redundant unless `with_redundant`.
-    fn solve_level(&mut self, rows: &Rows, with_redundant: bool, deadline: Option<Instant>) -> LevelEnd {
+    fn solve_level(
+        &mut self,
+        rows: &Rows,
+        earlier: &[LevelInput<'_>],
+        with_redundant: bool,
+        deadline: Option<Instant>,
+    ) -> LevelEnd {
         let n = self.n;
         self.soft.clear();
         self.soft_alpha.clear();
@@ -541,7 +559,7 @@ impl Workspace {
                 if self.hard.margin[j] > reach * self.hard.norm[j] {
                     continue;
                 }
-                let (alpha, beta) = self.hard.dots(j, &self.x, &self.dx);
+                let (alpha, beta) = self.hard.dots(earlier, j, &self.x, &self.dx);
                 let (lo, hi, a_norm) = (self.hard.lo[j], self.hard.hi[j], self.hard.norm[j]);
                 self.hard.margin[j] = (alpha - lo).min(hi - alpha).max(0.0);
                 self.hard.moved_at[j] = self.moved;
@@ -573,7 +591,7 @@ impl Workspace {
             self.moved += t * dnorm;
             if blocked {
                 let b = block.expect("a finite blocking step has a blocking row");
-                self.add_to_working_set(b);
+                self.add_to_working_set(earlier, b);
             } else if crossed == 0 {
                 // A full Newton step on an unchanged piece: stationary.
                 match self.check_multipliers(rows) {
@@ -611,11 +629,11 @@ impl Workspace {
         self.factored = h;
     }
 
-    fn add_to_working_set(&mut self, b: Active) {
+    fn add_to_working_set(&mut self, earlier: &[LevelInput<'_>], b: Active) {
         let p = self.p;
         let start = self.work_proj.len();
         self.work_proj.resize(start + p, 0.0);
-        let a = &self.hard.a[b.row * self.n..(b.row + 1) * self.n];
+        let a = self.hard.row(earlier, b.row);
         Self::project(
             &self.z,
             self.n,
@@ -703,8 +721,10 @@ impl Workspace {
     /// level left q̇ where it started, so the row values from its start hold.
     /// Without `with_redundant`, the rows marked redundant are left out: the
     /// others all hold, so they do too.
-    fn fix_level(&mut self, rows: &Rows, unmoved: bool, with_redundant: bool) {
+    /// `levels[level]` is the level; the earlier ones are already fixed.
+    fn fix_level(&mut self, levels: &[LevelInput<'_>], level: usize, unmoved: bool, with_redundant: bool) {
         let n = self.n;
+        let rows = levels[level].rows;
         let pinned_before = self.n_pinned;
         for (i, row) in rows.iter().enumerate() {
             if (row.lo == f64::NEG_INFINITY && row.hi == f64::INFINITY)
@@ -731,7 +751,7 @@ impl Workspace {
                 self.add_pin(row.a, a_norm);
             } else {
                 self.hard.push(
-                    row.a,
+                    (level, i),
                     first..last,
                     row.lo.min(r),
                     row.hi.max(r),
@@ -779,7 +799,7 @@ impl Workspace {
             let p = self.p;
             let start = self.work_proj.len();
             self.work_proj.resize(start + p, 0.0);
-            let a = &self.hard.a[b.row * n..(b.row + 1) * n];
+            let a = self.hard.row(levels, b.row);
             Self::project(&self.z, n, p, false, a, &mut self.work_proj[start..start + p]);
             // Gram–Schmidt against the kept rows' directions.
             self.gs[..p].copy_from_slice(&self.work_proj[start..start + p]);
@@ -829,6 +849,60 @@ impl Workspace {
     }
 }
 
+impl Workspace {
+    /// Each level's [`LevelReport::slack_norm`] at the answer: the norm of
+    /// its rows' violations. A hard row whose distance to its bounds, less
+    /// the path q̇ has moved since it was last evaluated, is still positive
+    /// holds without a product. Rows marked redundant hold by their
+    /// contract (see [`Rows`]) when the top level and the level's other
+    /// rows all hold; otherwise they are evaluated too.
+    fn slack_norms(&self, levels: &[LevelInput<'_>], reports: &mut [LevelReport]) {
+        let x = &self.x;
+        let hard = &self.hard;
+        let mut next = 0;
+        let mut top_met = true;
+        for (l, (level, report)) in levels.iter().zip(reports.iter_mut()).enumerate() {
+            let rows = level.rows;
+            let (lower, upper) = (rows.lower(), rows.upper());
+            let mut sum = 0.0;
+            let mut deferred = false;
+            for i in 0..rows.len() {
+                let (lo, hi) = (lower[i], upper[i]);
+                if next < hard.len() && hard.source[next] == (l as u32, i as u32) {
+                    let j = next;
+                    next += 1;
+                    let holds = hard.lo[j] == lo
+                        && hard.hi[j] == hi
+                        && hard.margin[j] > (self.moved - hard.moved_at[j]) * hard.norm[j];
+                    if holds {
+                        continue;
+                    }
+                } else if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
+                    continue;
+                } else if rows.is_redundant(i) {
+                    deferred = true;
+                    continue;
+                }
+                let v = violation(dot(rows.row(i).a, x), lo, hi);
+                sum += v * v;
+            }
+            if deferred && (l == 0 || sum > 0.0 || !top_met) {
+                for i in (0..rows.len()).filter(|&i| rows.is_redundant(i)) {
+                    let is_hard = hard.source.binary_search(&(l as u32, i as u32)).is_ok();
+                    if !is_hard {
+                        let v = violation(dot(rows.row(i).a, x), lower[i], upper[i]);
+                        sum += v * v;
+                    }
+                }
+            }
+            if l == 0 {
+                top_met = sum == 0.0;
+            }
+            report.slack_norm = sum.sqrt();
+        }
+    }
+}
+
 /// The QR factorisation of the working rows' projections (as the columns of
 /// a `p × h` matrix; callers pass `h` to each use).
 fn working_qr<'a>(cwt: &'a [f64], tau: &'a [f64], p: usize) -> Qr<'a> {
@@ -849,7 +923,7 @@ pub(crate) fn solve_levels(
     let mut reports: Vec<LevelReport> = Vec::with_capacity(levels.len());
     let mut stopped = false;
     let mut any_solve = false;
-    for level in levels {
+    for (index, level) in levels.iter().enumerate() {
         let t0 = Instant::now();
         let mut report = LevelReport::not_reached(level.name, level.rows.len(), Method::ActiveSet);
         let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
@@ -859,9 +933,10 @@ pub(crate) fn solve_levels(
             continue;
         }
         ws.x_saved.clone_from(&ws.x);
-        let mut end = ws.solve_level(level.rows, false, opts.deadline);
+        let earlier = &levels[..index];
+        let mut end = ws.solve_level(level.rows, earlier, false, opts.deadline);
         let mut with_redundant = false;
-        let mut earlier = 0;
+        let mut before = 0;
         if let LevelEnd::Solved { iterations } = end
             && level.rows.redundant_count() > 0
             && ws.unmet(level.rows, iterations == 0)
@@ -869,16 +944,16 @@ pub(crate) fn solve_levels(
             // The level cannot be met: its redundant rows count too. The
             // solve goes on from where it stopped.
             with_redundant = true;
-            earlier = iterations;
-            end = ws.solve_level(level.rows, true, opts.deadline);
+            before = iterations;
+            end = ws.solve_level(level.rows, earlier, true, opts.deadline);
         }
         match end {
             LevelEnd::Solved { iterations } => {
                 report.status = LevelStatus::Solved;
-                report.iterations = earlier + iterations;
-                any_solve |= earlier + iterations > 0;
+                report.iterations = before + iterations;
+                any_solve |= before + iterations > 0;
                 if ws.p > 0 {
-                    ws.fix_level(level.rows, earlier + iterations == 0, with_redundant);
+                    ws.fix_level(levels, index, before + iterations == 0, with_redundant);
                 }
             }
             LevelEnd::Deadline => {
@@ -898,7 +973,7 @@ pub(crate) fn solve_levels(
         } else {
             ws.x_saved.clone_from(&ws.x);
             let final_rows = std::mem::take(&mut ws.final_rows);
-            let end = ws.solve_level(&final_rows, true, opts.deadline);
+            let end = ws.solve_level(&final_rows, levels, true, opts.deadline);
             ws.final_rows = final_rows;
             match end {
                 LevelEnd::Solved { .. } => {}
@@ -913,9 +988,7 @@ pub(crate) fn solve_levels(
     if ws.x.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    for (report, level) in reports.iter_mut().zip(levels) {
-        report.slack_norm = level.rows.violation_norm(&ws.x);
-    }
+    ws.slack_norms(levels, &mut reports);
     Some(Solution {
         qdot: ws.x.clone(),
         levels: reports,

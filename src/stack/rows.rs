@@ -211,11 +211,16 @@ impl Rows {
 
     /// `‖v(x)‖₂`, the norm of the rows' violations at `x`.
     pub fn violation_norm(&self, x: &[f64]) -> f64 {
-        self.iter()
-            .filter(|r| r.lo > f64::NEG_INFINITY || r.hi < f64::INFINITY)
-            .map(|r| violation(super::dense::dot(r.a, x), r.lo, r.hi).powi(2))
-            .fold(0.0, |a, b| a + b)
-            .sqrt()
+        let mut sum = 0.0;
+        for (i, (&lo, &hi)) in self.lo.iter().zip(&self.hi).enumerate() {
+            if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
+                continue;
+            }
+            let a = &self.a[i * self.n..(i + 1) * self.n];
+            let v = violation(super::dense::dot(a, x), lo, hi);
+            sum += v * v;
+        }
+        sum.sqrt()
     }
 
     /// Checks every row: finite coefficients, `lo ≤ hi`, no NaN bound, and
