@@ -157,8 +157,12 @@ pub struct Workspace {
     n: usize,
     x: Vec<f64>,
     x_saved: Vec<f64>,
-    /// Orthonormal pinned directions, row-major `n_pinned × n`.
+    /// Householder QR of the pinned directions (unit rows, as the columns
+    /// of an `n × n_pinned` matrix, column-major), grown one reflector per
+    /// pin; its trailing `n − n_pinned` columns of `Q` span the free
+    /// directions.
     pinned: Vec<f64>,
+    tau_pinned: Vec<f64>,
     n_pinned: usize,
     /// Length of the path of q̇ in this solve (an upper bound), for the
     /// distance bounds of the hard rows.
@@ -217,6 +221,7 @@ impl Workspace {
         self.x.clear();
         self.x.resize(n, 0.0);
         self.pinned.clear();
+        self.tau_pinned.clear();
         self.n_pinned = 0;
         self.z.clear();
         self.p = n;
@@ -768,15 +773,10 @@ impl Workspace {
         let k = self.n_pinned;
         self.p = n - k;
         self.z_identity = false;
-        self.cwt.clear();
-        self.cwt.extend_from_slice(&self.pinned[..k * n]);
-        self.tau_c.resize(k.max(1), 0.0);
-        self.norms_c.resize(k.max(1), 0.0);
-        qr_in_place(&mut self.cwt, n, k, &mut self.tau_c, None, &mut self.norms_c, 0.0);
         let qp = Qr {
-            a: &self.cwt,
+            a: &self.pinned,
             m: n,
-            tau: &self.tau_c,
+            tau: &self.tau_pinned,
         };
         self.z.clear();
         self.z.resize(n * self.p, 0.0);
@@ -825,26 +825,28 @@ impl Workspace {
         }
     }
 
-    /// Adds `a` to the orthonormal pinned directions if it is independent
-    /// of them.
+    /// Adds the direction of `a` to the pinned ones if it is independent of
+    /// them: one more Householder reflector in their QR.
     fn add_pin(&mut self, a: &[f64], a_norm: f64) {
-        let n = self.n;
-        if self.n_pinned >= n {
+        let (n, k) = (self.n, self.n_pinned);
+        if k >= n {
             return;
         }
-        self.gs.clear();
-        self.gs.extend(a.iter().map(|v| v / a_norm));
-        for _ in 0..2 {
-            for e in self.pinned.chunks_exact(n) {
-                let d = dot(e, &self.gs);
-                self.gs.iter_mut().zip(e).for_each(|(g, e)| *g -= d * e);
-            }
+        self.pinned.truncate(k * n);
+        self.pinned.extend(a.iter().map(|v| v / a_norm));
+        let (done, col) = self.pinned.split_at_mut(k * n);
+        Qr {
+            a: done,
+            m: n,
+            tau: &self.tau_pinned,
         }
-        let rest = norm(&self.gs);
-        if rest > RANK_TOL {
-            self.gs.iter_mut().for_each(|v| *v /= rest);
-            self.pinned.extend_from_slice(&self.gs);
+        .apply_qt(col, k);
+        // The part of the unit vector outside the pinned directions.
+        if norm(&col[k..]) > RANK_TOL {
+            self.tau_pinned.push(householder(&mut col[k..]));
             self.n_pinned += 1;
+        } else {
+            self.pinned.truncate(k * n);
         }
     }
 }
