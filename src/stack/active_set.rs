@@ -28,7 +28,6 @@
 //! cascade — when a level does not converge within its iteration limit or a
 //! number turns non-finite.
 
-use std::ops::Range;
 use std::time::Instant;
 
 use super::cascade::LevelInput;
@@ -83,70 +82,42 @@ struct Active {
     upper: bool,
 }
 
-/// The earlier levels' rows kept as hard inequalities. Their coefficients
-/// stay in the levels' own storage: a hard row is named by its level and
-/// its index there.
-#[derive(Default)]
-struct HardRows {
-    /// `(level, row)` of each hard row.
-    source: Vec<(u32, u32)>,
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-    norm: Vec<f64>,
-    /// Each row's columns from its first to its last non-zero.
-    span: Vec<(u32, u32)>,
+/// An earlier level's row kept as a hard inequality `lo ≤ a·q̇ ≤ hi`. Its
+/// coefficients stay in the level's own storage: it is named by its level
+/// and its index there.
+#[derive(Clone, Copy, Debug)]
+struct HardRow {
+    level: u32,
+    row: u32,
+    /// The columns from its first to its last non-zero.
+    first: u32,
+    last: u32,
+    lo: f64,
+    hi: f64,
+    norm: f64,
     /// The row's value's distance to its nearest bound when last evaluated
     /// (`‖a‖` times the point's distance to the row's plane), and the path
     /// length [`Workspace::moved`] at that time.
-    margin: Vec<f64>,
-    moved_at: Vec<f64>,
-    in_work: Vec<bool>,
+    margin: f64,
+    moved_at: f64,
+    in_work: bool,
 }
 
-impl HardRows {
-    fn clear(&mut self) {
-        self.source.clear();
-        self.lo.clear();
-        self.hi.clear();
-        self.norm.clear();
-        self.span.clear();
-        self.margin.clear();
-        self.moved_at.clear();
-        self.in_work.clear();
+impl HardRow {
+    /// The coefficients.
+    fn a<'a>(&self, levels: &[LevelInput<'a>]) -> &'a [f64] {
+        levels[self.level as usize].rows.row(self.row as usize).a
     }
-    fn len(&self) -> usize {
-        self.lo.len()
-    }
-    /// The coefficients of row `j`.
-    fn row<'a>(&self, levels: &[LevelInput<'a>], j: usize) -> &'a [f64] {
-        let (level, row) = self.source[j];
-        levels[level as usize].rows.row(row as usize).a
-    }
-    /// `a·x` and `a·d` of row `j`, over its non-zero span.
-    fn dots(&self, levels: &[LevelInput<'_>], j: usize, x: &[f64], d: &[f64]) -> (f64, f64) {
-        let (s, e) = (self.span[j].0 as usize, self.span[j].1 as usize);
-        let a = &self.row(levels, j)[s..e];
+    /// `a·x` and `a·d`, over the non-zero span.
+    fn dots(&self, levels: &[LevelInput<'_>], x: &[f64], d: &[f64]) -> (f64, f64) {
+        let (s, e) = (self.first as usize, self.last as usize);
+        let a = &self.a(levels)[s..e];
         (dot(a, &x[s..e]), dot(a, &d[s..e]))
     }
-    #[allow(clippy::too_many_arguments)]
-    fn push(
-        &mut self,
-        source: (usize, usize),
-        span: Range<usize>,
-        lo: f64,
-        hi: f64,
-        alpha: f64,
-        norm: f64,
-        moved: f64,
-    ) {
-        self.source.push((source.0 as u32, source.1 as u32));
-        self.span.push((span.start as u32, span.end as u32));
-        self.lo.push(lo);
-        self.hi.push(hi);
-        self.norm.push(norm);
-        self.margin.push((alpha - lo).min(hi - alpha).max(0.0));
-        self.moved_at.push(moved);
-        self.in_work.push(false);
+    /// True if the row provably holds strictly at a point reached by a path
+    /// of length `moved` (the solve's total) since it was last evaluated.
+    fn holds_after(&self, moved: f64) -> bool {
+        self.margin > (moved - self.moved_at) * self.norm
     }
 }
 
@@ -172,7 +143,7 @@ pub struct Workspace {
     p: usize,
     /// True while nothing is pinned (`Z = I`, projections are copies).
     z_identity: bool,
-    hard: HardRows,
+    hard: Vec<HardRow>,
     work: Vec<Active>,
     work_old: Vec<Active>,
     /// Number of working rows held factored in `cwt`.
@@ -208,6 +179,9 @@ pub struct Workspace {
     ls: LsScratch,
     events: Vec<(f64, f64)>,
     final_rows: Rows,
+    /// The last level solved already held at its start (every row it
+    /// considered within [`SATISFIED_TOL`]).
+    held_at_start: bool,
 }
 
 impl Workspace {
@@ -346,6 +320,7 @@ impl Workspace {
                 satisfied = false;
             }
         }
+        self.held_at_start = satisfied;
         if satisfied || self.p == 0 {
             return LevelEnd::Solved { iterations: 0 };
         }
@@ -555,19 +530,20 @@ impl Workspace {
             let mut rate_best = 0.0;
             let mut block: Option<Active> = None;
             for j in 0..self.hard.len() {
-                if self.hard.in_work[j] {
+                let h = &mut self.hard[j];
+                if h.in_work {
                     continue;
                 }
                 // The point's distance to the row's plane, less the path
                 // since, exceeds the step: `margin/‖a‖ − Δ > t ‖d‖`.
-                let reach = t * dnorm + (self.moved - self.hard.moved_at[j]);
-                if self.hard.margin[j] > reach * self.hard.norm[j] {
+                let reach = t * dnorm + (self.moved - h.moved_at);
+                if h.margin > reach * h.norm {
                     continue;
                 }
-                let (alpha, beta) = self.hard.dots(earlier, j, &self.x, &self.dx);
-                let (lo, hi, a_norm) = (self.hard.lo[j], self.hard.hi[j], self.hard.norm[j]);
-                self.hard.margin[j] = (alpha - lo).min(hi - alpha).max(0.0);
-                self.hard.moved_at[j] = self.moved;
+                let (alpha, beta) = h.dots(earlier, &self.x, &self.dx);
+                let (lo, hi, a_norm) = (h.lo, h.hi, h.norm);
+                h.margin = (alpha - lo).min(hi - alpha).max(0.0);
+                h.moved_at = self.moved;
                 let thr = BLOCK_TOL * a_norm * dnorm;
                 let (gap, upper) = if beta > thr && hi < f64::INFINITY {
                     (hi - alpha, true)
@@ -638,7 +614,7 @@ impl Workspace {
         let p = self.p;
         let start = self.work_proj.len();
         self.work_proj.resize(start + p, 0.0);
-        let a = self.hard.row(earlier, b.row);
+        let a = self.hard[b.row].a(earlier);
         Self::project(
             &self.z,
             self.n,
@@ -647,14 +623,14 @@ impl Workspace {
             a,
             &mut self.work_proj[start..start + p],
         );
-        self.hard.in_work[b.row] = true;
+        self.hard[b.row].in_work = true;
         self.work.push(b);
     }
 
     fn remove_from_working_set(&mut self, i: usize) {
         let p = self.p;
         let b = self.work.remove(i);
-        self.hard.in_work[b.row] = false;
+        self.hard[b.row].in_work = false;
         self.factored = usize::MAX;
         self.work_proj.drain(i * p..(i + 1) * p);
     }
@@ -731,39 +707,43 @@ impl Workspace {
         let n = self.n;
         let rows = levels[level].rows;
         let pinned_before = self.n_pinned;
-        for (i, row) in rows.iter().enumerate() {
-            if (row.lo == f64::NEG_INFINITY && row.hi == f64::INFINITY)
-                || (!with_redundant && rows.is_redundant(i))
-            {
+        let (lower, upper) = (rows.lower(), rows.upper());
+        for (i, a) in rows.coefficients().chunks_exact(n).enumerate() {
+            let (lo, hi) = (lower[i], upper[i]);
+            if (lo == f64::NEG_INFINITY && hi == f64::INFINITY) || (!with_redundant && rows.is_redundant(i)) {
+                continue;
+            }
+            // The columns between the first and the last non-zero (a lidar
+            // row has three), over which its products are taken.
+            let Some(first) = a.iter().position(|v| *v != 0.0) else {
+                continue;
+            };
+            let last = n - a.iter().rev().position(|v| *v != 0.0).unwrap_or(0);
+            let a_norm = norm(&a[first..last]);
+            if a_norm == 0.0 {
                 continue;
             }
             let r = if unmoved {
                 self.row_alpha[i]
             } else {
-                dot(row.a, &self.x)
+                dot(a, &self.x)
             };
-            // The columns between the first and the last non-zero (a lidar
-            // row has three), over which its products are taken.
-            let Some(first) = row.a.iter().position(|v| *v != 0.0) else {
-                continue;
-            };
-            let last = row.a.iter().rposition(|v| *v != 0.0).map_or(first, |l| l + 1);
-            let a_norm = norm(&row.a[first..last]);
-            if a_norm == 0.0 {
-                continue;
-            }
-            if row.is_equality() || violation(r, row.lo, row.hi) > PINNED_TOL * (1.0 + r.abs()) {
-                self.add_pin(row.a, a_norm);
+            if lo == hi || violation(r, lo, hi) > PINNED_TOL * (1.0 + r.abs()) {
+                self.add_pin(a, a_norm);
             } else {
-                self.hard.push(
-                    (level, i),
-                    first..last,
-                    row.lo.min(r),
-                    row.hi.max(r),
-                    r,
-                    a_norm,
-                    self.moved,
-                );
+                let (lo, hi) = (lo.min(r), hi.max(r));
+                self.hard.push(HardRow {
+                    level: level as u32,
+                    row: i as u32,
+                    first: first as u32,
+                    last: last as u32,
+                    lo,
+                    hi,
+                    norm: a_norm,
+                    margin: (r - lo).min(hi - r).max(0.0),
+                    moved_at: self.moved,
+                    in_work: false,
+                });
             }
         }
         if self.n_pinned == pinned_before {
@@ -792,14 +772,14 @@ impl Workspace {
         self.work_proj.clear();
         for i in 0..self.work_old.len() {
             let b = self.work_old[i];
-            self.hard.in_work[b.row] = false;
+            self.hard[b.row].in_work = false;
             if self.p == 0 {
                 continue;
             }
             let p = self.p;
             let start = self.work_proj.len();
             self.work_proj.resize(start + p, 0.0);
-            let a = self.hard.row(levels, b.row);
+            let a = self.hard[b.row].a(levels);
             Self::project(&self.z, n, p, false, a, &mut self.work_proj[start..start + p]);
             // Gram–Schmidt against the kept rows' directions.
             self.gs[..p].copy_from_slice(&self.work_proj[start..start + p]);
@@ -815,9 +795,9 @@ impl Workspace {
                     }
                 }
             }
-            let indep = kept < p && norm(&self.gs[..p]) > WORK_RANK_TOL * self.hard.norm[b.row].max(full);
+            let indep = kept < p && norm(&self.gs[..p]) > WORK_RANK_TOL * self.hard[b.row].norm.max(full);
             if indep && full > 0.0 {
-                self.hard.in_work[b.row] = true;
+                self.hard[b.row].in_work = true;
                 self.work.push(b);
             } else {
                 self.work_proj.truncate(start);
@@ -870,13 +850,12 @@ impl Workspace {
             let mut deferred = false;
             for i in 0..rows.len() {
                 let (lo, hi) = (lower[i], upper[i]);
-                if next < hard.len() && hard.source[next] == (l as u32, i as u32) {
-                    let j = next;
+                if let Some(h) = hard
+                    .get(next)
+                    .filter(|h| (h.level, h.row) == (l as u32, i as u32))
+                {
                     next += 1;
-                    let holds = hard.lo[j] == lo
-                        && hard.hi[j] == hi
-                        && hard.margin[j] > (self.moved - hard.moved_at[j]) * hard.norm[j];
-                    if holds {
+                    if h.lo == lo && h.hi == hi && h.holds_after(self.moved) {
                         continue;
                     }
                 } else if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
@@ -890,7 +869,9 @@ impl Workspace {
             }
             if deferred && (l == 0 || sum > 0.0 || !top_met) {
                 for i in (0..rows.len()).filter(|&i| rows.is_redundant(i)) {
-                    let is_hard = hard.source.binary_search(&(l as u32, i as u32)).is_ok();
+                    let is_hard = hard
+                        .binary_search_by_key(&(l as u32, i as u32), |h| (h.level, h.row))
+                        .is_ok();
                     if !is_hard {
                         let v = violation(dot(rows.row(i).a, x), lower[i], upper[i]);
                         sum += v * v;
@@ -941,6 +922,7 @@ pub(crate) fn solve_levels(
         let mut before = 0;
         if let LevelEnd::Solved { iterations } = end
             && level.rows.redundant_count() > 0
+            && !ws.held_at_start
             && ws.unmet(level.rows, iterations == 0)
         {
             // The level cannot be met: its redundant rows count too. The
