@@ -37,6 +37,13 @@ pub struct CycleRecord {
     pub redundant_rows: usize,
     /// The controller's cycle time `[µs]`.
     pub cycle_us: f64,
+    /// The part of it spent solving the stack `[µs]` (the rest builds the
+    /// rows).
+    pub solve_us: f64,
+    /// Active-set iterations over every level.
+    pub iterations: u32,
+    /// Sensors whose rows were reused from the cycle before.
+    pub reused_sensors: usize,
     /// Ground truth: the smallest robot–obstacle distance `[m]`.
     pub clearance: f64,
     /// The smallest `d − d_s` over the obstacle rows `[m]` (+∞ without).
@@ -86,6 +93,9 @@ impl CycleRecord {
             rows: report.solution.levels.iter().map(|l| l.rows).collect(),
             redundant_rows: report.proximity.redundant,
             cycle_us: report.cycle_time * 1e6,
+            solve_us: report.solution.time_us,
+            iterations: report.solution.levels.iter().map(|l| l.iterations).sum(),
+            reused_sensors: report.proximity.reused_sensors,
             clearance: truth.nearest.map_or(f64::INFINITY, |c| c.distance),
             min_margin: report.proximity.min_margin,
             max_approach: report.proximity.max_approach,
@@ -96,7 +106,8 @@ impl CycleRecord {
 /// Writes `records` as CSV with a header row: time, phase, q by joint name,
 /// the right tool pose, its target, the relative pose, every arm sensor,
 /// the minimum lidar reading, rows per level, the obstacle rows marked
-/// redundant, cycle time, clearance, the
+/// redundant, cycle time and its solve part, iterations, sensors reused,
+/// clearance, the
 /// smallest obstacle-row margin and the fastest approach fed forward.
 ///
 /// # Errors
@@ -129,6 +140,9 @@ pub fn write_csv(
         [
             "rows_redundant",
             "cycle_us",
+            "solve_us",
+            "iterations",
+            "reused_sensors",
             "clearance",
             "min_margin",
             "max_approach",
@@ -147,6 +161,9 @@ pub fn write_csv(
         cols.extend(r.rows.iter().map(|v| v.to_string()));
         cols.push(r.redundant_rows.to_string());
         cols.push(format!("{:.1}", r.cycle_us));
+        cols.push(format!("{:.1}", r.solve_us));
+        cols.push(r.iterations.to_string());
+        cols.push(r.reused_sensors.to_string());
         cols.push(format!("{:.4}", r.clearance));
         cols.push(format!("{:.4}", r.min_margin));
         cols.push(format!("{:.3}", r.max_approach));
