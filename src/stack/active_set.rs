@@ -89,7 +89,8 @@ struct Active {
 struct HardRow {
     level: u32,
     row: u32,
-    /// The columns from its first to its last non-zero.
+    /// The columns from its first to its last non-zero, found when the row
+    /// is first evaluated (`last == 0` until then).
     first: u32,
     last: u32,
     lo: f64,
@@ -109,9 +110,15 @@ impl HardRow {
         levels[self.level as usize].rows.row(self.row as usize).a
     }
     /// `a·x` and `a·d`, over the non-zero span.
-    fn dots(&self, levels: &[LevelInput<'_>], x: &[f64], d: &[f64]) -> (f64, f64) {
+    fn dots(&mut self, levels: &[LevelInput<'_>], x: &[f64], d: &[f64]) -> (f64, f64) {
+        let a = self.a(levels);
+        if self.last == 0 {
+            // The norm is non-zero, so there is a non-zero coefficient.
+            self.first = a.iter().position(|v| *v != 0.0).unwrap_or(0) as u32;
+            self.last = (a.len() - a.iter().rev().position(|v| *v != 0.0).unwrap_or(0)) as u32;
+        }
         let (s, e) = (self.first as usize, self.last as usize);
-        let a = &self.a(levels)[s..e];
+        let a = &a[s..e];
         (dot(a, &x[s..e]), dot(a, &d[s..e]))
     }
     /// True if the row provably holds strictly at a point reached by a path
@@ -119,6 +126,21 @@ impl HardRow {
     fn holds_after(&self, moved: f64) -> bool {
         self.margin > (moved - self.moved_at) * self.norm
     }
+}
+
+/// Hard rows are screened in consecutive chunks of this many: a chunk whose
+/// nearest row is farther than a step reaches is passed over whole.
+const CHUNK: usize = 32;
+
+/// A chunk of consecutive hard rows, up to `end`: the smallest distance of
+/// the point to any of its rows' planes when the chunk was made (a bound
+/// that holds, less the path since, whatever is evaluated later), and the
+/// path length [`Workspace::moved`] then.
+#[derive(Clone, Copy, Debug)]
+struct HardChunk {
+    end: usize,
+    distance: f64,
+    moved_at: f64,
 }
 
 /// Reusable buffers of the active-set solver. Once grown to a stack's size,
@@ -144,6 +166,7 @@ pub struct Workspace {
     /// True while nothing is pinned (`Z = I`, projections are copies).
     z_identity: bool,
     hard: Vec<HardRow>,
+    chunks: Vec<HardChunk>,
     work: Vec<Active>,
     work_old: Vec<Active>,
     /// Number of working rows held factored in `cwt`.
@@ -201,6 +224,7 @@ impl Workspace {
         self.p = n;
         self.z_identity = true;
         self.hard.clear();
+        self.chunks.clear();
         self.work.clear();
         self.work_proj.clear();
         self.factored = 0;
@@ -529,36 +553,45 @@ impl Workspace {
             let mut t = t_soft;
             let mut rate_best = 0.0;
             let mut block: Option<Active> = None;
-            for j in 0..self.hard.len() {
-                let h = &mut self.hard[j];
-                if h.in_work {
+            let mut start = 0;
+            for c in 0..self.chunks.len() {
+                let chunk = self.chunks[c];
+                let rows = start..chunk.end;
+                start = chunk.end;
+                if chunk.distance > t * dnorm + (self.moved - chunk.moved_at) {
                     continue;
                 }
-                // The point's distance to the row's plane, less the path
-                // since, exceeds the step: `margin/‖a‖ − Δ > t ‖d‖`.
-                let reach = t * dnorm + (self.moved - h.moved_at);
-                if h.margin > reach * h.norm {
-                    continue;
-                }
-                let (alpha, beta) = h.dots(earlier, &self.x, &self.dx);
-                let (lo, hi, a_norm) = (h.lo, h.hi, h.norm);
-                h.margin = (alpha - lo).min(hi - alpha).max(0.0);
-                h.moved_at = self.moved;
-                let thr = BLOCK_TOL * a_norm * dnorm;
-                let (gap, upper) = if beta > thr && hi < f64::INFINITY {
-                    (hi - alpha, true)
-                } else if beta < -thr && lo > f64::NEG_INFINITY {
-                    (lo - alpha, false)
-                } else {
-                    continue;
-                };
-                let tj = (gap / beta).max(0.0);
-                // Ties (degenerate vertices) go to the row crossed fastest.
-                let rate = beta.abs() / a_norm;
-                if tj < t || (block.is_some() && tj == t && rate > rate_best) {
-                    t = tj;
-                    rate_best = rate;
-                    block = Some(Active { row: j, upper });
+                for j in rows {
+                    let h = &mut self.hard[j];
+                    if h.in_work {
+                        continue;
+                    }
+                    // The point's distance to the row's plane, less the path
+                    // since, exceeds the step: `margin/‖a‖ − Δ > t ‖d‖`.
+                    let reach = t * dnorm + (self.moved - h.moved_at);
+                    if h.margin > reach * h.norm {
+                        continue;
+                    }
+                    let (alpha, beta) = h.dots(earlier, &self.x, &self.dx);
+                    let (lo, hi, a_norm) = (h.lo, h.hi, h.norm);
+                    h.margin = (alpha - lo).min(hi - alpha).max(0.0);
+                    h.moved_at = self.moved;
+                    let thr = BLOCK_TOL * a_norm * dnorm;
+                    let (gap, upper) = if beta > thr && hi < f64::INFINITY {
+                        (hi - alpha, true)
+                    } else if beta < -thr && lo > f64::NEG_INFINITY {
+                        (lo - alpha, false)
+                    } else {
+                        continue;
+                    };
+                    let tj = (gap / beta).max(0.0);
+                    // Ties (degenerate vertices) go to the row crossed fastest.
+                    let rate = beta.abs() / a_norm;
+                    if tj < t || (block.is_some() && tj == t && rate > rate_best) {
+                        t = tj;
+                        rate_best = rate;
+                        block = Some(Active { row: j, upper });
+                    }
                 }
             }
             let blocked = block.is_some();
@@ -708,18 +741,13 @@ impl Workspace {
         let rows = levels[level].rows;
         let pinned_before = self.n_pinned;
         let (lower, upper) = (rows.lower(), rows.upper());
+        let first_hard = self.hard.len();
         for (i, a) in rows.coefficients().chunks_exact(n).enumerate() {
             let (lo, hi) = (lower[i], upper[i]);
             if (lo == f64::NEG_INFINITY && hi == f64::INFINITY) || (!with_redundant && rows.is_redundant(i)) {
                 continue;
             }
-            // The columns between the first and the last non-zero (a lidar
-            // row has three), over which its products are taken.
-            let Some(first) = a.iter().position(|v| *v != 0.0) else {
-                continue;
-            };
-            let last = n - a.iter().rev().position(|v| *v != 0.0).unwrap_or(0);
-            let a_norm = norm(&a[first..last]);
+            let a_norm = norm(a);
             if a_norm == 0.0 {
                 continue;
             }
@@ -735,8 +763,8 @@ impl Workspace {
                 self.hard.push(HardRow {
                     level: level as u32,
                     row: i as u32,
-                    first: first as u32,
-                    last: last as u32,
+                    first: 0,
+                    last: 0,
                     lo,
                     hi,
                     norm: a_norm,
@@ -745,6 +773,18 @@ impl Workspace {
                     in_work: false,
                 });
             }
+        }
+        for start in (first_hard..self.hard.len()).step_by(CHUNK) {
+            let end = (start + CHUNK).min(self.hard.len());
+            let distance = self.hard[start..end]
+                .iter()
+                .map(|h| h.margin / h.norm)
+                .fold(f64::INFINITY, f64::min);
+            self.chunks.push(HardChunk {
+                end,
+                distance,
+                moved_at: self.moved,
+            });
         }
         if self.n_pinned == pinned_before {
             return;
