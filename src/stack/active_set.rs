@@ -28,6 +28,7 @@
 //! cascade — when a level does not converge within its iteration limit or a
 //! number turns non-finite.
 
+use std::ops::Range;
 use std::time::Instant;
 
 use super::cascade::LevelInput;
@@ -102,6 +103,9 @@ struct HardRow {
     margin: f64,
     moved_at: f64,
     in_work: bool,
+    /// The row was violated (within the pinning tolerance) at its level's
+    /// optimum, so `lo`, `hi` were widened to include that value.
+    widened: bool,
 }
 
 impl HardRow {
@@ -141,6 +145,19 @@ struct HardChunk {
     end: usize,
     distance: f64,
     moved_at: f64,
+    /// A row of the chunk has widened bounds.
+    widened: bool,
+}
+
+/// What fixing a level left: its hard rows' chunks, and the rows that are
+/// neither hard nor free nor left out as redundant (pinned rows, zero
+/// rows), by index into [`Workspace::unheld`].
+#[derive(Clone, Debug)]
+struct FixedLevel {
+    level: usize,
+    chunks: Range<usize>,
+    unheld: Range<usize>,
+    with_redundant: bool,
 }
 
 /// Reusable buffers of the active-set solver. Once grown to a stack's size,
@@ -167,6 +184,8 @@ pub struct Workspace {
     z_identity: bool,
     hard: Vec<HardRow>,
     chunks: Vec<HardChunk>,
+    fixed: Vec<FixedLevel>,
+    unheld: Vec<usize>,
     work: Vec<Active>,
     work_old: Vec<Active>,
     /// Number of working rows held factored in `cwt`.
@@ -225,6 +244,8 @@ impl Workspace {
         self.z_identity = true;
         self.hard.clear();
         self.chunks.clear();
+        self.fixed.clear();
+        self.unheld.clear();
         self.work.clear();
         self.work_proj.clear();
         self.factored = 0;
@@ -742,6 +763,7 @@ impl Workspace {
         let pinned_before = self.n_pinned;
         let (lower, upper) = (rows.lower(), rows.upper());
         let first_hard = self.hard.len();
+        let (first_chunk, first_unheld) = (self.chunks.len(), self.unheld.len());
         for (i, a) in rows.coefficients().chunks_exact(n).enumerate() {
             let (lo, hi) = (lower[i], upper[i]);
             if (lo == f64::NEG_INFINITY && hi == f64::INFINITY) || (!with_redundant && rows.is_redundant(i)) {
@@ -749,6 +771,7 @@ impl Workspace {
             }
             let a_norm = norm(a);
             if a_norm == 0.0 {
+                self.unheld.push(i);
                 continue;
             }
             let r = if unmoved {
@@ -757,8 +780,10 @@ impl Workspace {
                 dot(a, &self.x)
             };
             if lo == hi || violation(r, lo, hi) > PINNED_TOL * (1.0 + r.abs()) {
+                self.unheld.push(i);
                 self.add_pin(a, a_norm);
             } else {
+                let widened = r < lo || r > hi;
                 let (lo, hi) = (lo.min(r), hi.max(r));
                 self.hard.push(HardRow {
                     level: level as u32,
@@ -771,12 +796,14 @@ impl Workspace {
                     margin: (r - lo).min(hi - r).max(0.0),
                     moved_at: self.moved,
                     in_work: false,
+                    widened,
                 });
             }
         }
         for start in (first_hard..self.hard.len()).step_by(CHUNK) {
             let end = (start + CHUNK).min(self.hard.len());
-            let distance = self.hard[start..end]
+            let rows = &self.hard[start..end];
+            let distance = rows
                 .iter()
                 .map(|h| h.margin / h.norm)
                 .fold(f64::INFINITY, f64::min);
@@ -784,8 +811,15 @@ impl Workspace {
                 end,
                 distance,
                 moved_at: self.moved,
+                widened: rows.iter().any(|h| h.widened),
             });
         }
+        self.fixed.push(FixedLevel {
+            level,
+            chunks: first_chunk..self.chunks.len(),
+            unheld: first_unheld..self.unheld.len(),
+            with_redundant,
+        });
         if self.n_pinned == pinned_before {
             return;
         }
@@ -880,42 +914,44 @@ impl Workspace {
     /// rows all hold; otherwise they are evaluated too.
     fn slack_norms(&self, levels: &[LevelInput<'_>], reports: &mut [LevelReport]) {
         let x = &self.x;
-        let hard = &self.hard;
-        let mut next = 0;
+        let violation2 = |rows: &Rows, i: usize| {
+            let v = violation(dot(rows.row(i).a, x), rows.lower()[i], rows.upper()[i]);
+            v * v
+        };
+        let mut fixed = self.fixed.iter().peekable();
         let mut top_met = true;
         for (l, (level, report)) in levels.iter().zip(reports.iter_mut()).enumerate() {
             let rows = level.rows;
-            let (lower, upper) = (rows.lower(), rows.upper());
+            let Some(f) = fixed.next_if(|f| f.level == l) else {
+                // Not fixed (no free direction was left, or the solve
+                // stopped): every row is evaluated.
+                report.slack_norm = rows.violation_norm(x);
+                if l == 0 {
+                    top_met = report.slack_norm == 0.0;
+                }
+                continue;
+            };
             let mut sum = 0.0;
-            let mut deferred = false;
-            for i in 0..rows.len() {
-                let (lo, hi) = (lower[i], upper[i]);
-                if let Some(h) = hard
-                    .get(next)
-                    .filter(|h| (h.level, h.row) == (l as u32, i as u32))
-                {
-                    next += 1;
-                    if h.lo == lo && h.hi == hi && h.holds_after(self.moved) {
-                        continue;
-                    }
-                } else if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
-                    continue;
-                } else if rows.is_redundant(i) {
-                    deferred = true;
+            let mut start = self.chunks[..f.chunks.start].last().map_or(0, |c| c.end);
+            for chunk in &self.chunks[f.chunks.clone()] {
+                let range = start..chunk.end;
+                start = chunk.end;
+                if !chunk.widened && chunk.distance > self.moved - chunk.moved_at {
                     continue;
                 }
-                let v = violation(dot(rows.row(i).a, x), lo, hi);
-                sum += v * v;
-            }
-            if deferred && (l == 0 || sum > 0.0 || !top_met) {
-                for i in (0..rows.len()).filter(|&i| rows.is_redundant(i)) {
-                    let is_hard = hard
-                        .binary_search_by_key(&(l as u32, i as u32), |h| (h.level, h.row))
-                        .is_ok();
-                    if !is_hard {
-                        let v = violation(dot(rows.row(i).a, x), lower[i], upper[i]);
-                        sum += v * v;
+                for h in &self.hard[range] {
+                    if !(h.widened || h.in_work) && h.holds_after(self.moved) {
+                        continue;
                     }
+                    sum += violation2(rows, h.row as usize);
+                }
+            }
+            for &i in &self.unheld[f.unheld.clone()] {
+                sum += violation2(rows, i);
+            }
+            if !f.with_redundant && rows.redundant_count() > 0 && (l == 0 || sum > 0.0 || !top_met) {
+                for i in (0..rows.len()).filter(|&i| rows.is_redundant(i)) {
+                    sum += violation2(rows, i);
                 }
             }
             if l == 0 {

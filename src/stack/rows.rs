@@ -150,7 +150,7 @@ impl Rows {
     /// slice of length `n` (handy for sparse rows, no temporary vector).
     pub fn push_with(&mut self, lo: f64, hi: f64, fill: impl FnOnce(&mut [f64])) {
         let start = self.a.len();
-        self.a.extend(std::iter::repeat_n(0.0, self.n));
+        self.a.resize(start + self.n, 0.0);
         fill(&mut self.a[start..]);
         self.lo.push(lo);
         self.hi.push(hi);
@@ -291,10 +291,11 @@ fn row_is_sound(r: &RowRef<'_>) -> bool {
 
 /// True if every value is finite, without a branch per value: `v · 0` is
 /// zero for a finite `v` and NaN otherwise, so the sum of those products is
-/// zero exactly when every value is finite.
+/// zero exactly when every value is finite. Eight independent sums keep
+/// the additions from waiting on each other.
 fn all_finite(values: &[f64]) -> bool {
-    let mut lanes = [0.0f64; 4];
-    let mut chunks = values.chunks_exact(4);
+    let mut lanes = [0.0f64; 8];
+    let mut chunks = values.chunks_exact(8);
     for c in &mut chunks {
         for (lane, v) in lanes.iter_mut().zip(c) {
             *lane += v * 0.0;
