@@ -90,17 +90,13 @@ struct Active {
 struct HardRow {
     level: u32,
     row: u32,
-    /// The columns from its first to its last non-zero, found when the row
-    /// is first evaluated (`last == 0` until then).
-    first: u32,
-    last: u32,
     lo: f64,
     hi: f64,
     norm: f64,
-    /// The row's value's distance to its nearest bound when last evaluated
-    /// (`‖a‖` times the point's distance to the row's plane), and the path
-    /// length [`Workspace::moved`] at that time.
-    margin: f64,
+    /// The point's distance to the row's nearer plane when last evaluated
+    /// (`|a·q̇ − bound| / ‖a‖`, 0 outside the bounds), and the path length
+    /// in its chunk's columns ([`Workspace::span_moved`]) at that time.
+    distance: f64,
     moved_at: f64,
     in_work: bool,
     /// The row was violated (within the pinning tolerance) at its level's
@@ -113,36 +109,22 @@ impl HardRow {
     fn a<'a>(&self, levels: &[LevelInput<'a>]) -> &'a [f64] {
         levels[self.level as usize].rows.row(self.row as usize).a
     }
-    /// `a·x` and `a·d`, over the non-zero span.
-    fn dots(&mut self, levels: &[LevelInput<'_>], x: &[f64], d: &[f64]) -> (f64, f64) {
-        let a = self.a(levels);
-        if self.last == 0 {
-            // The norm is non-zero, so there is a non-zero coefficient.
-            self.first = a.iter().position(|v| *v != 0.0).unwrap_or(0) as u32;
-            self.last = (a.len() - a.iter().rev().position(|v| *v != 0.0).unwrap_or(0)) as u32;
-        }
-        let (s, e) = (self.first as usize, self.last as usize);
-        let a = &a[s..e];
-        (dot(a, &x[s..e]), dot(a, &d[s..e]))
-    }
-    /// True if the row provably holds strictly at a point reached by a path
-    /// of length `moved` (the solve's total) since it was last evaluated.
-    fn holds_after(&self, moved: f64) -> bool {
-        self.margin > (moved - self.moved_at) * self.norm
-    }
 }
 
 /// Hard rows are screened in consecutive chunks of this many: a chunk whose
 /// nearest row is farther than a step reaches is passed over whole.
 const CHUNK: usize = 32;
 
-/// A chunk of consecutive hard rows, up to `end`: the smallest distance of
-/// the point to any of its rows' planes when the chunk was made (a bound
-/// that holds, less the path since, whatever is evaluated later), and the
-/// path length [`Workspace::moved`] then.
+/// A chunk of consecutive hard rows, up to `end`, whose coefficients are
+/// zero outside the columns of `spans[span]` (so only the path's part in
+/// those columns moves them): a lower bound on the point's distance to
+/// any of its rows' planes (0 while one of them is in the working set),
+/// and the path length in those columns when it was taken. Less the path
+/// since, it stays a bound whatever happens later.
 #[derive(Clone, Copy, Debug)]
 struct HardChunk {
     end: usize,
+    span: usize,
     distance: f64,
     moved_at: f64,
     /// A row of the chunk has widened bounds.
@@ -174,9 +156,12 @@ pub struct Workspace {
     pinned: Vec<f64>,
     tau_pinned: Vec<f64>,
     n_pinned: usize,
-    /// Length of the path of q̇ in this solve (an upper bound), for the
-    /// distance bounds of the hard rows.
-    moved: f64,
+    /// The column ranges of the hard rows' chunks (a few distinct ones),
+    /// the path length of q̇'s part in each (an upper bound), and the
+    /// current step direction's norm in each.
+    spans: Vec<Range<usize>>,
+    span_moved: Vec<f64>,
+    span_step: Vec<f64>,
     /// Basis of the free directions, column-major `n × p`.
     z: Vec<f64>,
     p: usize,
@@ -184,6 +169,9 @@ pub struct Workspace {
     z_identity: bool,
     hard: Vec<HardRow>,
     chunks: Vec<HardChunk>,
+    /// The chunks a step may reach, with the step length at which it may,
+    /// sorted, for one ratio test.
+    chunk_order: Vec<(f64, usize)>,
     fixed: Vec<FixedLevel>,
     unheld: Vec<usize>,
     work: Vec<Active>,
@@ -249,7 +237,8 @@ impl Workspace {
         self.work.clear();
         self.work_proj.clear();
         self.factored = 0;
-        self.moved = 0.0;
+        self.spans.clear();
+        self.span_moved.clear();
         self.tmp.resize(n, 0.0);
         self.dx.resize(n, 0.0);
         self.dy.resize(n, 0.0);
@@ -268,13 +257,17 @@ impl Workspace {
 
     /// Goes back to the point saved at the start of the level.
     fn restore(&mut self) {
-        let jump: f64 = self
-            .x
-            .iter()
-            .zip(&self.x_saved)
-            .map(|(a, b)| (a - b) * (a - b))
-            .sum();
-        self.moved += jump.sqrt();
+        let jump = |r: Range<usize>| -> f64 {
+            self.x[r.clone()]
+                .iter()
+                .zip(&self.x_saved[r])
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt()
+        };
+        for k in 0..self.spans.len() {
+            self.span_moved[k] += jump(self.spans[k].clone());
+        }
         self.x.clone_from(&self.x_saved);
     }
 
@@ -574,29 +567,53 @@ impl Workspace {
             let mut t = t_soft;
             let mut rate_best = 0.0;
             let mut block: Option<Active> = None;
-            let mut start = 0;
-            for c in 0..self.chunks.len() {
-                let chunk = self.chunks[c];
-                let rows = start..chunk.end;
-                start = chunk.end;
-                if chunk.distance > t * dnorm + (self.moved - chunk.moved_at) {
-                    continue;
+            self.span_step.clear();
+            for r in &self.spans {
+                self.span_step.push(norm(&self.dx[r.clone()]));
+            }
+            // Chunks in the order a step along d could first reach them:
+            // once one is beyond the step, so are the rest.
+            let mut order = std::mem::take(&mut self.chunk_order);
+            order.clear();
+            for (c, k) in self.chunks.iter().enumerate() {
+                let gap = k.distance - (self.span_moved[k.span] - k.moved_at);
+                let speed = self.span_step[k.span];
+                if speed > 0.0 && gap <= t * speed {
+                    order.push((gap / speed, c));
                 }
-                for j in rows {
+            }
+            order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            for &(reached_at, c) in &order {
+                if reached_at > t {
+                    break;
+                }
+                let chunk = self.chunks[c];
+                let (cols, speed, moved) = (
+                    self.spans[chunk.span].clone(),
+                    self.span_step[chunk.span],
+                    self.span_moved[chunk.span],
+                );
+                let start = if c == 0 { 0 } else { self.chunks[c - 1].end };
+                let mut nearest = f64::INFINITY;
+                for j in start..chunk.end {
                     let h = &mut self.hard[j];
                     if h.in_work {
+                        nearest = 0.0;
                         continue;
                     }
                     // The point's distance to the row's plane, less the path
-                    // since, exceeds the step: `margin/‖a‖ − Δ > t ‖d‖`.
-                    let reach = t * dnorm + (self.moved - h.moved_at);
-                    if h.margin > reach * h.norm {
+                    // since, exceeds the step.
+                    let bound = h.distance - (moved - h.moved_at);
+                    if bound > t * speed {
+                        nearest = nearest.min(bound);
                         continue;
                     }
-                    let (alpha, beta) = h.dots(earlier, &self.x, &self.dx);
+                    let a = &h.a(earlier)[cols.clone()];
+                    let (alpha, beta) = (dot(a, &self.x[cols.clone()]), dot(a, &self.dx[cols.clone()]));
                     let (lo, hi, a_norm) = (h.lo, h.hi, h.norm);
-                    h.margin = (alpha - lo).min(hi - alpha).max(0.0);
-                    h.moved_at = self.moved;
+                    h.distance = (alpha - lo).min(hi - alpha).max(0.0) / a_norm;
+                    h.moved_at = moved;
+                    nearest = nearest.min(h.distance);
                     let thr = BLOCK_TOL * a_norm * dnorm;
                     let (gap, upper) = if beta > thr && hi < f64::INFINITY {
                         (hi - alpha, true)
@@ -614,7 +631,10 @@ impl Workspace {
                         block = Some(Active { row: j, upper });
                     }
                 }
+                self.chunks[c].distance = nearest;
+                self.chunks[c].moved_at = moved;
             }
+            self.chunk_order = order;
             let blocked = block.is_some();
             // Take the step.
             for (x, d) in self.x.iter_mut().zip(&self.dx) {
@@ -623,7 +643,9 @@ impl Workspace {
             for k in 0..m {
                 self.soft_alpha[k] += t * self.soft_beta[k];
             }
-            self.moved += t * dnorm;
+            for (moved, step) in self.span_moved.iter_mut().zip(&self.span_step) {
+                *moved += t * step;
+            }
             if blocked {
                 let b = block.expect("a finite blocking step has a blocking row");
                 self.add_to_working_set(earlier, b);
@@ -762,8 +784,11 @@ impl Workspace {
         let rows = levels[level].rows;
         let pinned_before = self.n_pinned;
         let (lower, upper) = (rows.lower(), rows.upper());
-        let first_hard = self.hard.len();
         let (first_chunk, first_unheld) = (self.chunks.len(), self.unheld.len());
+        // Rows become hard in chunks; `nonzero` marks the columns where a
+        // row of the chunk being filled is non-zero (the magnitude's bits).
+        let mut chunk_start = self.hard.len();
+        let mut nonzero = [0u64; MAX_DENSE_N];
         for (i, a) in rows.coefficients().chunks_exact(n).enumerate() {
             let (lo, hi) = (lower[i], upper[i]);
             if (lo == f64::NEG_INFINITY && hi == f64::INFINITY) || (!with_redundant && rows.is_redundant(i)) {
@@ -788,31 +813,26 @@ impl Workspace {
                 self.hard.push(HardRow {
                     level: level as u32,
                     row: i as u32,
-                    first: 0,
-                    last: 0,
                     lo,
                     hi,
                     norm: a_norm,
-                    margin: (r - lo).min(hi - r).max(0.0),
-                    moved_at: self.moved,
+                    distance: (r - lo).min(hi - r).max(0.0) / a_norm,
+                    moved_at: 0.0,
                     in_work: false,
                     widened,
                 });
+                nonzero
+                    .iter_mut()
+                    .zip(a)
+                    .for_each(|(z, v)| *z |= v.to_bits() << 1);
+                if self.hard.len() - chunk_start == CHUNK {
+                    self.close_chunk(chunk_start, &mut nonzero[..n]);
+                    chunk_start = self.hard.len();
+                }
             }
         }
-        for start in (first_hard..self.hard.len()).step_by(CHUNK) {
-            let end = (start + CHUNK).min(self.hard.len());
-            let rows = &self.hard[start..end];
-            let distance = rows
-                .iter()
-                .map(|h| h.margin / h.norm)
-                .fold(f64::INFINITY, f64::min);
-            self.chunks.push(HardChunk {
-                end,
-                distance,
-                moved_at: self.moved,
-                widened: rows.iter().any(|h| h.widened),
-            });
+        if self.hard.len() > chunk_start {
+            self.close_chunk(chunk_start, &mut nonzero[..n]);
         }
         self.fixed.push(FixedLevel {
             level,
@@ -879,6 +899,34 @@ impl Workspace {
         }
     }
 
+    /// Makes the hard rows from `start` on a chunk; `nonzero` marks the
+    /// columns where they have non-zero coefficients, and is cleared.
+    fn close_chunk(&mut self, start: usize, nonzero: &mut [u64]) {
+        let n = nonzero.len();
+        let first = nonzero.iter().position(|z| *z != 0).unwrap_or(0);
+        let last = n - nonzero.iter().rev().position(|z| *z != 0).unwrap_or(0);
+        nonzero.fill(0);
+        let span = match self.spans.iter().position(|r| *r == (first..last)) {
+            Some(k) => k,
+            None => {
+                self.spans.push(first..last);
+                self.span_moved.push(0.0);
+                self.spans.len() - 1
+            }
+        };
+        let moved = self.span_moved[span];
+        let end = self.hard.len();
+        let rows = &mut self.hard[start..];
+        rows.iter_mut().for_each(|h| h.moved_at = moved);
+        self.chunks.push(HardChunk {
+            end,
+            span,
+            distance: rows.iter().map(|h| h.distance).fold(f64::INFINITY, f64::min),
+            moved_at: moved,
+            widened: rows.iter().any(|h| h.widened),
+        });
+    }
+
     /// Adds the direction of `a` to the pinned ones if it is independent of
     /// them: one more Householder reflector in their QR.
     fn add_pin(&mut self, a: &[f64], a_norm: f64) {
@@ -936,11 +984,14 @@ impl Workspace {
             for chunk in &self.chunks[f.chunks.clone()] {
                 let range = start..chunk.end;
                 start = chunk.end;
-                if !chunk.widened && chunk.distance > self.moved - chunk.moved_at {
+                // Rows that provably hold strictly: their distance exceeds
+                // the path since (in their columns).
+                let moved = self.span_moved[chunk.span];
+                if !chunk.widened && chunk.distance > moved - chunk.moved_at {
                     continue;
                 }
                 for h in &self.hard[range] {
-                    if !(h.widened || h.in_work) && h.holds_after(self.moved) {
+                    if !(h.widened || h.in_work) && h.distance > moved - h.moved_at {
                         continue;
                     }
                     sum += violation2(rows, h.row as usize);
