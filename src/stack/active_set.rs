@@ -92,11 +92,13 @@ struct HardRow {
     row: u32,
     lo: f64,
     hi: f64,
-    norm: f64,
-    /// The point's distance to the row's nearer plane when last evaluated
-    /// (`|a·q̇ − bound| / ‖a‖`, 0 outside the bounds), and the path length
-    /// in its chunk's columns ([`Workspace::span_moved`]) at that time.
-    distance: f64,
+    /// `‖a‖²`.
+    norm2: f64,
+    /// The row's value's distance to its nearer bound when last evaluated
+    /// (`‖a‖` times the point's distance to the row's plane, 0 outside the
+    /// bounds), and the path length in its chunk's columns
+    /// ([`Workspace::span_moved`]) at that time.
+    margin: f64,
     moved_at: f64,
     in_work: bool,
     /// The row was violated (within the pinning tolerance) at its level's
@@ -105,6 +107,12 @@ struct HardRow {
 }
 
 impl HardRow {
+    /// True if the row's value provably stays strictly inside its bounds
+    /// over a path of length `reach` (in its columns) from where it was
+    /// last evaluated: `margin > reach ‖a‖`, compared squared.
+    fn holds_over(&self, reach: f64) -> bool {
+        self.margin > 0.0 && self.margin * self.margin > reach * reach * self.norm2
+    }
     /// The coefficients.
     fn a<'a>(&self, levels: &[LevelInput<'a>]) -> &'a [f64] {
         levels[self.level as usize].rows.row(self.row as usize).a
@@ -125,6 +133,9 @@ const CHUNK: usize = 32;
 struct HardChunk {
     end: usize,
     span: usize,
+    /// `1 / max ‖a‖` over its rows: `margin · inv_norm` bounds a row's
+    /// distance from below.
+    inv_norm: f64,
     distance: f64,
     moved_at: f64,
     /// A row of the chunk has widened bounds.
@@ -603,17 +614,17 @@ impl Workspace {
                     }
                     // The point's distance to the row's plane, less the path
                     // since, exceeds the step.
-                    let bound = h.distance - (moved - h.moved_at);
-                    if bound > t * speed {
-                        nearest = nearest.min(bound);
+                    let since = moved - h.moved_at;
+                    if h.holds_over(t * speed + since) {
+                        nearest = nearest.min(h.margin * chunk.inv_norm - since);
                         continue;
                     }
                     let a = &h.a(earlier)[cols.clone()];
                     let (alpha, beta) = (dot(a, &self.x[cols.clone()]), dot(a, &self.dx[cols.clone()]));
-                    let (lo, hi, a_norm) = (h.lo, h.hi, h.norm);
-                    h.distance = (alpha - lo).min(hi - alpha).max(0.0) / a_norm;
+                    let (lo, hi, a_norm) = (h.lo, h.hi, h.norm2.sqrt());
+                    h.margin = (alpha - lo).min(hi - alpha).max(0.0);
                     h.moved_at = moved;
-                    nearest = nearest.min(h.distance);
+                    nearest = nearest.min(h.margin * chunk.inv_norm);
                     let thr = BLOCK_TOL * a_norm * dnorm;
                     let (gap, upper) = if beta > thr && hi < f64::INFINITY {
                         (hi - alpha, true)
@@ -794,8 +805,8 @@ impl Workspace {
             if (lo == f64::NEG_INFINITY && hi == f64::INFINITY) || (!with_redundant && rows.is_redundant(i)) {
                 continue;
             }
-            let a_norm = norm(a);
-            if a_norm == 0.0 {
+            let a_norm2 = dot(a, a);
+            if a_norm2 == 0.0 {
                 self.unheld.push(i);
                 continue;
             }
@@ -806,7 +817,7 @@ impl Workspace {
             };
             if lo == hi || violation(r, lo, hi) > PINNED_TOL * (1.0 + r.abs()) {
                 self.unheld.push(i);
-                self.add_pin(a, a_norm);
+                self.add_pin(a, a_norm2.sqrt());
             } else {
                 let widened = r < lo || r > hi;
                 let (lo, hi) = (lo.min(r), hi.max(r));
@@ -815,8 +826,8 @@ impl Workspace {
                     row: i as u32,
                     lo,
                     hi,
-                    norm: a_norm,
-                    distance: (r - lo).min(hi - r).max(0.0) / a_norm,
+                    norm2: a_norm2,
+                    margin: (r - lo).min(hi - r).max(0.0),
                     moved_at: 0.0,
                     in_work: false,
                     widened,
@@ -889,7 +900,8 @@ impl Workspace {
                     }
                 }
             }
-            let indep = kept < p && norm(&self.gs[..p]) > WORK_RANK_TOL * self.hard[b.row].norm.max(full);
+            let indep =
+                kept < p && norm(&self.gs[..p]) > WORK_RANK_TOL * self.hard[b.row].norm2.sqrt().max(full);
             if indep && full > 0.0 {
                 self.hard[b.row].in_work = true;
                 self.work.push(b);
@@ -918,10 +930,12 @@ impl Workspace {
         let end = self.hard.len();
         let rows = &mut self.hard[start..];
         rows.iter_mut().for_each(|h| h.moved_at = moved);
+        let inv_norm = 1.0 / rows.iter().map(|h| h.norm2).fold(0.0, f64::max).sqrt();
         self.chunks.push(HardChunk {
             end,
             span,
-            distance: rows.iter().map(|h| h.distance).fold(f64::INFINITY, f64::min),
+            inv_norm,
+            distance: rows.iter().map(|h| h.margin).fold(f64::INFINITY, f64::min) * inv_norm,
             moved_at: moved,
             widened: rows.iter().any(|h| h.widened),
         });
@@ -991,7 +1005,7 @@ impl Workspace {
                     continue;
                 }
                 for h in &self.hard[range] {
-                    if !(h.widened || h.in_work) && h.distance > moved - h.moved_at {
+                    if !(h.widened || h.in_work) && h.holds_over(moved - h.moved_at) {
                         continue;
                     }
                     sum += violation2(rows, h.row as usize);
