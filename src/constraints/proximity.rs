@@ -455,7 +455,7 @@ impl Constraint<Configuration> for ProximityConstraint {
             let reuse = cacheable
                 && cache.valid
                 && cache.generation == self.generation
-                && cache.distances[..] == self.readings.distances[sensor.beams.clone()]
+                && same_bits(&cache.distances, &self.readings.distances[sensor.beams.clone()])
                 && !self.shapes.bodies().iter().zip(&self.spheres).enumerate().any(
                     |(k, (body, (centre, radius)))| {
                         body.active
@@ -468,8 +468,14 @@ impl Constraint<Configuration> for ProximityConstraint {
                     },
                 );
             if reuse {
-                for (row, &redundant) in cache.rows.iter().zip(&cache.marks) {
-                    push_base_row(row, redundant, b, yaw_sc, out);
+                let first = out.len();
+                out.push_many_with(cache.rows.len(), |k, a| {
+                    let row = &cache.rows[k];
+                    a[b..b + 3].copy_from_slice(&row.world(yaw_sc));
+                    (row.bound, f64::INFINITY)
+                });
+                for (k, _) in cache.marks.iter().enumerate().filter(|(_, m)| **m) {
+                    out.mark_redundant(first + k);
                 }
                 stats = outer.merged(&ProximityStats {
                     reused_sensors: 1,
@@ -871,6 +877,18 @@ fn implied(row: &BaseRow, p: &BaseRow, q: &BaseRow, speeds: &VelocityBox) -> boo
     speeds
         .max_rate_of_base(r, (0.0, 1.0))
         .is_some_and(|rate| bound - rate >= row.bound - 1e-12 * (1.0 + row.bound.abs()))
+}
+
+/// True if the two slices hold the same values bit for bit (the same
+/// readings give the same rows; a NaN equals itself here), compared
+/// without a branch per value.
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len()
+        && a.chunks(256).zip(b.chunks(256)).all(|(a, b)| {
+            a.iter()
+                .zip(b)
+                .fold(true, |same, (x, y)| same & (x.to_bits() == y.to_bits()))
+        })
 }
 
 /// Pushes `row` at base yaw `sc`, marked redundant if `redundant`.

@@ -157,6 +157,31 @@ impl Rows {
         self.redundant.push(false);
     }
 
+    /// Appends `count` rows at once: row `k`'s coefficients are written by
+    /// `fill(k, a)` into a zeroed slice of length `n`, which returns its
+    /// bounds `(lo, hi)`. One zeroing for the whole block, for producers of
+    /// many sparse rows.
+    pub fn push_many_with(&mut self, count: usize, mut fill: impl FnMut(usize, &mut [f64]) -> (f64, f64)) {
+        let start = self.a.len();
+        self.a.resize(start + count * self.n, 0.0);
+        self.lo.reserve(count);
+        self.hi.reserve(count);
+        self.redundant.resize(self.redundant.len() + count, false);
+        if self.n == 0 {
+            for k in 0..count {
+                let (lo, hi) = fill(k, &mut []);
+                self.lo.push(lo);
+                self.hi.push(hi);
+            }
+            return;
+        }
+        for (k, a) in self.a[start..].chunks_exact_mut(self.n).enumerate() {
+            let (lo, hi) = fill(k, a);
+            self.lo.push(lo);
+            self.hi.push(hi);
+        }
+    }
+
     /// Appends every row of `other`.
     ///
     /// # Errors
@@ -370,6 +395,28 @@ mod tests {
         let mut rows = Rows::new(1);
         rows.push(&[1.0], f64::NEG_INFINITY, f64::INFINITY).unwrap();
         assert!(rows.validate("l").is_ok());
+    }
+
+    #[test]
+    fn a_block_pushed_at_once_equals_its_rows_pushed_one_by_one() {
+        let mut one = Rows::new(4);
+        let mut block = Rows::new(4);
+        one.push(&[1.0; 4], -1.0, 1.0).unwrap();
+        block.push(&[1.0; 4], -1.0, 1.0).unwrap();
+        for k in 0..5 {
+            one.push_with(k as f64, f64::INFINITY, |a| a[k % 4] = 2.0 + k as f64);
+        }
+        block.push_many_with(5, |k, a| {
+            a[k % 4] = 2.0 + k as f64;
+            (k as f64, f64::INFINITY)
+        });
+        assert_eq!(one, block);
+        let mut empty = Rows::new(0);
+        empty.push_many_with(2, |k, _| (k as f64, 3.0));
+        assert_eq!(
+            (empty.len(), empty.lower(), empty.upper()),
+            (2, &[0.0, 1.0][..], &[3.0, 3.0][..])
+        );
     }
 
     #[test]
