@@ -468,15 +468,7 @@ impl Constraint<Configuration> for ProximityConstraint {
                     },
                 );
             if reuse {
-                let first = out.len();
-                out.push_many_with(cache.rows.len(), |k, a| {
-                    let row = &cache.rows[k];
-                    a[b..b + 3].copy_from_slice(&row.world(yaw_sc));
-                    (row.bound, f64::INFINITY)
-                });
-                for (k, _) in cache.marks.iter().enumerate().filter(|(_, m)| **m) {
-                    out.mark_redundant(first + k);
-                }
+                push_marked(&cache.rows, &cache.marks, b, yaw_sc, out);
                 stats = outer.merged(&ProximityStats {
                     reused_sensors: 1,
                     ..cache.stats
@@ -833,14 +825,27 @@ fn push_base_rows(
             _ => false,
         };
         marks.push(redundant);
-        push_base_row(row, redundant, base, sc, out);
         if redundant {
             marked += 1;
         } else {
             kept = Some(i);
         }
     }
+    push_marked(rows, marks, base, sc, out);
     marked
+}
+
+/// Pushes `rows` at base yaw `sc` in one block, marking those `marks` says
+/// are redundant.
+fn push_marked(rows: &[BaseRow], marks: &[bool], base: usize, sc: (f64, f64), out: &mut Rows) {
+    let first = out.len();
+    out.push_many_with(rows.len(), |k, a| {
+        a[base..base + 3].copy_from_slice(&rows[k].world(sc));
+        (rows[k].bound, f64::INFINITY)
+    });
+    for (k, _) in marks.iter().enumerate().filter(|(_, m)| **m) {
+        out.mark_redundant(first + k);
+    }
 }
 
 /// True if `row` holds wherever `p` and `q` hold inside the velocity limits:
@@ -889,16 +894,6 @@ fn same_bits(a: &[f64], b: &[f64]) -> bool {
                 .zip(b)
                 .fold(true, |same, (x, y)| same & (x.to_bits() == y.to_bits()))
         })
-}
-
-/// Pushes `row` at base yaw `sc`, marked redundant if `redundant`.
-fn push_base_row(row: &BaseRow, redundant: bool, base: usize, sc: (f64, f64), out: &mut Rows) {
-    out.push_with(row.bound, f64::INFINITY, |a| {
-        a[base..base + 3].copy_from_slice(&row.world(sc))
-    });
-    if redundant {
-        out.mark_redundant(out.len() - 1);
-    }
 }
 
 /// A body a sensor's readings may be self-measurements of.
