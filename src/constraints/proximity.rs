@@ -839,8 +839,8 @@ fn push_base_rows(
 /// are redundant.
 fn push_marked(rows: &[BaseRow], marks: &[bool], base: usize, sc: (f64, f64), out: &mut Rows) {
     let first = out.len();
-    out.push_many_with(rows.len(), |k, a| {
-        a[base..base + 3].copy_from_slice(&rows[k].world(sc));
+    out.push_many_with(rows.len(), base..base + 3, |k, a| {
+        a.copy_from_slice(&rows[k].world(sc));
         (rows[k].bound, f64::INFINITY)
     });
     for (k, _) in marks.iter().enumerate().filter(|(_, m)| **m) {

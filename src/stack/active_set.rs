@@ -360,7 +360,7 @@ impl Workspace {
                 self.row_alpha.push(f64::NAN);
                 continue;
             }
-            let alpha = if at_zero { 0.0 } else { dot(r.a, &self.x) };
+            let alpha = if at_zero { 0.0 } else { rows.dot(i, &self.x) };
             self.row_alpha.push(alpha);
             if r.lo <= alpha && alpha <= r.hi {
                 continue;
@@ -377,13 +377,13 @@ impl Workspace {
             let r = rows.row(i);
             if skipped(i)
                 || (r.lo == f64::NEG_INFINITY && r.hi == f64::INFINITY)
-                || r.a.iter().all(|v| *v == 0.0)
+                || rows.norm_squared(i) == 0.0
             {
                 continue;
             }
             self.soft.push(i);
             self.soft_alpha.push(self.row_alpha[i]);
-            self.soft_norm2.push(dot(r.a, r.a));
+            self.soft_norm2.push(rows.norm_squared(i));
         }
         if self.soft.is_empty() {
             return LevelEnd::Solved { iterations: 0 };
@@ -474,7 +474,7 @@ impl Workspace {
             self.events.clear();
             for k in 0..m {
                 let r = rows.row(self.soft[k]);
-                let mut beta = dot(r.a, &self.dx);
+                let mut beta = rows.dot(self.soft[k], &self.dx);
                 if beta.abs() <= BLOCK_TOL * self.soft_norm2[k].sqrt() * dnorm {
                     // Rounding noise of a row whose direction is pinned.
                     beta = 0.0;
@@ -778,7 +778,7 @@ impl Workspace {
             let r = if unmoved {
                 self.row_alpha[i]
             } else {
-                dot(row.a, &self.x)
+                rows.dot(i, &self.x)
             };
             violation(r, row.lo, row.hi) > PINNED_TOL * (1.0 + r.abs())
         })
@@ -796,16 +796,16 @@ impl Workspace {
         let pinned_before = self.n_pinned;
         let (lower, upper) = (rows.lower(), rows.upper());
         let (first_chunk, first_unheld) = (self.chunks.len(), self.unheld.len());
-        // Rows become hard in chunks; `nonzero` marks the columns where a
-        // row of the chunk being filled is non-zero (the magnitude's bits).
+        // Rows become hard in chunks; `cols` gathers the columns the rows
+        // of the chunk being filled span.
         let mut chunk_start = self.hard.len();
-        let mut nonzero = [0u64; MAX_DENSE_N];
-        for (i, a) in rows.coefficients().chunks_exact(n).enumerate() {
+        let mut cols = n..0;
+        for i in 0..rows.len() {
             let (lo, hi) = (lower[i], upper[i]);
             if (lo == f64::NEG_INFINITY && hi == f64::INFINITY) || (!with_redundant && rows.is_redundant(i)) {
                 continue;
             }
-            let a_norm2 = dot(a, a);
+            let a_norm2 = rows.norm_squared(i);
             if a_norm2 == 0.0 {
                 self.unheld.push(i);
                 continue;
@@ -813,11 +813,11 @@ impl Workspace {
             let r = if unmoved {
                 self.row_alpha[i]
             } else {
-                dot(a, &self.x)
+                rows.dot(i, &self.x)
             };
             if lo == hi || violation(r, lo, hi) > PINNED_TOL * (1.0 + r.abs()) {
                 self.unheld.push(i);
-                self.add_pin(a, a_norm2.sqrt());
+                self.add_pin(rows.row(i).a, a_norm2.sqrt());
             } else {
                 let widened = r < lo || r > hi;
                 let (lo, hi) = (lo.min(r), hi.max(r));
@@ -832,18 +832,17 @@ impl Workspace {
                     in_work: false,
                     widened,
                 });
-                nonzero
-                    .iter_mut()
-                    .zip(a)
-                    .for_each(|(z, v)| *z |= v.to_bits() << 1);
+                let span = rows.span(i);
+                cols = cols.start.min(span.start)..cols.end.max(span.end);
                 if self.hard.len() - chunk_start == CHUNK {
-                    self.close_chunk(chunk_start, &mut nonzero[..n]);
+                    self.close_chunk(chunk_start, cols);
                     chunk_start = self.hard.len();
+                    cols = n..0;
                 }
             }
         }
         if self.hard.len() > chunk_start {
-            self.close_chunk(chunk_start, &mut nonzero[..n]);
+            self.close_chunk(chunk_start, cols);
         }
         self.fixed.push(FixedLevel {
             level,
@@ -911,17 +910,13 @@ impl Workspace {
         }
     }
 
-    /// Makes the hard rows from `start` on a chunk; `nonzero` marks the
-    /// columns where they have non-zero coefficients, and is cleared.
-    fn close_chunk(&mut self, start: usize, nonzero: &mut [u64]) {
-        let n = nonzero.len();
-        let first = nonzero.iter().position(|z| *z != 0).unwrap_or(0);
-        let last = n - nonzero.iter().rev().position(|z| *z != 0).unwrap_or(0);
-        nonzero.fill(0);
-        let span = match self.spans.iter().position(|r| *r == (first..last)) {
+    /// Makes the hard rows from `start` on a chunk; outside `cols` their
+    /// coefficients are zero.
+    fn close_chunk(&mut self, start: usize, cols: Range<usize>) {
+        let span = match self.spans.iter().position(|r| *r == cols) {
             Some(k) => k,
             None => {
-                self.spans.push(first..last);
+                self.spans.push(cols);
                 self.span_moved.push(0.0);
                 self.spans.len() - 1
             }
@@ -977,7 +972,7 @@ impl Workspace {
     fn slack_norms(&self, levels: &[LevelInput<'_>], reports: &mut [LevelReport]) {
         let x = &self.x;
         let violation2 = |rows: &Rows, i: usize| {
-            let v = violation(dot(rows.row(i).a, x), rows.lower()[i], rows.upper()[i]);
+            let v = violation(rows.dot(i, x), rows.lower()[i], rows.upper()[i]);
             v * v
         };
         let mut fixed = self.fixed.iter().peekable();

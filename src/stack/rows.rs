@@ -1,5 +1,7 @@
 //! The one row form, `lo ≤ a·q̇ ≤ hi`, and dense storage for a level's rows.
 
+use std::ops::Range;
+
 use crate::error::{Error, Result};
 
 /// Dense storage for the rows `lo ≤ a·q̇ ≤ hi` of one level.
@@ -23,6 +25,13 @@ pub struct Rows {
     hi: Vec<f64>,
     redundant: Vec<bool>,
     redundant_count: usize,
+    /// Each row's `‖a‖²` and columns outside which its coefficients are
+    /// zero (all of them unless the row was pushed with fewer), taken when
+    /// it is appended, while it is at hand.
+    norm2: Vec<f64>,
+    span: Vec<(u32, u32)>,
+    /// The last row with a non-finite coefficient.
+    last_nonfinite: Option<usize>,
 }
 
 /// One row of a [`Rows`] buffer, borrowed.
@@ -91,6 +100,9 @@ impl Rows {
         self.hi.clear();
         self.redundant.clear();
         self.redundant_count = 0;
+        self.norm2.clear();
+        self.span.clear();
+        self.last_nonfinite = None;
     }
 
     /// Marks row `i` redundant (see [`Rows`]); an equality is never
@@ -135,6 +147,7 @@ impl Rows {
         self.lo.push(lo);
         self.hi.push(hi);
         self.redundant.push(false);
+        self.note_row(0..self.n);
         Ok(())
     }
 
@@ -155,28 +168,58 @@ impl Rows {
         self.lo.push(lo);
         self.hi.push(hi);
         self.redundant.push(false);
+        self.note_row(0..self.n);
     }
 
-    /// Appends `count` rows at once: row `k`'s coefficients are written by
-    /// `fill(k, a)` into a zeroed slice of length `n`, which returns its
-    /// bounds `(lo, hi)`. One zeroing for the whole block, for producers of
-    /// many sparse rows.
-    pub fn push_many_with(&mut self, count: usize, mut fill: impl FnMut(usize, &mut [f64]) -> (f64, f64)) {
-        let start = self.a.len();
-        self.a.resize(start + count * self.n, 0.0);
+    /// Takes the norm and finiteness of the last coefficient row pushed,
+    /// which is zero outside `cols`.
+    fn note_row(&mut self, cols: Range<usize>) {
+        let i = self.norm2.len();
+        let a = &self.a[i * self.n + cols.start..i * self.n + cols.end];
+        let norm2 = super::dense::dot(a, a);
+        if !(norm2.is_finite() || all_finite(a)) {
+            self.last_nonfinite = Some(i);
+        }
+        self.norm2.push(norm2);
+        self.span.push((cols.start as u32, cols.end as u32));
+    }
+
+    /// Appends `count` rows at once whose coefficients are zero outside
+    /// `cols`: `fill(k, a)` writes row `k`'s entries in `cols` (the slice
+    /// `a`, zeroed) and returns its bounds `(lo, hi)`. One zeroing for the
+    /// whole block, and the solver takes the rows' products over `cols`
+    /// only: for producers of many sparse rows.
+    ///
+    /// # Panics
+    /// If `cols` reaches past `n`.
+    pub fn push_many_with(
+        &mut self,
+        count: usize,
+        cols: Range<usize>,
+        mut fill: impl FnMut(usize, &mut [f64]) -> (f64, f64),
+    ) {
+        assert!(
+            cols.start <= cols.end && cols.end <= self.n,
+            "columns {cols:?} outside 0..{}",
+            self.n
+        );
+        let first = self.lo.len();
+        self.a.resize((first + count) * self.n, 0.0);
         self.lo.reserve(count);
         self.hi.reserve(count);
-        self.redundant.resize(self.redundant.len() + count, false);
-        if self.n == 0 {
-            for k in 0..count {
-                let (lo, hi) = fill(k, &mut []);
-                self.lo.push(lo);
-                self.hi.push(hi);
-            }
-            return;
-        }
-        for (k, a) in self.a[start..].chunks_exact_mut(self.n).enumerate() {
+        self.norm2.reserve(count);
+        self.redundant.resize(first + count, false);
+        self.span
+            .resize(first + count, (cols.start as u32, cols.end as u32));
+        for k in 0..count {
+            let start = (first + k) * self.n;
+            let a = &mut self.a[start + cols.start..start + cols.end];
             let (lo, hi) = fill(k, a);
+            let norm2 = super::dense::dot(a, a);
+            if !(norm2.is_finite() || all_finite(a)) {
+                self.last_nonfinite = Some(first + k);
+            }
+            self.norm2.push(norm2);
             self.lo.push(lo);
             self.hi.push(hi);
         }
@@ -199,6 +242,11 @@ impl Rows {
         self.hi.extend_from_slice(&other.hi);
         self.redundant.extend_from_slice(&other.redundant);
         self.redundant_count += other.redundant_count;
+        if let Some(i) = other.last_nonfinite {
+            self.last_nonfinite = Some(self.len() - other.len() + i);
+        }
+        self.norm2.extend_from_slice(&other.norm2);
+        self.span.extend_from_slice(&other.span);
         Ok(())
     }
 
@@ -217,6 +265,39 @@ impl Rows {
     /// Iterates over the rows.
     pub fn iter(&self) -> impl ExactSizeIterator<Item = RowRef<'_>> + '_ {
         (0..self.len()).map(|i| self.row(i))
+    }
+
+    /// `‖a‖²` of row `i`.
+    ///
+    /// # Panics
+    /// If `i >= len()`.
+    pub fn norm_squared(&self, i: usize) -> f64 {
+        self.norm2[i]
+    }
+
+    /// Columns outside which row `i`'s coefficients are zero: all `n`
+    /// unless it was pushed with fewer ([`Rows::push_many_with`]).
+    ///
+    /// # Panics
+    /// If `i >= len()`.
+    pub fn span(&self, i: usize) -> Range<usize> {
+        let (first, last) = self.span[i];
+        first as usize..last as usize
+    }
+
+    /// `a·x` of row `i`, over its span; entries of `x` missing past its
+    /// end count as zero.
+    ///
+    /// # Panics
+    /// If `i >= len()`.
+    pub fn dot(&self, i: usize, x: &[f64]) -> f64 {
+        let cols = self.span(i);
+        let end = cols.end.min(x.len());
+        if end <= cols.start {
+            return 0.0;
+        }
+        let row = &self.a[i * self.n..];
+        super::dense::dot(&row[cols.start..end], &x[cols.start..end])
     }
 
     /// The coefficient matrix, row-major (`len() × n`).
@@ -241,8 +322,7 @@ impl Rows {
             if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
                 continue;
             }
-            let a = &self.a[i * self.n..(i + 1) * self.n];
-            let v = violation(super::dense::dot(a, x), lo, hi);
+            let v = violation(self.dot(i, x), lo, hi);
             sum += v * v;
         }
         sum.sqrt()
@@ -267,7 +347,7 @@ impl Rows {
             .iter()
             .zip(&self.hi[first..])
             .all(|(&lo, &hi)| lo <= hi && lo < f64::INFINITY && hi > f64::NEG_INFINITY);
-        if bounds_sound && all_finite(&self.a[first * self.n..]) {
+        if bounds_sound && self.last_nonfinite.is_none_or(|i| i < first) {
             return Ok(());
         }
         for i in first..self.len() {
@@ -406,13 +486,31 @@ mod tests {
         for k in 0..5 {
             one.push_with(k as f64, f64::INFINITY, |a| a[k % 4] = 2.0 + k as f64);
         }
-        block.push_many_with(5, |k, a| {
+        block.push_many_with(5, 0..4, |k, a| {
             a[k % 4] = 2.0 + k as f64;
             (k as f64, f64::INFINITY)
         });
         assert_eq!(one, block);
+        for i in 0..one.len() {
+            assert_eq!(
+                one.dot(i, &[1.0, 2.0, 3.0, 4.0]),
+                block.dot(i, &[1.0, 2.0, 3.0, 4.0])
+            );
+            assert_eq!(one.norm_squared(i), block.norm_squared(i));
+        }
+        // Rows confined to columns 1..3 are zero elsewhere, and their
+        // products are those of the full rows.
+        let mut narrow = Rows::new(4);
+        narrow.push_many_with(2, 1..3, |k, a| {
+            a.copy_from_slice(&[1.0 + k as f64, -2.0]);
+            (0.0, 1.0)
+        });
+        assert_eq!(narrow.row(1).a, &[0.0, 2.0, -2.0, 0.0]);
+        assert_eq!(narrow.span(1), 1..3);
+        assert_eq!(narrow.dot(1, &[5.0, 1.0, 1.0, 5.0]), 0.0);
+        assert_eq!(narrow.norm_squared(0), 5.0);
         let mut empty = Rows::new(0);
-        empty.push_many_with(2, |k, _| (k as f64, 3.0));
+        empty.push_many_with(2, 0..0, |k, _| (k as f64, 3.0));
         assert_eq!(
             (empty.len(), empty.lower(), empty.upper()),
             (2, &[0.0, 1.0][..], &[3.0, 3.0][..])
