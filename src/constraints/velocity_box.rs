@@ -32,7 +32,22 @@ impl VelocityBox {
             .base
             .as_ref()
             .map_or(n..n, |(c, _)| c.start.min(n)..c.end.min(n));
-        let joints = |a: &[f64], v: &[f64]| -> f64 { a.iter().zip(v).map(|(a, v)| a.abs() * v).sum() };
+        // Four independent sums, so the additions do not wait on each other.
+        let joints = |a: &[f64], v: &[f64]| -> f64 {
+            let (a4, v4) = (a.chunks_exact(4), v.chunks_exact(4));
+            let tail = a4
+                .remainder()
+                .iter()
+                .zip(v4.remainder())
+                .fold(0.0, |t, (a, v)| t + a.abs() * v);
+            let mut s = [0.0f64; 4];
+            for (a, v) in a4.zip(v4) {
+                for k in 0..4 {
+                    s[k] += a[k].abs() * v[k];
+                }
+            }
+            (s[0] + s[1]) + (s[2] + s[3]) + tail
+        };
         let total =
             joints(&a[..base.start], &speeds[..base.start]) + joints(&a[base.end..], &speeds[base.end..]);
         total + self.base_rate(a, (s, co))

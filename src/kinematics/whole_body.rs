@@ -312,12 +312,15 @@ impl WholeBody {
     }
 }
 
-/// One arm joint's axis in {m}: kind, unit axis, a point on the axis `[m]`.
+/// One arm joint's axis in {m}: kind, unit axis, a point on the axis `[m]`,
+/// and the axis's moment `axis × origin` (for rates along a direction
+/// without a cross product per joint).
 #[derive(Clone, Copy, Debug)]
 struct AxisInBase {
     kind: JointKind,
     axis: Vec3,
     origin: Vec3,
+    moment: Vec3,
 }
 
 /// The state of a [`WholeBody`] at one joint vector q: the pose of every
@@ -359,10 +362,12 @@ impl Configuration {
         for (chain, poses) in [(&model.left, &self.left_poses), (&model.right, &self.right_poses)] {
             for (j, &kind) in chain.joint_kinds().iter().enumerate() {
                 let (axis, origin) = chain.joint_axis(poses, j);
+                let (axis, origin) = (b.transform_vector(axis), b.transform_point(origin));
                 self.axes.push(AxisInBase {
                     kind,
-                    axis: b.transform_vector(axis),
-                    origin: b.transform_point(origin),
+                    axis,
+                    origin,
+                    moment: axis.cross(origin),
                 });
             }
         }
@@ -486,10 +491,14 @@ impl Configuration {
     /// [`Configuration::add_rate_base`] once `frame` and `row` are checked.
     fn add_rate_base_checked(&self, frame: FrameId, p_base: Vec3, normal: Vec3, scale: f64, row: &mut [f64]) {
         let (start, n) = self.columns[frame.0];
-        for j in start..start + n {
-            let a = &self.axes[j];
-            let (v, _) = joint_column(a.kind, a.axis, a.origin, p_base);
-            row[j] += scale * normal.dot(v);
+        // n·(z × (p − o)) = z·(p × n) − n·(z × o): two products per joint.
+        let lever = p_base.cross(normal);
+        for (r, a) in row[start..start + n].iter_mut().zip(&self.axes[start..start + n]) {
+            let rate = match a.kind {
+                JointKind::Revolute => a.axis.dot(lever) - normal.dot(a.moment),
+                JointKind::Prismatic => normal.dot(a.axis),
+            };
+            *r += scale * rate;
         }
     }
 
