@@ -34,6 +34,25 @@ pub struct Rows {
     last_nonfinite: Option<usize>,
 }
 
+/// What a row's coefficients tell once, when it is appended.
+#[derive(Clone, Copy, Debug)]
+struct RowNote {
+    norm2: f64,
+    finite: bool,
+}
+
+impl RowNote {
+    fn of(a: &[f64]) -> Self {
+        let norm2 = super::dense::dot(a, a);
+        // A finite sum of squares has finite terms; an infinite one may
+        // have overflowed.
+        RowNote {
+            norm2,
+            finite: norm2.is_finite() || all_finite(a),
+        }
+    }
+}
+
 /// One row of a [`Rows`] buffer, borrowed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RowRef<'a> {
@@ -143,11 +162,13 @@ impl Rows {
                 got: a.len(),
             });
         }
+        // Noted from the caller's slice, not from the copy just written.
+        let note = RowNote::of(a);
+        self.record(note, 0..self.n);
         self.a.extend_from_slice(a);
         self.lo.push(lo);
         self.hi.push(hi);
         self.redundant.push(false);
-        self.note_row(0..self.n);
         Ok(())
     }
 
@@ -168,19 +189,17 @@ impl Rows {
         self.lo.push(lo);
         self.hi.push(hi);
         self.redundant.push(false);
-        self.note_row(0..self.n);
+        let note = RowNote::of(&self.a[start..]);
+        self.record(note, 0..self.n);
     }
 
-    /// Takes the norm and finiteness of the last coefficient row pushed,
-    /// which is zero outside `cols`.
-    fn note_row(&mut self, cols: Range<usize>) {
-        let i = self.norm2.len();
-        let a = &self.a[i * self.n + cols.start..i * self.n + cols.end];
-        let norm2 = super::dense::dot(a, a);
-        if !(norm2.is_finite() || all_finite(a)) {
-            self.last_nonfinite = Some(i);
+    /// Records the next row's note; its coefficients are zero outside
+    /// `cols`.
+    fn record(&mut self, note: RowNote, cols: Range<usize>) {
+        if !note.finite {
+            self.last_nonfinite = Some(self.norm2.len());
         }
-        self.norm2.push(norm2);
+        self.norm2.push(note.norm2);
         self.span.push((cols.start as u32, cols.end as u32));
     }
 
@@ -215,11 +234,11 @@ impl Rows {
             let start = (first + k) * self.n;
             let a = &mut self.a[start + cols.start..start + cols.end];
             let (lo, hi) = fill(k, a);
-            let norm2 = super::dense::dot(a, a);
-            if !(norm2.is_finite() || all_finite(a)) {
+            let note = RowNote::of(a);
+            if !note.finite {
                 self.last_nonfinite = Some(first + k);
             }
-            self.norm2.push(norm2);
+            self.norm2.push(note.norm2);
             self.lo.push(lo);
             self.hi.push(hi);
         }
@@ -515,6 +534,31 @@ mod tests {
             (empty.len(), empty.lower(), empty.upper()),
             (2, &[0.0, 1.0][..], &[3.0, 3.0][..])
         );
+    }
+
+    #[test]
+    fn a_bad_coefficient_is_found_however_the_row_came_in() {
+        let mut block = Rows::new(3);
+        block.push(&[1.0, 2.0, 3.0], 0.0, 1.0).unwrap();
+        block.push_many_with(3, 1..3, |k, a| {
+            a[0] = if k == 1 { f64::NAN } else { 1.0 };
+            (0.0, 1.0)
+        });
+        let e = block.validate("l").unwrap_err().to_string();
+        assert!(e.contains("row 2") && e.contains("coefficient 1 is NaN"), "{e}");
+        // Appended after good rows, its index is where it lands.
+        let mut joined = Rows::new(3);
+        joined.push(&[0.0; 3], -1.0, 1.0).unwrap();
+        joined.extend_from(&block).unwrap();
+        let e = joined.validate("l").unwrap_err().to_string();
+        assert!(e.contains("row 3"), "{e}");
+        // Huge finite coefficients whose squares overflow are no error.
+        let mut huge = Rows::new(2);
+        huge.push_with(0.0, 1.0, |a| a.fill(f64::MAX));
+        assert!(huge.norm_squared(0).is_infinite());
+        assert!(huge.validate("l").is_ok());
+        // A block validated from its first row on ignores a bad row before.
+        assert!(joined.validate_range(4, "l", None).is_ok());
     }
 
     #[test]
