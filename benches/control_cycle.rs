@@ -7,7 +7,8 @@
 //! (`control_cycle/…/new_scan`) and with the scan of the cycle before, whose
 //! rows are reused (`…/repeated_scan`) — and, side by side in the same run,
 //! with the reference Clarabel cascade (`control_cycle_clarabel_cascade/…`);
-//! the two answers' difference in q̇ is printed.
+//! the two answers' difference in q̇ is printed, and so are the median, p99
+//! and maximum of 2,000 cycles with a new scan, timed one by one.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -91,6 +92,20 @@ fn cycle(crit: &mut Criterion) {
                 black_box(c.step(&q, &scans[k % 2]).expect("a cycle runs"))
             })
         });
+        // The tail, which criterion's summary does not give: 2,000 cycles
+        // with a new scan each, timed one by one.
+        let mut times: Vec<f64> = (0..2000)
+            .map(|k| {
+                let t = std::time::Instant::now();
+                black_box(c.step(&q, &scans[k % 2]).expect("a cycle runs"));
+                t.elapsed().as_secs_f64() * 1e6
+            })
+            .collect();
+        times.sort_by(f64::total_cmp);
+        eprintln!(
+            "{name}/new_scan over 2,000 cycles: median {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+            times[1000], times[1980], times[1999]
+        );
         // The scan of the cycle before (two cycles in three at 8 ms against
         // the lidars' 25 ms): their rows are reused.
         c.step(&q, &readings).expect("a cycle runs");
