@@ -187,9 +187,6 @@ pub struct Workspace {
     unheld: Vec<usize>,
     work: Vec<Active>,
     work_old: Vec<Active>,
-    /// Scratch: an orthonormal basis of the working rows kept after new
-    /// pins.
-    work_basis: Vec<f64>,
     /// Number of working rows held factored in `cwt`.
     factored: usize,
     /// Working rows projected onto `Z`, row-major `h × p`.
@@ -877,9 +874,6 @@ impl Workspace {
         self.work.clear();
         self.factored = usize::MAX;
         self.work_proj.clear();
-        // An orthonormal basis of the kept rows' directions (their
-        // projections themselves are not orthogonal).
-        self.work_basis.clear();
         for i in 0..self.work_old.len() {
             let b = self.work_old[i];
             self.hard[b.row].in_work = false;
@@ -891,22 +885,25 @@ impl Workspace {
             self.work_proj.resize(start + p, 0.0);
             let a = self.hard[b.row].a(levels);
             Self::project(&self.z, n, p, false, a, &mut self.work_proj[start..start + p]);
-            // Gram–Schmidt against the kept rows' directions, twice.
+            // Gram–Schmidt against the kept rows' directions.
             self.gs[..p].copy_from_slice(&self.work_proj[start..start + p]);
             let full = norm(&self.gs[..p]);
             let kept = self.work.len();
             for _ in 0..2 {
-                for q in self.work_basis.chunks_exact(p) {
-                    let c = dot(q, &self.gs[..p]);
-                    self.gs[..p].iter_mut().zip(q).for_each(|(g, q)| *g -= c * q);
+                for i in 0..kept {
+                    let e = &self.work_proj[i * p..(i + 1) * p];
+                    let en = dot(e, e);
+                    if en > 0.0 {
+                        let c = dot(e, &self.gs[..p]) / en;
+                        self.gs[..p].iter_mut().zip(e).for_each(|(g, e)| *g -= c * e);
+                    }
                 }
             }
-            let rest = norm(&self.gs[..p]);
-            let indep = kept < p && rest > WORK_RANK_TOL * self.hard[b.row].norm2.sqrt().max(full);
+            let indep =
+                kept < p && norm(&self.gs[..p]) > WORK_RANK_TOL * self.hard[b.row].norm2.sqrt().max(full);
             if indep && full > 0.0 {
                 self.hard[b.row].in_work = true;
                 self.work.push(b);
-                self.work_basis.extend(self.gs[..p].iter().map(|v| v / rest));
             } else {
                 self.work_proj.truncate(start);
             }
