@@ -34,7 +34,7 @@ fn setup(base: [f64; 3], person: [f64; 2], method: Method) -> (Controller, Vec<f
     let mut sensing = SensorSim::new(c.sensors(), vec![chassis], SensorNoise::default()).expect("sensors");
     let readings = sensing.sense(0.0, &config, c.shapes(), &world).clone();
     let h = c.handles();
-    let base_from_body = c.model().base_from_body();
+    let base_from_body = c.base_from_body();
     let (l, r) = home_tool_poses_in_body();
     let stack = c.stack_mut();
     stack

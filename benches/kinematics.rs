@@ -6,7 +6,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use taskstack::kinematics::{FrameId, Jacobian, WholeBody};
+use taskstack::kinematics::{FrameId, Jacobian, Model};
 use taskstack::robots::yumi_ridgeback::{self, Frames};
 use taskstack::spatial::Vec3;
 
@@ -44,7 +44,7 @@ fn points(frames: &Frames) -> Vec<(FrameId, Vec3)> {
 }
 
 fn cycle(c: &mut Criterion) {
-    let model: WholeBody = yumi_ridgeback::whole_body().unwrap();
+    let model: Model = yumi_ridgeback::model().unwrap();
     let frames = Frames::resolve(&model).unwrap();
     let pts = points(&frames);
     assert_eq!(pts.len(), 34 + 16);

@@ -6,7 +6,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use taskstack::geometry::Cuboid;
-use taskstack::robots::yumi_ridgeback::{robot_shapes, sensor_suite, whole_body};
+use taskstack::robots::yumi_ridgeback::{model as yumi_model, robot_shapes, sensor_suite};
 use taskstack::sim::{Person, SensorNoise, SensorSim, Walk, World, ground_truth};
 use taskstack::spatial::{Pose, Vec3};
 
@@ -27,13 +27,13 @@ fn scene() -> World {
 }
 
 fn bench(c: &mut Criterion) {
-    let model = whole_body().unwrap();
+    let model = yumi_model().unwrap();
     let (robot, bodies) = robot_shapes(&model).unwrap();
     let suite = sensor_suite(&model).unwrap();
     let mut q = vec![0.0; model.dof()];
-    q[model.base()][0] = 0.6;
-    q[model.base()][1] = 0.1;
-    q[model.base()][2] = 0.2;
+    q[model.base_columns()][0] = 0.6;
+    q[model.base_columns()][1] = 0.1;
+    q[model.base_columns()][2] = 0.2;
     let config = model.configure(&q).unwrap();
     let world = scene();
     let noise = SensorNoise {

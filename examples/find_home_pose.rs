@@ -21,7 +21,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n = c.model().dof();
     let seed_arm = [0.0, -1.2, 0.0, 0.4, 0.0, 0.8, 0.0];
     let mut q = vec![0.0; n];
-    for (range, sign) in [(c.model().left_arm(), 1.0), (c.model().right_arm(), -1.0)] {
+    for (range, sign) in [
+        (taskstack::robots::yumi_ridgeback::LEFT_ARM, 1.0),
+        (taskstack::robots::yumi_ridgeback::RIGHT_ARM, -1.0),
+    ] {
         for (i, j) in range.enumerate() {
             q[j] = if i == 0 || i == 2 || i == 4 || i == 6 {
                 sign * seed_arm[i]
@@ -32,7 +35,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let config = c.configure(&q)?.clone();
     // Local tasks (in {m}): the base stays where it is.
-    let base_from_body = c.model().base_from_body();
+    let base_from_body = c.base_from_body();
     let (left, right) = home_tool_poses_in_body();
     let h = c.handles();
     c.stack_mut()
@@ -76,7 +79,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .collect::<Vec<_>>()
             .join(", ")
     };
-    println!("left  [{}]", arm(c.model().left_arm()));
-    println!("right [{}]", arm(c.model().right_arm()));
+    println!("left  [{}]", arm(taskstack::robots::yumi_ridgeback::LEFT_ARM));
+    println!("right [{}]", arm(taskstack::robots::yumi_ridgeback::RIGHT_ARM));
     Ok(())
 }

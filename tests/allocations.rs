@@ -38,7 +38,7 @@ fn warm_control_cycle_allocations_are_few() {
     let mut c = Controller::new(params).unwrap();
     let q = home_q(c.model(), [0.0; 3]);
     let h = c.handles();
-    let base_from_body = c.model().base_from_body();
+    let base_from_body = c.base_from_body();
     let (l, r) = home_tool_poses_in_body();
     c.stack_mut()
         .get_mut(h.local_l)

@@ -7,7 +7,7 @@
 //! The measured figures are printed (`--nocapture`) for the project notes.
 
 use taskstack::constraints::JointLimits;
-use taskstack::kinematics::{Configuration, JointLimit, WholeBody};
+use taskstack::kinematics::{Configuration, JointLimit, Model};
 use taskstack::robots::yumi_ridgeback::{
     self, BASE_VELOCITY_LIMITS, Controller, ControllerParams, Frames, home_q, soft_limits,
 };
@@ -141,7 +141,7 @@ fn closed_loop_global_right_tool_converges() {
     let config = c.configure(&q).unwrap().clone();
     let h = c.handles();
     let tcp = c.frames().tcp_r;
-    let here = config.world_from(tcp);
+    let here = config.world_from(tcp).unwrap();
     // 0.1 m forward and up, 20° about a skew axis.
     let target = moved(
         here,
@@ -152,11 +152,15 @@ fn closed_loop_global_right_tool_converges() {
     c.stack_mut().get_mut(h.global_r).set_target(target).unwrap();
     c.stack_mut().set_enabled(h.global_r, true);
     let run = converge(&mut c, q, 4.0, "global right tool", |c| {
-        c.stack().get(h.global_r).error(c.configuration()).to_vec()
+        c.stack()
+            .get(h.global_r)
+            .error(c.configuration())
+            .unwrap()
+            .to_vec()
     });
     assert!(run.time <= 3.0, "{}", run.time);
     // The pose is reached in {w}, not just the error's norm.
-    let p = c.configuration().world_from(tcp);
+    let p = c.configuration().world_from(tcp).unwrap();
     assert!((p.translation - target.translation).norm() < 1e-4);
 }
 
@@ -167,7 +171,7 @@ fn closed_loop_local_left_tool_converges() {
     let config = c.configure(&q).unwrap().clone();
     let h = c.handles();
     let tcp = c.frames().tcp_l;
-    let here = config.base_from(tcp);
+    let here = config.base_from(tcp).unwrap();
     // 0.1 m outward and up, 20° about another axis, in {m}. (Outward and
     // down, the link 3 capsule meets the torso's damper: not reachable.)
     let target = moved(
@@ -180,7 +184,11 @@ fn closed_loop_local_left_tool_converges() {
     c.stack_mut().set_enabled(h.local_l, true);
     let base0 = q[14..].to_vec();
     let run = converge(&mut c, q, 4.0, "local left tool", |c| {
-        c.stack().get(h.local_l).error(c.configuration()).to_vec()
+        c.stack()
+            .get(h.local_l)
+            .error(c.configuration())
+            .unwrap()
+            .to_vec()
     });
     assert!(run.time <= 3.0, "{}", run.time);
     // A local task leaves the base where it is (its base columns are zero).
@@ -199,13 +207,17 @@ fn closed_loop_relative_pose_converges() {
     let q = home_q(c.model(), [0.0; 3]);
     let config = c.configure(&q).unwrap().clone();
     let h = c.handles();
-    let here = c.stack().get(h.relative).current(&config);
+    let here = c.stack().get(h.relative).current(&config).unwrap();
     // 5 cm in {r}: the left tool 4 cm closer along the right tool's axis, 3 cm aside.
     let target = Pose::new(here.rotation, here.translation + Vec3::new(0.03, 0.0, -0.04));
     c.stack_mut().get_mut(h.relative).set_target(target).unwrap();
     c.stack_mut().set_enabled(h.relative, true);
     let run = converge(&mut c, q, 4.0, "relative pose", |c| {
-        c.stack().get(h.relative).error(c.configuration()).to_vec()
+        c.stack()
+            .get(h.relative)
+            .error(c.configuration())
+            .unwrap()
+            .to_vec()
     });
     assert!((run.initial - 0.05).abs() < 1e-9, "{}", run.initial);
     assert!(run.time <= 3.0, "{}", run.time);
@@ -276,13 +288,13 @@ fn closed_loop_wall_holds_the_right_wrist_off() {
     let config = c.configure(&q).unwrap().clone();
     // A wall across +x of {w}, 0.2 m ahead of the forward-looking wrist sensor f5_r.
     let f5 = &suite.beams[beams[4]];
-    let f5_origin = config.world_from(f5.frame).transform_point(f5.origin);
+    let f5_origin = config.world_from(f5.frame).unwrap().transform_point(f5.origin);
     let wall = Plane {
         point: Vec3::new(f5_origin.x + 0.2, 0.0, 0.0),
         normal: Vec3::new(-1.0, 0.0, 0.0),
     };
     // The right tool's global target 0.3 m beyond the wall.
-    let here = config.world_from(frames.tcp_r);
+    let here = config.world_from(frames.tcp_r).unwrap();
     let target = Pose::new(
         here.rotation,
         Vec3::new(wall.point.x + 0.3, here.translation.y, here.translation.z),
@@ -303,7 +315,7 @@ fn closed_loop_wall_holds_the_right_wrist_off() {
         let mut readings = Readings::empty(suite.beam_count());
         for &b in &beams {
             let beam = &suite.beams[b];
-            let pose = config.world_from(beam.frame);
+            let pose = config.world_from(beam.frame).unwrap();
             let (o, v) = (
                 pose.transform_point(beam.origin),
                 pose.transform_vector(beam.direction),
@@ -318,9 +330,9 @@ fn closed_loop_wall_holds_the_right_wrist_off() {
             }
         }
         // The tool point and the gripper capsule against the wall (ground truth).
-        let tool = config.world_from(frames.tcp_r).translation;
+        let tool = config.world_from(frames.tcp_r).unwrap().translation;
         min_tool_gap = min_tool_gap.min(wall.height(tool));
-        let link7 = config.world_from(frames.links_r[6]);
+        let link7 = config.world_from(frames.links_r[6]).unwrap();
         let (p0, p1, _) = yumi_ridgeback::GRIPPER_CAPSULE;
         let axis = [p0, p1].map(|p| wall.height(link7.transform_point(Vec3::from_array(p))));
         min_gripper_gap = min_gripper_gap.min(axis[0].min(axis[1]) - gripper_radius);
@@ -333,7 +345,7 @@ fn closed_loop_wall_holds_the_right_wrist_off() {
         );
         assert_eq!(report.proximity.invalid, 0);
         max_rows = max_rows.max(report.proximity.rows);
-        last_error = norm(&c.stack().get(h.global_r).error(c.configuration())[..3]);
+        last_error = norm(&c.stack().get(h.global_r).error(c.configuration()).unwrap()[..3]);
         integrate(&mut q, &report.solution.qdot);
         assert_inside(&q, &soft, "wall", t + DT);
     }
@@ -377,7 +389,10 @@ fn closed_loop_crossing_grippers_stay_apart() {
     // of the two, on the other's side (each keeps its orientation). (Swapping
     // the tool points outright, the pair swings around each other with the
     // base instead, the grippers never nearer than 0.22 m.)
-    let (left, right) = (config.world_from(frames.tcp_l), config.world_from(frames.tcp_r));
+    let (left, right) = (
+        config.world_from(frames.tcp_l).unwrap(),
+        config.world_from(frames.tcp_r).unwrap(),
+    );
     let mid = (left.translation + right.translation) * 0.5;
     let across = (right.translation - left.translation).try_normalize().unwrap();
     c.stack_mut()
@@ -450,8 +465,8 @@ fn closed_loop_crossing_grippers_stay_apart() {
 /// tool in {w}, move the left tool 0.1 m in {w}. Relative and global can't
 /// both hold.
 fn conflict(config: &Configuration, frames: &Frames) -> (Pose, Pose, Pose) {
-    let right = config.world_from(frames.tcp_r);
-    let left = config.world_from(frames.tcp_l);
+    let right = config.world_from(frames.tcp_r).unwrap();
+    let left = config.world_from(frames.tcp_l).unwrap();
     let relative = right.inverse() * left;
     let left_target = Pose::new(left.rotation, left.translation + Vec3::new(0.0, 0.0, 0.1));
     (relative, left_target, right)
@@ -495,11 +510,11 @@ fn priority_relative_above_global_in_the_controller() {
             report.solution.levels
         );
         slack = slack.max(report.solution.level("relative").unwrap().slack_norm);
-        let e = c.stack().get(h.relative).error(c.configuration());
+        let e = c.stack().get(h.relative).error(c.configuration()).unwrap();
         rel_pos = rel_pos.max(norm(&e[..3]));
         rel_rot = rel_rot.max(norm(&e[3..]));
-        left_err = norm(&c.stack().get(h.global_l).error(c.configuration())[..3]);
-        right_err = norm(&c.stack().get(h.global_r).error(c.configuration())[..3]);
+        left_err = norm(&c.stack().get(h.global_l).error(c.configuration()).unwrap()[..3]);
+        right_err = norm(&c.stack().get(h.global_r).error(c.configuration()).unwrap()[..3]);
         min_left = min_left.min(left_err);
         integrate(&mut q, &report.solution.qdot);
         assert_inside(&q, &soft, "relative above global", t + DT);
@@ -529,17 +544,12 @@ struct Custom {
     right: Handle<PoseTask>,
 }
 
-fn custom_stack(
-    model: &WholeBody,
-    frames: &Frames,
-    relative_first: bool,
-    targets: (Pose, Pose, Pose),
-) -> Custom {
+fn custom_stack(model: &Model, frames: &Frames, relative_first: bool, targets: (Pose, Pose, Pose)) -> Custom {
     let (relative, left, right) = targets;
     let mut stack = Stack::new(17).unwrap();
     let limits = JointLimits::new(soft_limits(model), 0.5)
         .unwrap()
-        .with_planar_base(model.base(), BASE_VELOCITY_LIMITS)
+        .with_planar_base(model.base_columns(), BASE_VELOCITY_LIMITS)
         .unwrap();
     let l1 = stack.add_level("joint limits");
     stack.add_constraint(l1, "joint limits", limits).unwrap();
@@ -597,7 +607,7 @@ struct Errors {
 
 /// Runs a custom stack for `seconds` at step `dt`, logging every cycle.
 fn run_custom(
-    model: &WholeBody,
+    model: &Model,
     custom: &mut Custom,
     mut q: Vec<f64>,
     seconds: f64,
@@ -613,12 +623,12 @@ fn run_custom(
         config.update(model, &q).unwrap();
         let solution = custom.stack.solve(&config, &SolveOptions::default()).unwrap();
         assert!(solution.complete, "{what}, t = {t:.3} s: {:?}", solution.levels);
-        let e = custom.stack.get(custom.relative).error(&config);
+        let e = custom.stack.get(custom.relative).error(&config).unwrap();
         log.push(Errors {
             rel_pos: norm(&e[..3]),
             rel_rot: norm(&e[3..]),
-            left: norm(&custom.stack.get(custom.left).error(&config)),
-            right: norm(&custom.stack.get(custom.right).error(&config)),
+            left: norm(&custom.stack.get(custom.left).error(&config).unwrap()),
+            right: norm(&custom.stack.get(custom.right).error(&config).unwrap()),
             rel_slack: solution.level("relative").unwrap().slack_norm,
         });
         integrate_dt(&mut q, &solution.qdot, dt);
@@ -633,7 +643,7 @@ fn max_of(log: &[Errors], f: impl Fn(&Errors) -> f64) -> f64 {
 
 #[test]
 fn priority_order_decides_which_task_gives_way() {
-    let model = yumi_ridgeback::whole_body().unwrap();
+    let model = yumi_ridgeback::model().unwrap();
     let frames = Frames::resolve(&model).unwrap();
     let q = home_q(&model, [0.0; 3]);
     let config = model.configure(&q).unwrap();

@@ -8,7 +8,7 @@ use taskstack::constraints::{
     VelocityBox, point_distance,
 };
 use taskstack::geometry::{Capsule, Cuboid, Shape};
-use taskstack::kinematics::{Configuration, WholeBody};
+use taskstack::kinematics::{Configuration, Model};
 use taskstack::robots::yumi_ridgeback::{
     self, BASE_VELOCITY_LIMITS, Bodies, Controller, ControllerParams, FOREARM_SAFETY, Frames, LIDAR_RANGE,
     TOF_RANGE, WRIST_SAFETY, home_q, robot_shapes, sensor_suite, soft_limits,
@@ -38,7 +38,7 @@ impl Rng {
 
 /// A configuration inside the soft limits; base anywhere in a 4 m square,
 /// any yaw in (−π, π).
-fn random_q(model: &WholeBody, rng: &mut Rng) -> Vec<f64> {
+fn random_q(model: &Model, rng: &mut Rng) -> Vec<f64> {
     soft_limits(model)
         .iter()
         .map(|l| {
@@ -70,7 +70,7 @@ fn close(predicted: f64, observed: f64) -> bool {
 const H: f64 = 1e-6;
 
 struct Robot {
-    model: WholeBody,
+    model: Model,
     frames: Frames,
     shapes: RobotShapes,
     bodies: Bodies,
@@ -79,7 +79,7 @@ struct Robot {
 }
 
 fn robot() -> Robot {
-    let model = yumi_ridgeback::whole_body().unwrap();
+    let model = yumi_ridgeback::model().unwrap();
     let frames = Frames::resolve(&model).unwrap();
     let (shapes, bodies) = robot_shapes(&model).unwrap();
     // These tests check single rays: each reading's hit point on its beam's
@@ -91,7 +91,7 @@ fn robot() -> Robot {
     }
     let limits = JointLimits::new(soft_limits(&model), 0.5)
         .unwrap()
-        .with_planar_base(model.base(), BASE_VELOCITY_LIMITS)
+        .with_planar_base(model.base_columns(), BASE_VELOCITY_LIMITS)
         .unwrap();
     Robot {
         model,
@@ -122,7 +122,7 @@ impl Robot {
     /// unit direction, in {w}.
     fn beam_in_world(&self, config: &Configuration, beam: usize) -> (Vec3, Vec3) {
         let b = &self.suite.beams[beam];
-        let pose = config.world_from(b.frame);
+        let pose = config.world_from(b.frame).unwrap();
         (
             pose.transform_point(b.origin + b.direction * b.outline),
             pose.transform_vector(b.direction),
@@ -225,10 +225,14 @@ fn finite_difference_self_collision_rows_predict_pair_distances() {
         let rows = fill(&mut sc, &config);
         // Screening off: one row per pair (all bodies active).
         assert_eq!(rows.len(), pairs.len(), "sample {sample}");
-        let here = sc.pair_distances(&config);
-        let minus = sc.pair_distances(&r.model.configure(&step(&q, &dir, -H)).unwrap());
-        let plus = sc.pair_distances(&r.model.configure(&step(&q, &dir, H)).unwrap());
-        shapes.in_base(&config, &mut placed);
+        let here = sc.pair_distances(&config).unwrap();
+        let minus = sc
+            .pair_distances(&r.model.configure(&step(&q, &dir, -H)).unwrap())
+            .unwrap();
+        let plus = sc
+            .pair_distances(&r.model.configure(&step(&q, &dir, H)).unwrap())
+            .unwrap();
+        shapes.in_base(&config, &mut placed).unwrap();
         for (k, &(a, b)) in pairs.iter().enumerate() {
             let row = rows.row(k);
             // The row's bound is eq. (6)'s.
@@ -349,7 +353,11 @@ fn finite_difference_proximity_rows_predict_the_distance_to_the_sensed_point() {
                 "sample {sample}, beam {}: a·δq = {predicted:.12}, finite difference {observed:.12}",
                 b.name
             );
-            let (left, right, base) = (r.model.left_arm(), r.model.right_arm(), r.model.base());
+            let (left, right, base) = (
+                taskstack::robots::yumi_ridgeback::LEFT_ARM,
+                taskstack::robots::yumi_ridgeback::RIGHT_ARM,
+                r.model.base_columns(),
+            );
             let live = |cols: std::ops::Range<usize>| cols.clone().any(|j| row.a[j] != 0.0);
             if lidar {
                 // Base columns only.
@@ -508,7 +516,7 @@ fn filter_a_hit_on_the_robots_own_arm_adds_no_row() {
         let mut q = random_q(&r.model, &mut rng);
         q[14..].copy_from_slice(&[0.0; 3]);
         let config = r.model.configure(&q).unwrap();
-        r.shapes.in_world(&config, &mut placed);
+        r.shapes.in_world(&config, &mut placed).unwrap();
         for s in r
             .suite
             .sensors
@@ -577,7 +585,7 @@ fn filter_a_hit_on_the_held_object_adds_no_row() {
     let (o, v) = r.beam_in_world(&config, beam);
     // A held object (attached to the right tool) sticking out into the beam:
     // a 6 cm cube centred 0.15 m along it.
-    let tcp = config.world_from(r.frames.tcp_r);
+    let tcp = config.world_from(r.frames.tcp_r).unwrap();
     let centre = tcp.inverse().transform_point(o + v * 0.15);
     let object =
         Shape::Cuboid(Cuboid::new(Pose::from_translation(centre), Vec3::new(0.03, 0.03, 0.03)).unwrap());
@@ -808,7 +816,11 @@ fn filter_invalid_readings_and_nothing_seen_add_no_row() {
     let helper = if v.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
     let beside = o + v.cross(helper).try_normalize().unwrap() * 0.008;
     let elbow = r.frames.links_r[3];
-    let at = config.world_from(elbow).inverse().transform_point(beside);
+    let at = config
+        .world_from(elbow)
+        .unwrap()
+        .inverse()
+        .transform_point(beside);
     let mut shapes = r.shapes.clone();
     shapes.add(
         "ball",
@@ -950,7 +962,7 @@ fn finite_difference_nearest_body_rows_predict_the_body_distance() {
         .collect();
     let nearest = |c: &Configuration, p: Vec3| {
         let mut placed = Vec::new();
-        r.shapes.in_world(c, &mut placed);
+        r.shapes.in_world(c, &mut placed).unwrap();
         r.shapes
             .bodies()
             .iter()

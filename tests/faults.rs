@@ -11,7 +11,7 @@ use taskstack::geometry::Cuboid;
 use taskstack::kinematics::UrdfChain;
 use taskstack::robots::yumi_ridgeback::{
     self, Controller, ControllerParams, FOREARM_SAFETY, TOF_PERIOD, URDF, home_q, home_tool_poses_in_body,
-    soft_limits, whole_body,
+    model as yumi_model, soft_limits,
 };
 use taskstack::scenarios::{Driver, PickPlaceOptions, PickPlaceScene, Side, campaign_noise, run_pick_place};
 use taskstack::sensors::{Readings, SensorKind, SensorSuite};
@@ -43,11 +43,11 @@ fn looking_along(z: Vec3) -> Mat3 {
 /// A driver at the home pose in `world`, holding the arms (local tasks) and
 /// the base (base task) where they are, no noise.
 fn holding_driver(world: World) -> Driver {
-    let model = whole_body().unwrap();
+    let model = yumi_model().unwrap();
     let q0 = home_q(&model, [0.0; 3]);
     let mut d = Driver::new(params(), world, q0, SensorNoise::default(), false).unwrap();
     let (body_l, body_r) = home_tool_poses_in_body();
-    let base_from_body = d.controller.model().base_from_body();
+    let base_from_body = d.controller.base_from_body();
     d.local(Side::Left, base_from_body * body_l).unwrap();
     d.local(Side::Right, base_from_body * body_r).unwrap();
     d.base([0.0; 3]).unwrap();
@@ -64,7 +64,7 @@ fn right_forearm_sensor(d: &Driver) -> (usize, usize, Vec3, Vec3) {
             let s = suite.sensor(&format!("f{k}_r")).unwrap();
             let b = suite.sensors[s].beams.start;
             let beam = &suite.beams[b];
-            let pose = d.config().world_from(beam.frame);
+            let pose = d.config().world_from(beam.frame).unwrap();
             (
                 s,
                 b,
@@ -133,7 +133,7 @@ fn fault_invalid_readings_are_rejected_and_counted() {
     // A task that moves the arm, so that the command is not trivially zero.
     let h = c.handles();
     let tcp = c.frames().tcp_r;
-    let here = c.configure(&q).unwrap().world_from(tcp);
+    let here = c.configure(&q).unwrap().world_from(tcp).unwrap();
     let target = Pose::new(here.rotation, here.translation + Vec3::new(0.05, 0.0, 0.05));
     c.stack_mut().get_mut(h.global_r).set_target(target).unwrap();
     c.stack_mut().set_enabled(h.global_r, true);
@@ -245,6 +245,7 @@ fn fault_frozen_sensor_keeps_its_held_reading() {
     let origin = d
         .config()
         .world_from(d.controller.sensors().beams[beam].frame)
+        .unwrap()
         .transform_point(d.controller.sensors().beams[beam].origin);
     d.world
         .set_object_pose(near, box_ahead(origin, dir, 0.10).frame_from_box);
@@ -329,7 +330,7 @@ fn fault_nan_joint_state_is_an_error() {
 #[test]
 fn fault_joint_outside_its_limits_returns_smoothly() {
     let mut c = Controller::new(params()).unwrap();
-    let model = whole_body().unwrap();
+    let model = yumi_model().unwrap();
     let soft = soft_limits(&model);
     let hard = model.joint_limits().to_vec();
     let gain = c.params().limit_gain;
@@ -441,7 +442,7 @@ fn fault_stack_out_of_time_stops_the_robot() {
     let q = home_q(c.model(), [0.0; 3]);
     let h = c.handles();
     let tcp = c.frames().tcp_r;
-    let here = c.configure(&q).unwrap().world_from(tcp);
+    let here = c.configure(&q).unwrap().world_from(tcp).unwrap();
     let target = Pose::new(here.rotation, here.translation + Vec3::new(0.05, 0.0, 0.05));
     c.stack_mut().get_mut(h.global_r).set_target(target).unwrap();
     c.stack_mut().set_enabled(h.global_r, true);
@@ -657,7 +658,7 @@ proptest! {
 /// Builder misuse is an error, not a panic, and says what is wrong.
 #[test]
 fn fault_builder_misuse_is_an_error() {
-    let model = whole_body().unwrap();
+    let model = taskstack::robots::yumi_ridgeback::model().unwrap();
     // A task on a frame that does not exist: the error lists the names.
     let e = model.frame("nope").unwrap_err();
     let text = e.to_string();

@@ -2,7 +2,7 @@
 //! configurations of the YuMi-on-Ridgeback, each row's `a·δq` predicts the
 //! first-order change of the quantity it constrains.
 
-use taskstack::kinematics::{Configuration, WholeBody};
+use taskstack::kinematics::{Configuration, Model};
 use taskstack::robots::yumi_ridgeback::{self, Frames};
 use taskstack::spatial::{Mat3, Pose, Quat, Vec3};
 use taskstack::stack::{Rows, Stack, Task};
@@ -23,7 +23,7 @@ impl Rng {
     }
 }
 
-fn random_q(model: &WholeBody, rng: &mut Rng) -> Vec<f64> {
+fn random_q(model: &Model, rng: &mut Rng) -> Vec<f64> {
     model
         .joint_limits()
         .iter()
@@ -87,8 +87,8 @@ fn assert_predicts(rows: &Rows, dir: &[f64], observed: &[f64], what: &str) {
     }
 }
 
-fn setup() -> (WholeBody, Frames) {
-    let model = yumi_ridgeback::whole_body().unwrap();
+fn setup() -> (Model, Frames) {
+    let model = yumi_ridgeback::model().unwrap();
     let frames = Frames::resolve(&model).unwrap();
     (model, frames)
 }
@@ -107,10 +107,14 @@ fn finite_difference_global_and_local_pose_tasks() {
         let plus = model.configure(&step(&q, &dir, H)).unwrap();
         for frame in [frames.tcp_l, frames.tcp_r] {
             let rows = task_rows(PoseTask::global(frame, Pose::IDENTITY), &config);
-            let rate = pose_rate(minus.world_from(frame), plus.world_from(frame), H);
+            let rate = pose_rate(
+                minus.world_from(frame).unwrap(),
+                plus.world_from(frame).unwrap(),
+                H,
+            );
             assert_predicts(&rows, &dir, &rate, "global pose task");
             let rows = task_rows(PoseTask::local(frame, Pose::IDENTITY), &config);
-            let rate = pose_rate(minus.base_from(frame), plus.base_from(frame), H);
+            let rate = pose_rate(minus.base_from(frame).unwrap(), plus.base_from(frame).unwrap(), H);
             assert_predicts(&rows, &dir, &rate, "local pose task");
         }
     }
@@ -125,7 +129,7 @@ fn finite_difference_relative_pose_task() {
         let dir = unit_direction(q.len(), &mut rng);
         let config = model.configure(&q).unwrap();
         let task = RelativePoseTask::new(frames.tcp_l, frames.tcp_r, Pose::IDENTITY);
-        let current = |c: &Configuration| task.current(c);
+        let current = |c: &Configuration| task.current(c).unwrap();
         let minus = current(&model.configure(&step(&q, &dir, -H)).unwrap());
         let plus = current(&model.configure(&step(&q, &dir, H)).unwrap());
         // ω of r_from_l in {r}: R₊R₋ᵀ with both relative rotations.
@@ -142,8 +146,8 @@ fn finite_difference_base_task() {
     let q = random_q(&model, &mut rng);
     let dir = unit_direction(q.len(), &mut rng);
     let config = model.configure(&q).unwrap();
-    let rows = task_rows(BaseTask::new(model.base(), [0.0; 3]).unwrap(), &config);
-    let observed: Vec<f64> = model.base().map(|j| dir[j]).collect();
+    let rows = task_rows(BaseTask::new(model.base_columns(), [0.0; 3]).unwrap(), &config);
+    let observed: Vec<f64> = model.base_columns().map(|j| dir[j]).collect();
     assert_predicts(&rows, &dir, &observed, "base task");
 }
 
@@ -152,14 +156,14 @@ fn pose_errors_vanish_at_the_target_and_point_toward_it() {
     let (model, frames) = setup();
     let q = random_q(&model, &mut Rng(14));
     let config = model.configure(&q).unwrap();
-    let here = config.world_from(frames.tcp_r);
+    let here = config.world_from(frames.tcp_r).unwrap();
     let task = PoseTask::global(frames.tcp_r, here);
-    assert!(task.error(&config).iter().all(|e| e.abs() < 1e-12));
+    assert!(task.error(&config).unwrap().iter().all(|e| e.abs() < 1e-12));
     let turned = Pose::new(
         Mat3::rot_z(0.1) * here.rotation,
         here.translation + Vec3::new(0.01, 0.0, 0.0),
     );
-    let e = PoseTask::global(frames.tcp_r, turned).error(&config);
+    let e = PoseTask::global(frames.tcp_r, turned).error(&config).unwrap();
     assert!((e[0] - 0.01).abs() < 1e-12 && e[1].abs() < 1e-12);
     assert!((e[5] - 0.1f64.sin()).abs() < 1e-9, "{e:?}");
 }

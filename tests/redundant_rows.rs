@@ -10,7 +10,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use common::Rng;
 use taskstack::constraints::{JointLimits, ProximityConstraint, RobotShapes, VelocityBox};
-use taskstack::kinematics::WholeBody;
+use taskstack::kinematics::Model;
 use taskstack::robots::yumi_ridgeback::{
     self, BASE_VELOCITY_LIMITS, home_q, robot_shapes, sensor_suite, soft_limits,
 };
@@ -210,13 +210,13 @@ fn front_scan(suite: &SensorSuite, wall: f64, person: [f64; 2]) -> Readings {
 }
 
 /// The YuMi's model, bodies, sensors and speed limits.
-fn yumi() -> (WholeBody, RobotShapes, SensorSuite, VelocityBox) {
-    let model = yumi_ridgeback::whole_body().unwrap();
+fn yumi() -> (Model, RobotShapes, SensorSuite, VelocityBox) {
+    let model = yumi_ridgeback::model().unwrap();
     let (shapes, _) = robot_shapes(&model).unwrap();
     let suite = sensor_suite(&model).unwrap();
     let limits = JointLimits::new(soft_limits(&model), 0.5)
         .unwrap()
-        .with_planar_base(model.base(), BASE_VELOCITY_LIMITS)
+        .with_planar_base(model.base_columns(), BASE_VELOCITY_LIMITS)
         .unwrap();
     (model, shapes, suite, limits.velocity_box())
 }
@@ -238,7 +238,7 @@ fn every_lidar_row_marked_redundant_is_implied_by_the_unmarked_ones() {
         proximity.fill(&config, &mut rows).unwrap();
         let stats = proximity.stats();
         assert_eq!(stats.redundant, rows.redundant_count(), "case {case}");
-        let base = model.base();
+        let base = model.base_columns();
         let row3 = |i: usize| {
             let a = rows.row(i).a;
             assert!(
@@ -297,12 +297,12 @@ fn rows_reused_while_a_scan_repeats_are_those_a_fresh_fill_makes() {
         // The base drives and turns; every tenth cycle the arms move too,
         // sometimes low, near the lidar's plane.
         let mut q = home.clone();
-        let base = model.base();
+        let base = model.base_columns();
         q[base.start] = 0.01 * step as f64;
         q[base.start + 1] = -0.005 * step as f64;
         q[base.start + 2] = 0.03 * step as f64;
         if step % 10 == 9 {
-            for j in model.right_arm() {
+            for j in taskstack::robots::yumi_ridgeback::RIGHT_ARM {
                 q[j] += rng.uniform(-1.5, 1.5);
             }
         }

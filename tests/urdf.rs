@@ -5,7 +5,7 @@ mod common;
 use common::{BRANCHING, SKEWED};
 use proptest::prelude::*;
 use taskstack::Error;
-use taskstack::kinematics::{Jacobian, JointKind, KinematicChain, PlanarBase, UrdfChain, WholeBody};
+use taskstack::kinematics::{Base, Jacobian, JointKind, KinematicChain, Model, UrdfChain};
 use taskstack::robots::yumi_ridgeback::{self, BODY, URDF};
 use taskstack::spatial::{Mat3, Pose, Vec3};
 
@@ -15,28 +15,30 @@ fn assert_close(a: Vec3, b: Vec3, tol: f64) {
 
 #[test]
 fn yumi_zero_configuration_matches_the_known_answer() {
-    let model = yumi_ridgeback::whole_body().unwrap();
+    let model = yumi_ridgeback::model().unwrap();
     let cfg = model.configure(&[0.0; 17]).unwrap();
-    let body = model.body_frame();
+    let body = model.frame(BODY).unwrap();
     for (link, expect) in [
         ("yumi_link_7_r", Vec3::new(0.5645, 0.0015, 0.4184)),
         ("yumi_link_7_l", Vec3::new(0.5646, -0.0006, 0.4174)),
     ] {
-        let body_from_link = cfg.base_from(body).inverse() * cfg.base_from(model.frame(link).unwrap());
+        let body_from_link =
+            cfg.base_from(body).unwrap().inverse() * cfg.base_from(model.frame(link).unwrap()).unwrap();
         assert_close(body_from_link.translation, expect, 1e-4);
         // The tool frame sits 0.1212 m along link 7's z axis, with its axes.
         let tcp = model.frame(&link.replace("link_7", "tcp")).unwrap();
-        let link_from_tcp = cfg.world_from(model.frame(link).unwrap()).inverse() * cfg.world_from(tcp);
+        let link_from_tcp =
+            cfg.world_from(model.frame(link).unwrap()).unwrap().inverse() * cfg.world_from(tcp).unwrap();
         assert_close(link_from_tcp.translation, Vec3::new(0.0, 0.0, 0.1212), 1e-12);
         assert_close(link_from_tcp.rotation * Vec3::X, Vec3::X, 1e-12);
     }
     // base_link is 0.026 m above the floor; yumi_body 0.53 m above base_link.
     assert_close(
-        cfg.world_from(body).translation,
+        cfg.world_from(body).unwrap().translation,
         Vec3::new(0.26, 0.0, 0.556),
         1e-12,
     );
-    let rear = cfg.base_from(model.frame("lidar_rear").unwrap());
+    let rear = cfg.base_from(model.frame("lidar_rear").unwrap()).unwrap();
     assert_close(rear.translation, Vec3::new(-0.3932, 0.0, 0.233), 1e-12);
     assert_close(rear.rotation * Vec3::X, -Vec3::X, 1e-12);
 }
@@ -97,33 +99,59 @@ fn branching_tree_gives_the_chain_and_its_fixed_attachments() {
 }
 
 #[test]
-fn a_whole_body_from_a_branching_tree_keeps_shared_frames_once() {
-    let left = UrdfChain::from_str(BRANCHING, None, "l_hand").unwrap();
-    let right = UrdfChain::from_str(BRANCHING, None, "r_fore").unwrap();
-    let base = PlanarBase::new("cart", 0.1, [1.0, 1.0, 1.0]).unwrap();
-    let mount = Pose::from_xyz_rpy([0.2, 0.0, 0.5], [0.0, 0.0, 0.3]);
-    let model = WholeBody::new(base, mount, left, right).unwrap();
-    assert_eq!(model.dof(), 3 + 2 + 3);
+fn a_model_of_a_branching_tree_orders_its_variables_depth_first() {
+    let model = Model::from_urdf_str(BRANCHING, Base::Planar { height: 0.1 }).unwrap();
     assert_eq!(
-        (model.left_arm(), model.right_arm(), model.base()),
-        (0..3, 3..5, 5..8)
+        model.joint_names(),
+        [
+            "l_shoulder",
+            "l_elbow",
+            "l_wrist",
+            "l_finger_a_joint",
+            "r_shoulder",
+            "r_elbow",
+            "base_x",
+            "base_y",
+            "base_yaw"
+        ]
     );
+    assert_eq!((model.nq(), model.nv(), model.base_columns()), (9, 9, 6..9));
+    // The mimic finger is no variable but a frame, moved by its leader.
+    let mimics: Vec<_> = model.mimic_joints().collect();
+    assert_eq!(mimics, [("l_finger_b_joint", 3, 1.0, 0.0)]);
     let names = model.frame_names();
-    assert_eq!(names.iter().filter(|n| **n == "camera").count(), 1, "{names:?}");
-    let cfg = model
-        .configure(&[0.1, 0.2, 0.03, -0.4, 0.5, 1.0, 2.0, 0.7])
-        .unwrap();
-    let camera = cfg.world_from(model.frame("camera").unwrap());
-    let expect =
-        Pose::planar(1.0, 2.0, 0.7, 0.1) * mount * Pose::from_xyz_rpy([0.1, 0.0, 0.5], [0.0, 0.4, 0.0]);
+    for l in ["torso", "camera", "l_sensor", "l_finger_b", "r_fore"] {
+        assert!(names.contains(&l), "{l} missing from {names:?}");
+    }
+    let q = [0.1, 0.2, 0.03, 0.01, -0.4, 0.5, 1.0, 2.0, 0.7];
+    let cfg = model.configure(&q).unwrap();
+    let camera = cfg.world_from(model.frame("camera").unwrap()).unwrap();
+    let expect = Pose::planar(1.0, 2.0, 0.7, 0.1) * Pose::from_xyz_rpy([0.1, 0.0, 0.5], [0.0, 0.4, 0.0]);
     assert_close(camera.translation, expect.translation, 1e-12);
-    assert_eq!(model.moving_joints(model.frame("r_fore").unwrap()).unwrap(), 3..5);
-    let dup = model.clone().with_base_frame("l_sensor", Pose::IDENTITY);
-    assert!(matches!(dup, Err(Error::InvalidParameter { .. })));
-    let other_root = UrdfChain::from_str(BRANCHING, Some("r_upper"), "r_fore").unwrap();
-    let left = UrdfChain::from_str(BRANCHING, None, "l_hand").unwrap();
-    let base = PlanarBase::new("cart", 0.1, [1.0, 1.0, 1.0]).unwrap();
-    assert!(WholeBody::new(base, mount, left, other_root).is_err());
+    assert_eq!(
+        model.moving_columns(model.frame("r_fore").unwrap()).unwrap(),
+        [4, 5]
+    );
+    assert_eq!(
+        model.moving_columns(model.frame("l_finger_b").unwrap()).unwrap(),
+        [0, 1, 2, 3]
+    );
+    assert!(
+        model
+            .moving_columns(model.frame("camera").unwrap())
+            .unwrap()
+            .is_empty()
+    );
+    // The mimic finger moves opposite its leader (its axis is −y).
+    let a = cfg.base_from(model.frame("l_finger_a").unwrap()).unwrap();
+    let b = cfg.base_from(model.frame("l_finger_b").unwrap()).unwrap();
+    let hand = cfg.base_from(model.frame("l_hand").unwrap()).unwrap();
+    let (la, lb) = (
+        hand.inverse().transform_point(a.translation),
+        hand.inverse().transform_point(b.translation),
+    );
+    assert_close(la, Vec3::new(0.05, 0.02, 0.0), 1e-12);
+    assert_close(lb, Vec3::new(0.05, -0.02, 0.0), 1e-12);
 }
 
 #[test]
@@ -274,7 +302,7 @@ fn wrong_joint_vectors_and_buffers_are_refused() {
             .point_jacobian(&[0.0; 4], tip, Vec3::ZERO, &mut Jacobian::zeros(3))
             .is_err()
     );
-    let model = yumi_ridgeback::whole_body().unwrap();
+    let model = yumi_ridgeback::model().unwrap();
     assert!(matches!(
         model.configure(&[0.0; 16]),
         Err(Error::DimensionMismatch { expected: 17, .. })

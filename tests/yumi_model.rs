@@ -10,7 +10,7 @@ use taskstack::sensors::SensorKind;
 
 #[test]
 fn collision_structural_pairs_follow_the_stated_rule() {
-    let model = yumi_ridgeback::whole_body().unwrap();
+    let model = yumi_ridgeback::model().unwrap();
     let (shapes, _) = robot_shapes(&model).unwrap();
     let (_, excluded) = classify_pairs(&model, &shapes, 600, 0.02, 0.5, 1).unwrap();
     let mut names: Vec<String> = excluded
@@ -65,7 +65,7 @@ fn collision_free_home_pose_keeps_every_pair_apart() {
     let config = c.configure(&q).unwrap().clone();
     let h = c.handles();
     let sc = c.stack_mut().get_mut(h.self_collision);
-    let d = sc.pair_distances(&config);
+    let d = sc.pair_distances(&config).unwrap();
     let (min_pair, min) = sc
         .pairs()
         .iter()
@@ -78,9 +78,9 @@ fn collision_free_home_pose_keeps_every_pair_apart() {
     // The tool points are where the documentation says.
     let (left, right) = yumi_ridgeback::home_tool_poses_in_body();
     let f = *c.frames();
-    let body = config.world_from(f.body).inverse();
+    let body = config.world_from(f.body).unwrap().inverse();
     for (frame, target) in [(f.tcp_l, left), (f.tcp_r, right)] {
-        let p = (body * config.world_from(frame)).translation;
+        let p = (body * config.world_from(frame).unwrap()).translation;
         assert!(
             (p - target.translation).norm() < 2e-3,
             "{p:?} vs {:?}",
@@ -92,7 +92,7 @@ fn collision_free_home_pose_keeps_every_pair_apart() {
 
 #[test]
 fn sensor_layout_has_sixteen_time_of_flight_sensors_and_two_lidars() {
-    let model = yumi_ridgeback::whole_body().unwrap();
+    let model = yumi_ridgeback::model().unwrap();
     let suite = sensor_suite(&model).unwrap();
     let tof = suite
         .sensors
@@ -125,14 +125,14 @@ fn sensor_layout_has_sixteen_time_of_flight_sensors_and_two_lidars() {
     let (shapes, _) = robot_shapes(&model).unwrap();
     let config = model.configure(&home_q(&model, [0.0; 3])).unwrap();
     let mut placed = Vec::new();
-    shapes.in_world(&config, &mut placed);
+    shapes.in_world(&config, &mut placed).unwrap();
     for s in suite
         .sensors
         .iter()
         .filter(|s| s.kind == SensorKind::TimeOfFlight)
     {
         let b = &suite.beams[s.beams.start];
-        let pose = config.world_from(b.frame);
+        let pose = config.world_from(b.frame).unwrap();
         let ahead = pose.transform_point(b.origin + b.direction * 0.01);
         for (body, p) in shapes.bodies().iter().zip(&placed) {
             let d = taskstack::constraints::point_distance(ahead, p);

@@ -4,7 +4,7 @@
 use std::ops::Range;
 
 use crate::error::{Error, Result};
-use crate::kinematics::{Configuration, JointLimit};
+use crate::kinematics::{Base, Configuration, JointLimit, Model};
 use crate::stack::{Constraint, Rows};
 
 use super::velocity_box::VelocityBox;
@@ -18,27 +18,35 @@ pub const DEFAULT_POSITION_GAIN: f64 = 0.5;
 /// max(ε_l (q_min − q), −V_q) ≤ q̇ ≤ min(ε_l (q_max − q), V_q)      (eq. 9)
 /// ```
 ///
-/// one row per joint (`[rad/s]` or `[m/s]`). Outside a limit the bound
-/// turns positive and drives the joint back at rate `ε_l`·overshoot, never
-/// faster than `V_q`. A planar base ([`JointLimits::with_planar_base`]) has
-/// no position limits, and its speed limits hold in its own frame:
-/// `|cos ψ ẋ + sin ψ ẏ| ≤ V_x`, `|−sin ψ ẋ + cos ψ ẏ| ≤ V_y`, `|ψ̇| ≤ V_ψ`.
+/// one row per variable (`[rad/s]` or `[m/s]`); a variable with neither a
+/// position nor a speed limit gets none, and a speed limit of 0 pins its
+/// variable. Outside a limit the bound turns positive and drives the joint
+/// back at rate `ε_l`·overshoot, never faster than `V_q`. A planar base
+/// ([`JointLimits::with_planar_base`]) has no position limits, and its
+/// speed limits hold in its own frame:
+/// `|cos ψ ẋ + sin ψ ẏ| ≤ V_x`, `|−sin ψ ẋ + cos ψ ẏ| ≤ V_y`, `|ψ̇| ≤ V_ψ`;
+/// with `V_y = 0` (a differential drive) the sideways row is the
+/// no-slip equality `−sin ψ ẋ + cos ψ ẏ = 0`.
 #[derive(Clone, Debug)]
 pub struct JointLimits {
     limits: Vec<JointLimit>,
     gain: f64,
     base: Option<(Range<usize>, [f64; 3])>,
+    /// A differential drive: the sideways speed stays 0.
+    no_slip: bool,
+    /// Entries of q̇ past the joints read no position (a floating base).
+    positions: usize,
     speed_scale: f64,
 }
 
 impl JointLimits {
-    /// Limits for every joint (`limits[i]` for `q[i]`), with position gain
-    /// `gain` = ε_l `[1/s]`.
+    /// Limits for every variable (`limits[i]` for `q̇[i]`), with position
+    /// gain `gain` = ε_l `[1/s]`.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a gain that is not finite and
-    /// positive, a lower limit above an upper one, a NaN limit, or a speed
-    /// limit that is not positive.
+    /// positive, a lower limit above an upper one, a NaN limit, or a
+    /// negative speed limit.
     pub fn new(limits: Vec<JointLimit>, gain: f64) -> Result<Self> {
         if !(gain.is_finite() && gain > 0.0) {
             return Err(Error::InvalidParameter {
@@ -53,19 +61,101 @@ impl JointLimits {
                     reason: format!("lower {} must not exceed upper {}", l.lower, l.upper),
                 });
             }
-            if l.velocity.is_nan() || l.velocity <= 0.0 {
+            if l.velocity.is_nan() || l.velocity < 0.0 {
                 return Err(Error::InvalidParameter {
                     name: format!("limits[{i}].velocity"),
-                    reason: format!("must be positive, got {}", l.velocity),
+                    reason: format!("must be ≥ 0, got {}", l.velocity),
                 });
             }
         }
+        let positions = limits.len();
         Ok(JointLimits {
             limits,
             gain,
             base: None,
+            no_slip: false,
+            positions,
             speed_scale: 1.0,
         })
+    }
+
+    /// The limits of every variable of `model`: its joints' (from the URDF,
+    /// see [`Model::joint_limits`]) and its base's, unlimited until
+    /// [`JointLimits::with_base_speeds`] — but for a differential drive's
+    /// sideways speed, which is 0 (the no-slip row).
+    ///
+    /// # Errors
+    /// As [`JointLimits::new`].
+    pub fn from_model(model: &Model, gain: f64) -> Result<Self> {
+        let nj = model.joint_count();
+        let mut limits = model.joint_limits();
+        limits.truncate(nj);
+        limits.resize(model.nv(), JointLimit::unbounded(f64::INFINITY));
+        let mut jl = Self::new(limits, gain)?;
+        jl.positions = nj;
+        match model.base() {
+            Base::Planar { .. } => jl.base = Some((model.base_columns(), [f64::INFINITY; 3])),
+            Base::DifferentialDrive { .. } => {
+                jl.base = Some((model.base_columns(), [f64::INFINITY, 0.0, f64::INFINITY]));
+                jl.no_slip = true;
+            }
+            Base::Fixed(_) | Base::Floating => {}
+        }
+        if jl.base.is_some() {
+            jl.positions = model.nv();
+        }
+        Ok(jl)
+    }
+
+    /// Sets the speed limits of every joint of q̇ whose limit is given:
+    /// `speeds[i]` for `q̇[i]` (`None` keeps the limit).
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for a wrong length,
+    /// [`Error::InvalidParameter`] for a negative or NaN speed.
+    pub fn with_speeds(mut self, speeds: &[Option<f64>]) -> Result<Self> {
+        if speeds.len() != self.limits.len() {
+            return Err(Error::DimensionMismatch {
+                what: "speed limits".into(),
+                expected: self.limits.len(),
+                got: speeds.len(),
+            });
+        }
+        for (i, s) in speeds.iter().enumerate() {
+            if let Some(v) = *s {
+                if v.is_nan() || v < 0.0 {
+                    return Err(Error::InvalidParameter {
+                        name: format!("speeds[{i}]"),
+                        reason: format!("must be ≥ 0, got {v}"),
+                    });
+                }
+                self.limits[i].velocity = v;
+            }
+        }
+        Ok(self)
+    }
+
+    /// The planar base's speed limits `[V_x, V_y, V_ψ]` in its own frame
+    /// (forward `[m/s]`, sideways `[m/s]`, yaw `[rad/s]`; `+∞` unlimited, 0
+    /// pins); a differential drive's sideways limit must be 0.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] without a planar base, for a negative or
+    /// NaN speed, or a sideways speed for a differential drive.
+    pub fn with_base_speeds(self, speeds: [f64; 3]) -> Result<Self> {
+        let Some((columns, _)) = self.base.clone() else {
+            return Err(Error::InvalidParameter {
+                name: "base speeds".into(),
+                reason: "the model has no planar base".into(),
+            });
+        };
+        if self.no_slip && speeds[1] != 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "base speeds".into(),
+                reason: format!("a differential drive cannot move sideways, got {}", speeds[1]),
+            });
+        }
+        self.with_planar_base(columns, speeds)
     }
 
     /// Treats joints `columns` (x, y, yaw) as a planar base whose speed
@@ -73,7 +163,7 @@ impl JointLimits {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] unless `columns` spans three joints inside
-    /// the limits and the speeds are positive.
+    /// the limits and the speeds are ≥ 0 (`+∞` allowed).
     pub fn with_planar_base(mut self, columns: Range<usize>, speeds: [f64; 3]) -> Result<Self> {
         if columns.len() != 3 || columns.end > self.limits.len() {
             return Err(Error::InvalidParameter {
@@ -81,10 +171,10 @@ impl JointLimits {
                 reason: format!("need 3 base joints inside 0..{}", self.limits.len()),
             });
         }
-        if !speeds.iter().all(|v| v.is_finite() && *v > 0.0) {
+        if !speeds.iter().all(|v| *v >= 0.0) {
             return Err(Error::InvalidParameter {
                 name: "speeds".into(),
-                reason: format!("must be finite and positive, got {speeds:?}"),
+                reason: format!("must be ≥ 0, got {speeds:?}"),
             });
         }
         self.base = Some((columns, speeds));
@@ -93,9 +183,12 @@ impl JointLimits {
 
     /// The speed limits as a [`VelocityBox`], for exact row screening.
     pub fn velocity_box(&self) -> VelocityBox {
+        // An unlimited speed is the largest finite one, so that a zero
+        // coefficient contributes 0 rather than 0·∞.
+        let finite = |v: f64| v.min(f64::MAX);
         VelocityBox {
-            speeds: self.limits.iter().map(|l| l.velocity).collect(),
-            base: self.base.clone(),
+            speeds: self.limits.iter().map(|l| finite(l.velocity)).collect(),
+            base: self.base.clone().map(|(c, s)| (c, s.map(finite))),
         }
     }
 
@@ -135,16 +228,20 @@ impl JointLimits {
 impl Constraint<Configuration> for JointLimits {
     fn fill(&mut self, config: &Configuration, out: &mut Rows) -> Result<()> {
         let q = config.q();
-        if q.len() != self.limits.len() || out.n() != q.len() {
+        let n = self.limits.len();
+        if out.n() != n || q.len() < self.positions || (self.positions == n && q.len() != n) {
             return Err(Error::DimensionMismatch {
                 what: "joint limits".into(),
-                expected: self.limits.len(),
-                got: q.len(),
+                expected: n,
+                got: out.n(),
             });
         }
         let base = self.base.as_ref().map(|(c, _)| c.clone()).unwrap_or(0..0);
-        for i in (0..q.len()).filter(|i| !base.contains(i)) {
-            let (lo, hi) = self.bounds(i, q[i]);
+        for i in (0..n).filter(|i| !base.contains(i)) {
+            let (lo, hi) = self.bounds(i, if i < self.positions { q[i] } else { 0.0 });
+            if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
+                continue;
+            }
             out.push_with(lo, hi, |a| a[i] = 1.0);
         }
         if let Some((cols, speeds)) = &self.base {
@@ -152,15 +249,21 @@ impl Constraint<Configuration> for JointLimits {
             let (vx, vy, vw) = (&vx, &vy, &vw);
             let (x, y, yaw) = (cols.start, cols.start + 1, cols.start + 2);
             let (s, c) = q[yaw].sin_cos();
-            out.push_with(-vx, *vx, |a| {
-                a[x] = c;
-                a[y] = s;
-            });
-            out.push_with(-vy, *vy, |a| {
-                a[x] = -s;
-                a[y] = c;
-            });
-            out.push_with(-vw, *vw, |a| a[yaw] = 1.0);
+            if vx.is_finite() {
+                out.push_with(-vx, *vx, |a| {
+                    a[x] = c;
+                    a[y] = s;
+                });
+            }
+            if vy.is_finite() {
+                out.push_with(-vy, *vy, |a| {
+                    a[x] = -s;
+                    a[y] = c;
+                });
+            }
+            if vw.is_finite() {
+                out.push_with(-vw, *vw, |a| a[yaw] = 1.0);
+            }
         }
         Ok(())
     }

@@ -365,17 +365,34 @@ impl ProximityConstraint {
     }
 
     /// The beam's origin and unit direction in `{w}` at `config`.
-    pub fn beam_in_world(&self, config: &Configuration, beam: usize) -> (Vec3, Vec3) {
-        let b = &self.suite.beams[beam];
-        let pose = config.world_from(b.frame);
-        (pose.transform_point(b.origin), pose.transform_vector(b.direction))
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for an unknown beam or a beam on a frame
+    /// of another model.
+    pub fn beam_in_world(&self, config: &Configuration, beam: usize) -> Result<(Vec3, Vec3)> {
+        let b = self
+            .suite
+            .beams
+            .get(beam)
+            .ok_or_else(|| Error::InvalidParameter {
+                name: "beam".into(),
+                reason: format!("no beam {beam} ({} beams)", self.suite.beams.len()),
+            })?;
+        let pose = config.world_from(b.frame)?;
+        Ok((pose.transform_point(b.origin), pose.transform_vector(b.direction)))
     }
 }
 
 impl Constraint<Configuration> for ProximityConstraint {
     fn fill(&mut self, config: &Configuration, out: &mut Rows) -> Result<()> {
         let n = out.n();
-        self.shapes.in_world(config, &mut self.placed);
+        // Every frame is checked once here; the loops below read poses
+        // without checks.
+        for beam in &self.suite.beams {
+            config.check_frame(beam.frame)?;
+        }
+        self.shapes.in_world(config, &mut self.placed)?;
+        let planar = config.model().base().is_planar();
         // Bounding spheres, so the self-measurement test rarely needs an
         // exact point-to-shape distance.
         self.spheres.clear();
@@ -432,8 +449,8 @@ impl Constraint<Configuration> for ProximityConstraint {
             let aligned_housing = housing.and_then(|h| {
                 let body = self.shapes.body(h);
                 match &body.shape {
-                    Shape::Cuboid(b) if config.arm_columns(body.frame).is_empty() => {
-                        let base_from_box = config.base_from(body.frame) * b.frame_from_box;
+                    Shape::Cuboid(b) if planar && !config.moves(body.frame) => {
+                        let base_from_box = config.base_pose(body.frame) * b.frame_from_box;
                         let axes_along =
                             (0..3).all(|k| (base_from_box.rotation.col(k) - unit(k)).norm_squared() < 1e-24);
                         axes_along.then_some((base_from_box.translation, b.half_extents))
@@ -449,7 +466,7 @@ impl Constraint<Configuration> for ProximityConstraint {
             let cacheable = tracking.is_none()
                 && aligned_housing.is_some()
                 && self.known_here.is_empty()
-                && self.sensor_frame[s].is_some_and(|f| config.arm_columns(f).is_empty());
+                && self.sensor_frame[s].is_some_and(|f| !config.moves(f));
             let b = config.base_columns().start;
             let cache = &self.caches[s];
             let reuse = cacheable
@@ -459,7 +476,7 @@ impl Constraint<Configuration> for ProximityConstraint {
                 && !self.shapes.bodies().iter().zip(&self.spheres).enumerate().any(
                     |(k, (body, (centre, radius)))| {
                         body.active
-                            && !config.arm_columns(body.frame).is_empty()
+                            && config.moves(body.frame)
                             && !transparent.contains(&(sensor.kind, BodyId(k)))
                             && cache
                                 .reach
@@ -494,7 +511,7 @@ impl Constraint<Configuration> for ProximityConstraint {
                         continue;
                     }
                     let beam = &self.suite.beams[i];
-                    let pose = config.world_from(beam.frame);
+                    let pose = config.world_pose(beam.frame);
                     let (origin, dir) = (
                         pose.transform_point(beam.origin),
                         pose.transform_vector(beam.direction),
@@ -606,7 +623,7 @@ impl Constraint<Configuration> for ProximityConstraint {
                                 // beam (eq. 8).
                                 None => (beam.frame, origin + dir * beam.outline, -dir, d),
                             };
-                            if config.arm_columns(frame).is_empty() {
+                            if planar && !config.moves(frame) {
                                 // A point fixed on the base (a lidar's chassis point): only
                                 // the base columns, in closed form — x, y translate it, yaw
                                 // turns it about the base's vertical axis.

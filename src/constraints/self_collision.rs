@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::geometry::{Distance, Shape, distance};
-use crate::kinematics::{Configuration, WholeBody};
+use crate::kinematics::{Configuration, Model};
 use crate::stack::{Constraint, Rows};
 
 use super::shapes::{BodyId, RobotShapes};
@@ -125,19 +125,23 @@ impl SelfCollision {
     }
 
     /// The distance of every pair at `config`, without rows.
-    pub fn pair_distances(&mut self, config: &Configuration) -> Vec<Distance> {
-        self.shapes.in_base(config, &mut self.placed);
-        self.pairs
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a body on a frame of another model.
+    pub fn pair_distances(&mut self, config: &Configuration) -> Result<Vec<Distance>> {
+        self.shapes.in_base(config, &mut self.placed)?;
+        Ok(self
+            .pairs
             .iter()
             .map(|(a, b)| distance(&self.placed[a.0], &self.placed[b.0]))
-            .collect()
+            .collect())
     }
 }
 
 impl Constraint<Configuration> for SelfCollision {
     fn fill(&mut self, config: &Configuration, out: &mut Rows) -> Result<()> {
         let n = out.n();
-        self.shapes.in_base(config, &mut self.placed);
+        self.shapes.in_base(config, &mut self.placed)?;
         // (sin, cos) of a zero yaw: rows are relative to the base, its columns are zero.
         let yaw_sc = (0.0, 1.0);
         for (k, &(a, b)) in self.pairs.iter().enumerate() {
@@ -151,8 +155,15 @@ impl Constraint<Configuration> for SelfCollision {
             let bound = -self.gain * (d.distance - self.safety_distance);
             self.row.clear();
             self.row.resize(n, 0.0);
-            config.add_rate_base(ba.frame, d.point_a, d.normal, 1.0, &mut self.row)?;
-            config.add_rate_base(bb.frame, d.point_b, d.normal, -1.0, &mut self.row)?;
+            if self.row.len() != n || config.nv() != n {
+                return Err(Error::DimensionMismatch {
+                    what: "self-collision rows".into(),
+                    expected: config.nv(),
+                    got: n,
+                });
+            }
+            config.add_rate(ba.frame, d.point_a, d.normal, 1.0, &mut self.row);
+            config.add_rate(bb.frame, d.point_b, d.normal, -1.0, &mut self.row);
             let cannot_bind = self
                 .speeds
                 .as_ref()
@@ -172,13 +183,12 @@ pub type BodyPair = (BodyId, BodyId);
 /// the threshold.
 pub type ExcludedPair = (BodyId, BodyId, f64);
 
-/// The pairs of `shapes` that a damper can keep apart, by the rule of
-/// DESIGN §5: a pair closer than `threshold` (2 cm) in more than `fraction`
+/// The pairs of `shapes` that a damper can keep apart: a pair closer than `threshold` (2 cm) in more than `fraction`
 /// (half) of `samples` configurations drawn uniformly inside the joint
 /// limits of `model` (seeded) is structural and excluded; so is a pair of
 /// bodies on the same frame. Returns `(kept, excluded)`.
 pub fn classify_pairs(
-    model: &WholeBody,
+    model: &Model,
     shapes: &RobotShapes,
     samples: usize,
     threshold: f64,
@@ -196,6 +206,8 @@ pub fn classify_pairs(
     }
     let mut close = vec![0usize; candidates.len()];
     let limits = model.joint_limits();
+    // Unbounded variables (the base's) stay where the neutral pose has them.
+    let neutral = model.neutral();
     let mut rng = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
     let mut uniform = || {
         rng ^= rng << 13;
@@ -207,17 +219,18 @@ pub fn classify_pairs(
     for _ in 0..samples {
         let q: Vec<f64> = limits
             .iter()
-            .map(|l| {
+            .zip(&neutral)
+            .map(|(l, &mid)| {
                 let (lo, hi) = if l.lower.is_finite() && l.upper.is_finite() {
                     (l.lower, l.upper)
                 } else {
-                    (0.0, 0.0)
+                    (mid, mid)
                 };
                 lo + (hi - lo) * uniform()
             })
             .collect();
         let config = model.configure(&q)?;
-        shapes.in_base(&config, &mut placed);
+        shapes.in_base(&config, &mut placed)?;
         for (c, &(a, b)) in close.iter_mut().zip(&candidates) {
             if distance(&placed[a.0], &placed[b.0]).distance < threshold {
                 *c += 1;

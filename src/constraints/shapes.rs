@@ -3,8 +3,8 @@
 //! ground truth.
 
 use crate::error::{Error, Result};
-use crate::geometry::{Distance, Shape, distance};
-use crate::kinematics::{Configuration, FrameId};
+use crate::geometry::{Capsule, Cuboid, Distance, Shape, distance};
+use crate::kinematics::{Configuration, FrameId, Model, Primitive};
 use crate::spatial::{Pose, Vec3};
 
 /// One collision body: a shape given in the coordinates of `frame`.
@@ -98,23 +98,71 @@ impl RobotShapes {
 
     /// Every body's shape in `{m}` coordinates, into `out` (one per body,
     /// inactive ones included).
-    pub fn in_base(&self, config: &Configuration, out: &mut Vec<Shape>) {
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a body on a frame of another model.
+    pub fn in_base(&self, config: &Configuration, out: &mut Vec<Shape>) -> Result<()> {
+        self.check_frames(config)?;
         out.clear();
         out.extend(
             self.bodies
                 .iter()
-                .map(|b| b.shape.transformed(&config.base_from(b.frame))),
+                .map(|b| b.shape.transformed(&config.base_pose(b.frame))),
         );
+        Ok(())
     }
 
     /// Every body's shape in `{w}` coordinates, into `out`.
-    pub fn in_world(&self, config: &Configuration, out: &mut Vec<Shape>) {
+    ///
+    /// # Errors
+    /// As [`RobotShapes::in_base`].
+    pub fn in_world(&self, config: &Configuration, out: &mut Vec<Shape>) -> Result<()> {
+        self.check_frames(config)?;
         out.clear();
         out.extend(
             self.bodies
                 .iter()
-                .map(|b| b.shape.transformed(&config.world_from(b.frame))),
+                .map(|b| b.shape.transformed(&config.world_pose(b.frame))),
         );
+        Ok(())
+    }
+
+    fn check_frames(&self, config: &Configuration) -> Result<()> {
+        self.bodies.iter().try_for_each(|b| config.check_frame(b.frame))
+    }
+
+    /// The bodies of `model`'s URDF collision geometry, one per primitive
+    /// (named after its link, with `#k` for a link's k-th one past the
+    /// first): boxes as boxes, spheres and capsules as capsules, a cylinder
+    /// as the capsule of its axis and radius (which holds it). Meshes are
+    /// not read.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a degenerate shape.
+    pub fn from_model(model: &Model) -> Result<RobotShapes> {
+        let mut shapes = RobotShapes::new();
+        for frame in model.frames() {
+            for (k, (pose, primitive)) in model.collision(frame)?.iter().enumerate() {
+                let name = match k {
+                    0 => model.frame_name(frame)?.to_owned(),
+                    k => format!("{}#{k}", model.frame_name(frame)?),
+                };
+                let half_axis = |length: f64| Vec3::new(0.0, 0.0, 0.5 * length);
+                let capsule = |half: Vec3, radius: f64| -> Result<Shape> {
+                    let (p0, p1) = (pose.transform_point(-half), pose.transform_point(half));
+                    Ok(Shape::Capsule(Capsule::new(p0, p1, radius)?))
+                };
+                let shape = match *primitive {
+                    Primitive::Box { half_extents } => Shape::Cuboid(Cuboid::new(*pose, half_extents)?),
+                    Primitive::Sphere { radius } => capsule(Vec3::ZERO, radius)?,
+                    Primitive::Cylinder { radius, length } | Primitive::Capsule { radius, length } => {
+                        capsule(half_axis(length), radius)?
+                    }
+                };
+                shapes.add(name, frame, shape);
+            }
+        }
+        Ok(shapes)
     }
 
     /// The smallest signed distance between `shape` (in the frame of

@@ -105,6 +105,18 @@ pub(crate) fn check_q(q: &[f64], dof: usize) -> Result<()> {
     ensure_finite(q, || "joint positions q".into())
 }
 
+/// Checks a vector's length.
+pub(crate) fn check_len(v: &[f64], n: usize, what: &str) -> Result<()> {
+    if v.len() != n {
+        return Err(Error::DimensionMismatch {
+            what: what.into(),
+            expected: n,
+            got: v.len(),
+        });
+    }
+    Ok(())
+}
+
 /// Checks a Jacobian buffer's width.
 pub(crate) fn check_out(out: &Jacobian, dof: usize) -> Result<()> {
     if out.cols() != dof {

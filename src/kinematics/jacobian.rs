@@ -101,6 +101,22 @@ impl Jacobian {
         d[5 * c + j] = w.z;
     }
 
+    /// Adds the linear part `v` and the angular part `w` to column `j`.
+    ///
+    /// # Panics
+    /// If `j >= cols()`.
+    pub fn add_column(&mut self, j: usize, v: Vec3, w: Vec3) {
+        assert!(j < self.cols, "Jacobian column {j} out of range");
+        let c = self.cols;
+        let d = &mut self.data;
+        d[j] += v.x;
+        d[c + j] += v.y;
+        d[2 * c + j] += v.z;
+        d[3 * c + j] += w.x;
+        d[4 * c + j] += w.y;
+        d[5 * c + j] += w.z;
+    }
+
     /// The linear part (rows 0–2) of column `j`.
     ///
     /// # Panics

@@ -1,28 +1,35 @@
-//! Kinematics: chains, the mobile base and the whole-body model.
+//! Kinematics: the robot model and its per-cycle state.
 //!
-//! - [`KinematicChain`]: joint positions → link poses and geometric point
-//!   Jacobians, implemented by [`UrdfChain`] (a serial chain read from any
-//!   URDF) and [`PlanarBase`] (an omnidirectional base: x, y, yaw).
-//! - [`WholeBody`]: the immutable model of a dual-arm robot on a planar base,
-//!   with the joint layout `[q_l, q_r, q_m]` defined in one place, and
-//!   [`Configuration`], the per-cycle state computed from q once.
+//! - [`Model`]: an immutable kinematic tree read from any URDF on a
+//!   [`Base`] chosen in code (fixed, planar, differential drive, floating),
+//!   built with [`Model::from_urdf_str`] or [`ModelBuilder`] (locked joints,
+//!   variable order, extra frames). Frames and variables are addressed by
+//!   ids resolved once ([`FrameId`], [`JointId`]) that carry their model's
+//!   identity.
+//! - [`Configuration`]: forward kinematics of every frame at one q,
+//!   computed once; poses in `{w}` and `{m}`, point Jacobians in world,
+//!   base and frame axes, the centre of mass.
+//! - [`KinematicChain`] / [`UrdfChain`]: a single serial chain between two
+//!   links of a URDF (used by `inspect_urdf`).
 //!
-//! Jacobians are 6×n, rows `[vx vy vz wx wy wz]` ([`Jacobian`]): for a
+//! Jacobians are 6×nv, rows `[vx vy vz wx wy wz]` ([`Jacobian`]): for a
 //! revolute joint with unit axis `a` through the point `o`, the column of a
-//! point `p` is `[a × (p − o); a]`; for a prismatic joint it is `[a; 0]`.
+//! point `p` is `[a × (p − o); a]`; for a prismatic joint it is `[a; 0]`; a
+//! mimic joint adds its multiplier times its own column to its leader's.
 
-mod base;
 mod chain;
+mod configuration;
 pub mod inspect;
 mod jacobian;
+mod model;
 mod urdf;
-mod whole_body;
+mod urdf_tree;
 
-pub use base::PlanarBase;
 pub use chain::{JointLimit, KinematicChain, LinkId};
+pub use configuration::Configuration;
 pub use jacobian::Jacobian;
+pub use model::{Base, FrameId, JointId, Model, ModelBuilder, ModelId, Primitive};
 pub use urdf::{JointKind, UrdfChain};
-pub use whole_body::{Configuration, FrameId, WholeBody};
 
 use crate::spatial::Vec3;
 

@@ -378,17 +378,6 @@ impl UrdfChain {
         }
     }
 
-    /// Axis (unit) and a point on the axis of joint `j`, in root
-    /// coordinates, from the link poses of [`UrdfChain::forward_kinematics`].
-    pub(crate) fn joint_axis(&self, poses: &[Pose], j: usize) -> (Vec3, Vec3) {
-        let node = self.joint_nodes[j];
-        let Motion::Joint { axis, .. } = self.nodes[node].motion else {
-            unreachable!("joint node without a joint")
-        };
-        let pose = &poses[node];
-        (pose.rotation * axis, pose.translation)
-    }
-
     fn node(&self, link: LinkId) -> Result<&Node> {
         self.nodes.get(link.0).ok_or_else(|| Error::InvalidParameter {
             name: "link".into(),

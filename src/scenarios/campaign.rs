@@ -601,12 +601,12 @@ pub fn sweep_trial(target: SweepTarget, speed: f64, tracking: bool) -> Result<Sw
         nearest_body_rows: tracking,
         ..Default::default()
     };
-    let model = crate::robots::yumi_ridgeback::whole_body()?;
+    let model = crate::robots::yumi_ridgeback::model()?;
     let q0 = home_q(&model, [0.0; 3]);
     let r = Person::DEFAULT_RADIUS;
     let mut d = Driver::new(params, World::new(), q0, SensorNoise::default(), false)?;
     let forearm = d.controller.frames().links_r[4];
-    let fp = d.config().world_from(forearm).translation;
+    let fp = d.config().world_from(forearm)?.translation;
     let (from, dir, through) = match target {
         SweepTarget::BaseFront => (
             [CHASSIS_BOX.1[0] + r + SWEEP_START_GAP, 0.0],
@@ -627,7 +627,7 @@ pub fn sweep_trial(target: SweepTarget, speed: f64, tracking: bool) -> Result<Sw
     let id = d.world.add_person("walker", Person::new(walk));
     d.world.person_mut(id).start();
     let (body_l, body_r) = home_tool_poses_in_body();
-    let base_from_body = d.controller.model().base_from_body();
+    let base_from_body = d.controller.base_from_body();
     d.local(Side::Left, base_from_body * body_l)?;
     d.local(Side::Right, base_from_body * body_r)?;
     d.base([0.0; 3])?;

@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use crate::geometry::{Cuboid, Shape};
 use crate::kinematics::Configuration;
 use crate::reference::{PlanarReferenceGenerator, ReferenceGenerator, ReferenceParams};
-use crate::robots::yumi_ridgeback::{Controller, ControllerParams};
+use crate::robots::yumi_ridgeback::{BASE, Controller, ControllerParams};
 use crate::sensors::SensorKind;
 use crate::sim::{ObjectId, SensorNoise, SensorSim, World, ground_truth};
 use crate::spatial::Pose;
@@ -87,10 +87,13 @@ impl Driver {
                 generator: ReferenceGenerator::new(pose, rp)?,
             })
         };
-        let global = [arm(config.world_from(f.tcp_l))?, arm(config.world_from(f.tcp_r))?];
-        let local = [arm(config.base_from(f.tcp_l))?, arm(config.base_from(f.tcp_r))?];
-        let relative = arm(config.base_from(f.tcp_r).inverse() * config.base_from(f.tcp_l))?;
-        let bq = &q0[controller.model().base()];
+        let global = [
+            arm(config.world_from(f.tcp_l)?)?,
+            arm(config.world_from(f.tcp_r)?)?,
+        ];
+        let local = [arm(config.base_from(f.tcp_l)?)?, arm(config.base_from(f.tcp_r)?)?];
+        let relative = arm(config.base_from(f.tcp_r)?.inverse() * config.base_from(f.tcp_l)?)?;
+        let bq = &q0[BASE];
         let base = (false, PlanarReferenceGenerator::new([bq[0], bq[1], bq[2]], rp)?);
         Ok(Driver {
             controller,
@@ -130,12 +133,12 @@ impl Driver {
 
     /// The tool's pose in `{w}`.
     pub fn tool_world(&self, side: Side) -> Pose {
-        self.config().world_from(self.frame(side))
+        self.config().world_pose(self.frame(side))
     }
 
     /// The tool's pose in `{m}`.
     pub fn tool_base(&self, side: Side) -> Pose {
-        self.config().base_from(self.frame(side))
+        self.config().base_pose(self.frame(side))
     }
 
     /// The left tool's pose in the right tool's frame.
@@ -145,7 +148,7 @@ impl Driver {
 
     /// The base's `(x, y, yaw)`.
     pub fn base_pose(&self) -> [f64; 3] {
-        let b = &self.q[self.controller.model().base()];
+        let b = &self.q[BASE];
         [b[0], b[1], b[2]]
     }
 

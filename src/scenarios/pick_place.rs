@@ -194,7 +194,9 @@ impl Encounter {
 fn robot_outline(d: &Driver) -> Vec<([f64; 2], f64)> {
     let shapes = d.controller.shapes();
     let mut placed = Vec::new();
-    shapes.in_world(d.config(), &mut placed);
+    if shapes.in_world(d.config(), &mut placed).is_err() {
+        return Vec::new();
+    }
     let mut discs = Vec::new();
     for (body, shape) in shapes.bodies().iter().zip(&placed) {
         if !body.active {
@@ -564,7 +566,7 @@ pub fn run_pick_place(scene: &PickPlaceScene, options: &PickPlaceOptions) -> Res
         let far = Person::new(Walk::standing([-20.0 - 2.0 * i as f64, 20.0])?);
         pending.push((e.clone(), world.add_person(format!("encounter_{i}"), far)));
     }
-    let model = crate::robots::yumi_ridgeback::whole_body()?;
+    let model = crate::robots::yumi_ridgeback::model()?;
     let q0 = home_q(&model, [0.0; 3]);
     let d = Driver::new(options.params.clone(), world, q0, options.noise, options.log)?;
     let mut run = Run {
@@ -619,7 +621,7 @@ pub fn run_pick_place(scene: &PickPlaceScene, options: &PickPlaceOptions) -> Res
 fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bool> {
     let scene = run.scene.clone();
     let (body_l, body_r) = home_tool_poses_in_body();
-    let base_from_body = run.d.controller.model().base_from_body();
+    let base_from_body = run.d.controller.base_from_body();
     let (home_l, home_r) = (base_from_body * body_l, base_from_body * body_r);
 
     // 1. Approach: base to the table; arms held in the base frame.
@@ -698,7 +700,7 @@ fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bo
         let covered = (b[0] - start[0]).hypot(b[1] - start[1]);
         if !triggered && covered >= 0.5 * total {
             triggered = true;
-            let p = d.config().world_from(forearm).translation;
+            let p = d.config().world_from(forearm)?.translation;
             // From the robot's right side (its −y axis), 2.5 m out.
             let right = [b[2].sin(), -b[2].cos()];
             let from = [p.x + 2.5 * right[0], p.y + 2.5 * right[1]];

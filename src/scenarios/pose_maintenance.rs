@@ -403,7 +403,7 @@ pub fn run_pose_maintenance(options: &PoseMaintenanceOptions) -> Result<PoseMain
     };
     let mut world = World::new();
     let person: PersonId = world.add_person("person", Person::new(walk));
-    let model = crate::robots::yumi_ridgeback::whole_body()?;
+    let model = crate::robots::yumi_ridgeback::model()?;
     let start = [0.0; 3];
     let q0 = home_q(&model, start);
     let mut d = Driver::new(options.params.clone(), world, q0, options.noise, options.log)?;

@@ -51,7 +51,9 @@ pub fn ground_truth(
     exclude: &[&str],
 ) -> GroundTruth {
     let mut placed = Vec::new();
-    robot.in_world(config, &mut placed);
+    if let Err(e) = robot.in_world(config, &mut placed) {
+        panic!("ground_truth: robot shapes of another model: {e}");
+    }
     let bodies: Vec<(BodyId, Shape, (Vec3, f64))> = robot
         .bodies()
         .iter()

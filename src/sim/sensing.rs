@@ -278,6 +278,11 @@ impl SensorSim {
     /// If `config`, `robot` or the suite come from different models (a
     /// frame id out of range).
     pub fn sense(&mut self, t: f64, config: &Configuration, robot: &RobotShapes, world: &World) -> &Readings {
+        for beam in &self.beams {
+            if let Err(e) = config.check_frame(beam.frame) {
+                panic!("SensorSim::sense: a sensor of another model: {e}");
+            }
+        }
         let mut placed = false;
         for k in 0..self.sensors.len() {
             let s = &mut self.sensors[k];
@@ -313,7 +318,9 @@ impl SensorSim {
     }
 
     fn place(&mut self, config: &Configuration, robot: &RobotShapes, world: &World) {
-        robot.in_world(config, &mut self.placed);
+        if let Err(e) = robot.in_world(config, &mut self.placed) {
+            panic!("SensorSim::sense: robot shapes of another model: {e}");
+        }
         self.targets.clear();
         for (i, (body, shape)) in robot.bodies().iter().zip(&self.placed).enumerate() {
             if body.active {
@@ -330,7 +337,7 @@ impl SensorSim {
         // Keep the targets this sensor can see at all: within range of its
         // origin, crossing a lidar's plane, inside a single beam's cone.
         self.candidates.clear();
-        let placed = s.common.map(|(frame, origin)| (config.world_from(frame), origin));
+        let placed = s.common.map(|(frame, origin)| (config.world_pose(frame), origin));
         let origin = placed.map(|(pose, origin)| pose.transform_point(origin));
         let normal = placed.and_then(|(pose, _)| s.fan.as_ref().map(|f| pose.rotation * f.normal()));
         let axis = match (placed, s.beams.len()) {
@@ -376,7 +383,7 @@ impl SensorSim {
         } else {
             for i in beams.clone() {
                 let beam = &self.beams[i];
-                let pose = config.world_from(beam.frame);
+                let pose = config.world_pose(beam.frame);
                 let o = pose.transform_point(beam.origin);
                 let mut best = beam.range;
                 for &ray in &beam.rays {
@@ -416,11 +423,11 @@ impl SensorSim {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robots::yumi_ridgeback::{robot_shapes, sensor_suite, whole_body};
+    use crate::robots::yumi_ridgeback::{model as yumi_model, robot_shapes, sensor_suite};
 
     #[test]
     fn the_yumi_lidars_are_cast_as_fans_and_its_cones_one_by_one() {
-        let model = whole_body().unwrap();
+        let model = yumi_model().unwrap();
         let (_, bodies) = robot_shapes(&model).unwrap();
         let suite = sensor_suite(&model).unwrap();
         let sim = SensorSim::new(&suite, vec![bodies.chassis], SensorNoise::default()).unwrap();
@@ -437,7 +444,7 @@ mod tests {
         use crate::geometry::Cuboid;
         use crate::sim::{Person, Walk};
         use crate::spatial::Pose;
-        let model = whole_body().unwrap();
+        let model = yumi_model().unwrap();
         let (robot, bodies) = robot_shapes(&model).unwrap();
         let suite = sensor_suite(&model).unwrap();
         let aabb = |min: [f64; 3], max: [f64; 3]| {
@@ -449,7 +456,7 @@ mod tests {
         world.add_box("low", aabb([-1.5, -1.5, 0.0], [1.5, -1.2, 0.2]));
         world.add_person("p", Person::new(Walk::standing([-1.0, -0.5]).unwrap()));
         let mut q = vec![0.3; model.dof()];
-        q[model.base()][2] = 0.7;
+        q[model.base_columns()][2] = 0.7;
         let config = model.configure(&q).unwrap();
         let mut fast = SensorSim::new(&suite, vec![bodies.chassis], SensorNoise::default()).unwrap();
         let mut slow = fast.clone();

@@ -27,6 +27,14 @@ pub const DEFAULT_GAIN: f64 = 10.0;
 
 use crate::spatial::{Quat, Vec3};
 
+/// The 6-vector error `[p_d − p; e_o]` `[m, rad]` of `actual` toward
+/// `desired` (shared by the pose and relative pose tasks).
+pub(crate) fn pose_error(desired: &crate::spatial::Pose, actual: &crate::spatial::Pose) -> [f64; 6] {
+    let ep = desired.translation - actual.translation;
+    let eo = orientation_error(desired.quat(), actual.quat());
+    [ep.x, ep.y, ep.z, eo.x, eo.y, eo.z]
+}
+
 /// Orientation error `e_o = 2η ε` of `Q_d ⊗ Q⁻¹`, the short way round
 /// `[rad]` (for small errors, the rotation vector from `Q` to `Q_d`).
 pub(crate) fn orientation_error(desired: Quat, actual: Quat) -> Vec3 {

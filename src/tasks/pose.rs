@@ -5,7 +5,7 @@ use crate::kinematics::{Configuration, FrameId, Jacobian};
 use crate::spatial::{Pose, Vec3};
 use crate::stack::{Task, TaskRows};
 
-use super::orientation_error;
+use super::pose_error;
 
 /// The frame a pose task is written in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -49,6 +49,7 @@ pub struct PoseTask {
     linear_velocity: Vec3,
     angular_velocity: Vec3,
     axes: Axes,
+    point: Vec3,
     jacobian: Jacobian,
 }
 
@@ -71,6 +72,7 @@ impl PoseTask {
             linear_velocity: Vec3::ZERO,
             angular_velocity: Vec3::ZERO,
             axes: Axes::ALL,
+            point: Vec3::ZERO,
             jacobian: Jacobian::zeros(0),
         }
     }
@@ -88,6 +90,32 @@ impl PoseTask {
         }
         self.axes = axes;
         Ok(self)
+    }
+
+    /// Drives the point `point_in_frame` `[m]` fixed on the frame (a tool
+    /// tip, a fingertip) instead of the frame's origin: the task's pose is
+    /// the frame's pose moved to that point, `frame_pose · Trans(point)`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite point.
+    pub fn with_point(mut self, point_in_frame: Vec3) -> Result<Self> {
+        if !point_in_frame.is_finite() {
+            return Err(Error::NonFinite {
+                what: "pose task point".into(),
+            });
+        }
+        self.point = point_in_frame;
+        Ok(self)
+    }
+
+    /// The point on the frame that the task drives `[m]`.
+    pub fn point(&self) -> Vec3 {
+        self.point
+    }
+
+    /// The rows the task keeps.
+    pub fn axes(&self) -> Axes {
+        self.axes
     }
 
     /// The frame the task moves.
@@ -130,20 +158,29 @@ impl PoseTask {
         self.desired
     }
 
-    /// The frame's current pose in the task's frame.
-    pub fn current(&self, config: &Configuration) -> Pose {
-        match self.expressed_in {
-            TaskFrame::World => config.world_from(self.frame),
-            TaskFrame::Base => config.base_from(self.frame),
-        }
+    /// The frame's current pose (moved to the task's point) in the task's
+    /// frame.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a frame of another model.
+    pub fn current(&self, config: &Configuration) -> Result<Pose> {
+        let pose = match self.expressed_in {
+            TaskFrame::World => config.world_from(self.frame)?,
+            TaskFrame::Base => config.base_from(self.frame)?,
+        };
+        Ok(if self.point == Vec3::ZERO {
+            pose
+        } else {
+            pose * Pose::from_translation(self.point)
+        })
     }
 
     /// The full 6-vector error `[p_d − p; e_o]` `[m, rad]`.
-    pub fn error(&self, config: &Configuration) -> [f64; 6] {
-        let pose = self.current(config);
-        let ep = self.desired.translation - pose.translation;
-        let eo = orientation_error(self.desired.quat(), pose.quat());
-        [ep.x, ep.y, ep.z, eo.x, eo.y, eo.z]
+    ///
+    /// # Errors
+    /// As [`PoseTask::current`].
+    pub fn error(&self, config: &Configuration) -> Result<[f64; 6]> {
+        Ok(pose_error(&self.desired, &self.current(config)?))
     }
 }
 
@@ -155,10 +192,10 @@ impl Task<Configuration> for PoseTask {
     fn evaluate(&mut self, config: &Configuration, out: &mut TaskRows<'_>) -> Result<()> {
         self.jacobian.resize(out.n());
         match self.expressed_in {
-            TaskFrame::World => config.jacobian_world(self.frame, Vec3::ZERO, &mut self.jacobian)?,
-            TaskFrame::Base => config.jacobian_base(self.frame, Vec3::ZERO, &mut self.jacobian)?,
+            TaskFrame::World => config.jacobian_world(self.frame, self.point, &mut self.jacobian)?,
+            TaskFrame::Base => config.jacobian_base(self.frame, self.point, &mut self.jacobian)?,
         }
-        let error = self.error(config);
+        let error = self.error(config)?;
         let v = self.linear_velocity.to_array();
         let w = self.angular_velocity.to_array();
         let feedforward = [v[0], v[1], v[2], w[0], w[1], w[2]];

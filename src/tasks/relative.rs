@@ -6,7 +6,7 @@ use crate::kinematics::{Configuration, FrameId, Jacobian};
 use crate::spatial::{Pose, Vec3};
 use crate::stack::{Task, TaskRows};
 
-use super::orientation_error;
+use super::pose_error;
 
 /// Keeps the pose `r_from_l` of frame `{l}` relative to frame `{r}`: rows
 ///
@@ -74,16 +74,19 @@ impl RelativePoseTask {
     }
 
     /// The current `r_from_l`.
-    pub fn current(&self, config: &Configuration) -> Pose {
-        config.base_from(self.right).inverse() * config.base_from(self.left)
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a frame of another model.
+    pub fn current(&self, config: &Configuration) -> Result<Pose> {
+        Ok(config.base_from(self.right)?.inverse() * config.base_from(self.left)?)
     }
 
     /// The error `[p_d − ʳp_l; e_o]` `[m, rad]` in `{r}`.
-    pub fn error(&self, config: &Configuration) -> [f64; 6] {
-        let pose = self.current(config);
-        let ep = self.desired.translation - pose.translation;
-        let eo = orientation_error(self.desired.quat(), pose.quat());
-        [ep.x, ep.y, ep.z, eo.x, eo.y, eo.z]
+    ///
+    /// # Errors
+    /// As [`RelativePoseTask::current`].
+    pub fn error(&self, config: &Configuration) -> Result<[f64; 6]> {
+        Ok(pose_error(&self.desired, &self.current(config)?))
     }
 }
 
@@ -98,9 +101,9 @@ impl Task<Configuration> for RelativePoseTask {
         self.jr.resize(n);
         config.jacobian_base(self.left, Vec3::ZERO, &mut self.jl)?;
         config.jacobian_base(self.right, Vec3::ZERO, &mut self.jr)?;
-        let base_from_r = config.base_from(self.right);
+        let base_from_r = config.base_from(self.right)?;
         let rt = base_from_r.rotation.transpose();
-        let p_rl = config.base_from(self.left).translation - base_from_r.translation;
+        let p_rl = config.base_from(self.left)?.translation - base_from_r.translation;
         for j in 0..n {
             let (vl, wl) = (self.jl.linear(j), self.jl.angular(j));
             let (vr, wr) = (self.jr.linear(j), self.jr.angular(j));
@@ -111,7 +114,7 @@ impl Task<Configuration> for RelativePoseTask {
                 out.jacobian_row(i)[j] = value;
             }
         }
-        let error = self.error(config);
+        let error = self.error(config)?;
         out.error.copy_from_slice(&error);
         let (v, w) = (self.linear_velocity, self.angular_velocity);
         out.feedforward.copy_from_slice(&[v.x, v.y, v.z, w.x, w.y, w.z]);

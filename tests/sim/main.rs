@@ -8,13 +8,13 @@ mod sensing;
 mod yumi;
 
 use taskstack::geometry::{Cuboid, Shape};
-use taskstack::kinematics::{Configuration, WholeBody};
-use taskstack::robots::yumi_ridgeback::whole_body;
+use taskstack::kinematics::{Configuration, Model};
+use taskstack::robots::yumi_ridgeback::model as yumi_model;
 use taskstack::spatial::{Pose, Vec3};
 
 /// The YuMi model and its configuration at q = 0 (base at the origin).
-pub fn yumi_at_rest() -> (WholeBody, Configuration) {
-    let model = whole_body().unwrap();
+pub fn yumi_at_rest() -> (Model, Configuration) {
+    let model = yumi_model().unwrap();
     let config = model.configure(&vec![0.0; model.dof()]).unwrap();
     (model, config)
 }

@@ -3,7 +3,7 @@
 
 use taskstack::constraints::RobotShapes;
 use taskstack::geometry::{Capsule, Shape};
-use taskstack::kinematics::WholeBody;
+use taskstack::kinematics::Model;
 use taskstack::sensors::{SensorKind, SensorSuite};
 use taskstack::sim::{Person, SensorNoise, SensorSim, TOF_HALF_ANGLE, Walk, World, ray_capsule};
 use taskstack::spatial::{Mat3, Pose, Vec3};
@@ -17,7 +17,7 @@ const AHEAD: usize = 1 + 45;
 
 /// One time-of-flight sensor on the base at (0, 0, 1) looking +x, and one
 /// lidar on the base at (0, 0, 0.5) scanning ±45° in 1° steps.
-fn small_suite(model: &WholeBody) -> SensorSuite {
+fn small_suite(model: &Model) -> SensorSuite {
     let base = model.base_frame();
     let mut suite = SensorSuite::new();
     let looking_x = Pose::new(Mat3::rot_y(std::f64::consts::FRAC_PI_2), Vec3::new(0.0, 0.0, 1.0));

@@ -117,7 +117,7 @@ fn the_forearm_sensors_see_a_box_placed_next_to_the_forearm() {
     for (sensor, opposite) in [("f1_l", "f3_l"), ("f2_r", "f4_r")] {
         let i = beam_of(&suite, sensor);
         let beam = &suite.beams[i];
-        let pose = config.world_from(beam.frame);
+        let pose = config.world_from(beam.frame).unwrap();
         let (o, d) = (
             pose.transform_point(beam.origin),
             pose.transform_vector(beam.direction),

@@ -17,14 +17,14 @@ use crate::constraints::{
 };
 use crate::error::{Error, Result};
 use crate::geometry::Shape;
-use crate::kinematics::{Configuration, WholeBody};
+use crate::kinematics::{Configuration, Model};
 use crate::sensors::{Readings, SensorSuite};
 use crate::spatial::Pose;
 use crate::stack::{Handle, Method, Solution, SolveOptions, Stack};
 use crate::tasks::{BaseTask, DEFAULT_GAIN, PoseTask, RelativePoseTask};
 
 use super::shapes::{Bodies, robot_shapes};
-use super::{BASE_VELOCITY_LIMITS, Frames, sensor_suite, soft_limits, whole_body};
+use super::{BASE, BASE_VELOCITY_LIMITS, Frames, base_from_body, model, sensor_suite, soft_limits};
 
 /// Gains and distances of the controller; `Default` gives the paper's.
 #[derive(Clone, Debug, PartialEq)]
@@ -138,7 +138,8 @@ pub struct CycleReport {
 /// The pick-and-place controller: model, bodies, sensors and the eq. (10)
 /// stack, built once.
 pub struct Controller {
-    model: WholeBody,
+    model: Model,
+    base_from_body: Pose,
     frames: Frames,
     bodies: Bodies,
     stack: Stack<Configuration>,
@@ -173,12 +174,13 @@ impl Controller {
                 reason: format!("must be positive, got {}", params.stale_after_periods),
             });
         }
-        let model = whole_body()?;
+        let model = model()?;
+        let base_from_body = base_from_body(&model)?;
         let frames = Frames::resolve(&model)?;
         let (shapes, bodies) = robot_shapes(&model)?;
         let suite: SensorSuite = sensor_suite(&model)?;
         let limits = JointLimits::new(soft_limits(&model), params.limit_gain)?
-            .with_planar_base(model.base(), BASE_VELOCITY_LIMITS)?;
+            .with_planar_base(BASE, BASE_VELOCITY_LIMITS)?;
         let speeds = limits.velocity_box();
 
         let (mut pairs, _) = classify_pairs(&model, &shapes, params.pair_samples, 0.02, 0.5, 1)?;
@@ -247,7 +249,7 @@ impl Controller {
                 PoseTask::local(frames.tcp_r, Pose::IDENTITY),
                 k,
             )?,
-            base: stack.add_task(l5, "mobile", BaseTask::new(model.base(), [0.0; 3])?, k)?,
+            base: stack.add_task(l5, "mobile", BaseTask::new(BASE, [0.0; 3])?, k)?,
         };
         for h in [
             handles.global_l,
@@ -262,6 +264,7 @@ impl Controller {
         let config = model.configure(&vec![0.0; n])?;
         Ok(Controller {
             model,
+            base_from_body,
             frames,
             bodies,
             stack,
@@ -273,8 +276,13 @@ impl Controller {
     }
 
     /// The whole-body model.
-    pub fn model(&self) -> &WholeBody {
+    pub fn model(&self) -> &Model {
         &self.model
+    }
+
+    /// The mount pose of `yumi_body` on the base, `base_from_body`.
+    pub fn base_from_body(&self) -> Pose {
+        self.base_from_body
     }
 
     /// The frames the controller uses.
@@ -327,7 +335,7 @@ impl Controller {
     /// poses before the first cycle).
     ///
     /// # Errors
-    /// As [`WholeBody::configure`].
+    /// As [`Model::configure`].
     pub fn configure(&mut self, q: &[f64]) -> Result<&Configuration> {
         self.config.update(&self.model, q)?;
         Ok(&self.config)

@@ -28,8 +28,10 @@ pub use shapes::{
     Bodies, CHASSIS_BOX, GRIPPER_CAPSULE, LINK_CAPSULES, PEDESTAL_BOX, TORSO_BOX, robot_shapes,
 };
 
+use std::ops::Range;
+
 use crate::error::Result;
-use crate::kinematics::{FrameId, JointLimit, PlanarBase, WholeBody};
+use crate::kinematics::{Base, FrameId, JointLimit, Model, ModelBuilder};
 use crate::spatial::Pose;
 
 /// The robot's URDF (no meshes; collision boxes for the chassis, pedestal
@@ -65,19 +67,40 @@ pub const ARM_SOFT_LIMITS: [(f64, f64); 7] = [
     (-3.89, 3.89),
 ];
 
-/// The whole-body model: the base, the mount and the two arms from
-/// [`URDF`], with the tool frames as the arms' tips.
-pub fn whole_body() -> Result<WholeBody> {
-    let base = PlanarBase::new(BASE_LINK, BASE_HEIGHT, BASE_VELOCITY_LIMITS)?;
-    WholeBody::from_urdf(URDF, base, BODY, TCP_L, TCP_R)
+/// The left arm's entries of q (chain order).
+pub const LEFT_ARM: Range<usize> = 0..7;
+/// The right arm's entries of q (chain order).
+pub const RIGHT_ARM: Range<usize> = 7..14;
+/// The base's entries of q: `base_x, base_y, base_yaw`.
+pub const BASE: Range<usize> = 14..17;
+
+/// The joints of one arm in chain order, for `side` `"l"` or `"r"`.
+fn arm_joints(side: &str) -> [String; 7] {
+    [1, 2, 7, 3, 4, 5, 6].map(|k| format!("yumi_joint_{k}_{side}"))
 }
 
-/// The soft limits of every joint of `model` (built by [`whole_body`]), in
+/// The model: [`URDF`] on an omnidirectional base [`BASE_HEIGHT`] above
+/// the floor, the grippers' fingers locked closed, q ordered
+/// `[q_l (7), q_r (7), q_m (3)]`.
+pub fn model() -> Result<Model> {
+    let order: Vec<String> = arm_joints("l").into_iter().chain(arm_joints("r")).collect();
+    ModelBuilder::from_urdf_str(URDF)?
+        .base(Base::Planar { height: BASE_HEIGHT })
+        .lock("gripper_l_joint", 0.0)
+        .lock("gripper_r_joint", 0.0)
+        .order(&order)
+        .build()
+}
+
+/// The soft limits of every joint of `model` (built by [`model`]), in
 /// `q` order: [`ARM_SOFT_LIMITS`] for each arm with the URDF's speed limits,
-/// and the base's limits unchanged.
-pub fn soft_limits(model: &WholeBody) -> Vec<JointLimit> {
-    let mut limits = model.joint_limits().to_vec();
-    for range in [model.left_arm(), model.right_arm()] {
+/// and the base's speeds [`BASE_VELOCITY_LIMITS`] (its positions unbounded).
+pub fn soft_limits(model: &Model) -> Vec<JointLimit> {
+    let mut limits = model.joint_limits();
+    for (i, v) in BASE.zip(BASE_VELOCITY_LIMITS) {
+        limits[i] = JointLimit::unbounded(v);
+    }
+    for range in [LEFT_ARM, RIGHT_ARM] {
         for (i, &(lower, upper)) in range.zip(ARM_SOFT_LIMITS.iter()) {
             limits[i].lower = lower;
             limits[i].upper = upper;
@@ -112,8 +135,8 @@ pub struct Frames {
 }
 
 impl Frames {
-    /// Resolves the frames in `model` (built by [`whole_body`]).
-    pub fn resolve(model: &WholeBody) -> Result<Frames> {
+    /// Resolves the frames in `model` (built by [`model`]).
+    pub fn resolve(model: &Model) -> Result<Frames> {
         let links = |side: &str| -> Result<[FrameId; 7]> {
             let mut ids = [model.base_frame(); 7];
             for (k, id) in ids.iter_mut().enumerate() {
@@ -142,10 +165,28 @@ impl Frames {
 /// table top when the base stops 0.75 m from its edge), tool z axes
 /// horizontal and facing each other (left along −y, right along +y of the
 /// body), tool x axes pointing down.
-pub fn home_tool_poses(config: &crate::kinematics::Configuration, frames: &Frames) -> (Pose, Pose) {
-    let world_from_body = config.world_from(frames.body);
+///
+/// # Errors
+/// [`crate::Error::InvalidParameter`] if `frames` are of another model.
+pub fn home_tool_poses(config: &crate::kinematics::Configuration, frames: &Frames) -> Result<(Pose, Pose)> {
+    let world_from_body = config.world_from(frames.body)?;
     let (left, right) = home_tool_poses_in_body();
-    (world_from_body * left, world_from_body * right)
+    Ok((world_from_body * left, world_from_body * right))
+}
+
+/// The mount pose of `yumi_body` on `base_link`, `base_from_body`, in
+/// `model` (built by [`model`]).
+///
+/// # Errors
+/// [`crate::Error::UnknownFrame`] for a model without `yumi_body`,
+/// [`crate::Error::InvalidParameter`] if joints move it.
+pub fn base_from_body(model: &Model) -> Result<Pose> {
+    model
+        .fixed_in_base(model.frame(BODY)?)?
+        .ok_or_else(|| crate::Error::InvalidParameter {
+            name: BODY.into(),
+            reason: "is not fixed on the base".into(),
+        })
 }
 
 /// [`home_tool_poses`] in `yumi_body` coordinates: `(body_from_l, body_from_r)`.
@@ -175,7 +216,7 @@ pub const HOME_Q: [[f64; 7]; 2] = [
 ];
 
 /// Number of joints of `q` outside the model's hard (URDF) position limits.
-pub fn hard_limit_violations(model: &WholeBody, q: &[f64]) -> usize {
+pub fn hard_limit_violations(model: &Model, q: &[f64]) -> usize {
     model
         .joint_limits()
         .iter()
@@ -186,14 +227,14 @@ pub fn hard_limit_violations(model: &WholeBody, q: &[f64]) -> usize {
 
 /// The whole-body joint vector with the arms at [`HOME_Q`] and the base at
 /// `(x, y, yaw)` `[m, m, rad]`.
-pub fn home_q(model: &WholeBody, base: [f64; 3]) -> Vec<f64> {
-    let mut q = vec![0.0; model.dof()];
-    for (range, arm) in [(model.left_arm(), HOME_Q[0]), (model.right_arm(), HOME_Q[1])] {
+pub fn home_q(model: &Model, base: [f64; 3]) -> Vec<f64> {
+    let mut q = vec![0.0; model.nq()];
+    for (range, arm) in [(LEFT_ARM, HOME_Q[0]), (RIGHT_ARM, HOME_Q[1])] {
         for (j, v) in range.zip(arm) {
             q[j] = v;
         }
     }
-    for (j, v) in model.base().zip(base) {
+    for (j, v) in BASE.zip(base) {
         q[j] = v;
     }
     q
@@ -221,21 +262,26 @@ mod tests {
 
     #[test]
     fn the_model_has_seventeen_joints_and_the_named_frames() {
-        let model = whole_body().unwrap();
-        assert_eq!(model.dof(), 17);
-        assert_eq!(
-            (model.left_arm(), model.right_arm(), model.base()),
-            (0..7, 7..14, 14..17)
-        );
+        let model = model().unwrap();
+        assert_eq!((model.nq(), model.nv()), (17, 17));
+        assert_eq!(model.base_columns(), BASE);
         assert_eq!(model.joint_names()[2], "yumi_joint_7_l");
         assert_eq!(model.joint_names()[9], "yumi_joint_7_r");
+        assert_eq!(&model.joint_names()[14..], ["base_x", "base_y", "base_yaw"]);
         let frames = Frames::resolve(&model).unwrap();
-        assert_eq!(model.moving_joints(frames.tcp_r).unwrap(), 7..14);
-        assert_eq!(model.moving_joints(frames.links_l[3]).unwrap(), 0..4);
-        assert!(model.moving_joints(frames.lidar_rear).unwrap().is_empty());
-        let v: Vec<f64> = model.joint_limits()[14..].iter().map(|l| l.velocity).collect();
-        assert_eq!(v, BASE_VELOCITY_LIMITS);
+        assert_eq!(
+            model.moving_columns(frames.tcp_r).unwrap(),
+            RIGHT_ARM.collect::<Vec<_>>()
+        );
+        assert_eq!(model.moving_columns(frames.links_l[3]).unwrap(), [0, 1, 2, 3]);
+        assert!(model.moving_columns(frames.lidar_rear).unwrap().is_empty());
+        assert_eq!(
+            model.fixed_in_base(frames.body).unwrap(),
+            Some(base_from_body(&model).unwrap())
+        );
         let soft = soft_limits(&model);
+        let v: Vec<f64> = soft[14..].iter().map(|l| l.velocity).collect();
+        assert_eq!(v, BASE_VELOCITY_LIMITS);
         assert_eq!((soft[8].lower, soft[8].upper), (-2.4, 0.65));
         assert!(soft[14].lower.is_infinite());
     }

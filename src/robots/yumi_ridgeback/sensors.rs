@@ -46,7 +46,7 @@
 //! through a body it sits in).
 
 use crate::error::Result;
-use crate::kinematics::{FrameId, WholeBody};
+use crate::kinematics::{FrameId, Model};
 use crate::sensors::SensorSuite;
 use crate::spatial::{Mat3, Pose, Vec3};
 
@@ -114,7 +114,7 @@ pub fn outline_distance(origin: Vec3, direction: Vec3) -> f64 {
 
 /// The sensor suite: 8 time-of-flight sensors per arm (left arm first,
 /// `f1_l…f8_l`, then `f1_r…f8_r`) and the two lidars.
-pub fn sensor_suite(model: &WholeBody) -> Result<SensorSuite> {
+pub fn sensor_suite(model: &Model) -> Result<SensorSuite> {
     let frames = Frames::resolve(model)?;
     let mut suite = SensorSuite::new();
     for (side, links) in [("l", frames.links_l), ("r", frames.links_r)] {
@@ -138,12 +138,12 @@ pub fn sensor_suite(model: &WholeBody) -> Result<SensorSuite> {
         }
     }
     let half_fov = 135f64.to_radians();
-    let rest = model.configure(&vec![0.0; model.dof()])?;
+    let rest = model.configure(&vec![0.0; model.nq()])?;
     for (name, frame) in [
         ("lidar_front", frames.lidar_front),
         ("lidar_rear", frames.lidar_rear),
     ] {
-        let base_from_lidar = rest.base_from(frame);
+        let base_from_lidar = rest.base_from(frame)?;
         let lidar_in_base = |origin: Vec3, dir: Vec3| {
             let o = base_from_lidar.transform_point(origin);
             let d = base_from_lidar.transform_vector(dir);

@@ -13,7 +13,7 @@
 use crate::constraints::{BodyId, RobotShapes};
 use crate::error::Result;
 use crate::geometry::{Capsule, Cuboid, Shape};
-use crate::kinematics::WholeBody;
+use crate::kinematics::Model;
 use crate::spatial::{Pose, Vec3};
 
 use super::Frames;
@@ -79,7 +79,7 @@ fn cuboid((min, max): ([f64; 3], [f64; 3])) -> Result<Shape> {
 /// The robot's bodies: 7 link capsules and a gripper capsule per arm, the
 /// torso, pedestal and chassis boxes, and an inactive held-object slot on
 /// the right tool frame.
-pub fn robot_shapes(model: &WholeBody) -> Result<(RobotShapes, Bodies)> {
+pub fn robot_shapes(model: &Model) -> Result<(RobotShapes, Bodies)> {
     let frames = Frames::resolve(model)?;
     let mut shapes = RobotShapes::new();
     let links =
