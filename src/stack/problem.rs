@@ -47,7 +47,9 @@ pub struct ProblemLevel {
     pub rows: Vec<Row>,
 }
 
-/// One row `lo ≤ a·q̇ ≤ hi`; an open side is `None` (`null` in JSON).
+/// One row `lo ≤ a·q̇ ≤ hi`; an open side is `None` (`null` in JSON). A
+/// row may carry a `weight` > 0 (default 1): its level minimises
+/// `Σ weight·v²` over its rows (the row is scaled by `√weight`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Row {
@@ -57,6 +59,9 @@ pub struct Row {
     pub lo: Option<f64>,
     /// Upper bound; `None` for `+∞`.
     pub hi: Option<f64>,
+    /// Weight of the row's squared violation in its level (`None`: 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weight: Option<f64>,
 }
 
 impl Row {
@@ -66,7 +71,14 @@ impl Row {
             a,
             lo: (lo != f64::NEG_INFINITY).then_some(lo),
             hi: (hi != f64::INFINITY).then_some(hi),
+            weight: None,
         }
+    }
+
+    /// The same row with weight `weight` in its level.
+    pub fn with_weight(mut self, weight: f64) -> Self {
+        self.weight = Some(weight);
+        self
     }
     fn bounds(&self) -> (f64, f64) {
         (
@@ -138,6 +150,15 @@ impl Problem {
                         reason: format!("has {} coefficients, expected n = {}", row.a.len(), self.n),
                     });
                 }
+                if let Some(w) = row.weight
+                    && !(w.is_finite() && w > 0.0)
+                {
+                    return Err(Error::InvalidRow {
+                        level: level.name.clone(),
+                        row: i,
+                        reason: format!("weight must be finite and positive, got {w}"),
+                    });
+                }
             }
             let rows = self.level_rows(level);
             rows.validate(&level.name)?;
@@ -154,6 +175,10 @@ impl Problem {
                 let k = a.len().min(row.a.len());
                 a[..k].copy_from_slice(&row.a[..k]);
             });
+            if let Some(w) = row.weight.filter(|w| *w != 1.0 && w.is_finite() && *w > 0.0) {
+                let last = rows.len() - 1;
+                rows.scale(last..last + 1, w.sqrt());
+            }
         }
         rows
     }

@@ -244,6 +244,31 @@ impl Rows {
         }
     }
 
+    /// Multiplies the rows `range` (coefficients and bounds) by `s > 0`: the
+    /// same feasible set, violations `s` times larger. A weight `w` on a
+    /// row's squared violation is the scale `√w`.
+    ///
+    /// # Panics
+    /// If `range` reaches past [`Rows::len`].
+    pub fn scale(&mut self, range: Range<usize>, s: f64) {
+        assert!(
+            range.end <= self.len(),
+            "rows {range:?} outside 0..{}",
+            self.len()
+        );
+        for i in range {
+            let a = &mut self.a[i * self.n..(i + 1) * self.n];
+            a.iter_mut().for_each(|v| *v *= s);
+            self.lo[i] *= s;
+            self.hi[i] *= s;
+            let note = RowNote::of(a);
+            self.norm2[i] = note.norm2;
+            if !note.finite {
+                self.last_nonfinite = Some(self.last_nonfinite.map_or(i, |j| j.max(i)));
+            }
+        }
+    }
+
     /// Appends every row of `other`.
     ///
     /// # Errors

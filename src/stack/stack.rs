@@ -99,6 +99,8 @@ enum Item<C> {
 struct Entry<C> {
     name: String,
     enabled: bool,
+    /// Weight of the entry's squared violations in its level.
+    weight: f64,
     item: Item<C>,
 }
 
@@ -262,6 +264,7 @@ impl<C: 'static> Stack<C> {
         lvl.entries.push(Entry {
             name,
             enabled: true,
+            weight: 1.0,
             item,
         });
         Ok(Handle {
@@ -316,6 +319,30 @@ impl<C: 'static> Stack<C> {
         self.get_mut(h)
     }
 
+    /// Sets the weight `w > 0` (default 1) of the entry behind `h` inside its
+    /// level: the level minimises `Σ w·v²` over its rows, entry by entry
+    /// (the entry's rows are scaled by `√w`, so its reported slack is
+    /// weighted too). Strict priority between levels is unchanged.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a weight that is not finite and
+    /// positive.
+    pub fn set_weight<T>(&mut self, h: Handle<T>, weight: f64) -> Result<()> {
+        if !(weight.is_finite() && weight > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "weight".into(),
+                reason: format!("must be finite and positive, got {weight}"),
+            });
+        }
+        self.entry_mut(h).weight = weight;
+        Ok(())
+    }
+
+    /// The weight of the entry behind `h` in its level.
+    pub fn weight<T>(&self, h: Handle<T>) -> f64 {
+        self.levels[h.level].entries[h.index].weight
+    }
+
     /// Sets the gain `[1/s]` of the task behind `h`.
     ///
     /// # Errors
@@ -362,6 +389,10 @@ impl<C: 'static> Stack<C> {
                         expected: n,
                         got: level.rows.n(),
                     });
+                }
+                if entry.weight != 1.0 {
+                    let end = level.rows.len();
+                    level.rows.scale(first..end, entry.weight.sqrt());
                 }
                 level.rows.validate_range(first, &level.name, Some(&entry.name))?;
             }

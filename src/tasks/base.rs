@@ -40,6 +40,26 @@ impl BaseTask {
         Ok(task)
     }
 
+    /// A task on `model`'s planar base (omnidirectional or differential
+    /// drive) toward `desired = [x, y, yaw]` `[m, m, rad]`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a model without a planar base;
+    /// [`Error::NonFinite`] for a non-finite target.
+    pub fn for_model(model: &crate::kinematics::Model, desired: [f64; 3]) -> Result<Self> {
+        if !model.base().is_planar() {
+            return Err(Error::InvalidParameter {
+                name: "model".into(),
+                reason: format!(
+                    "the base task needs a planar base, `{}` has {:?}",
+                    model.name(),
+                    model.base()
+                ),
+            });
+        }
+        Self::new(model.base_columns(), desired)
+    }
+
     /// Sets the desired `[x, y, yaw]` and its rate `[m/s, m/s, rad/s]`.
     ///
     /// # Errors

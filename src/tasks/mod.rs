@@ -11,13 +11,23 @@
 //! | [`PoseTask::local`] | 6 | `{m}` | `[ᵐJ_l 0 0]` (eq. 3) |
 //! | [`RelativePoseTask`] | 6 | `{r}` | `diag(ᵐR_rᵀ, ᵐR_rᵀ)[ᵐJ_l −Γ_rl ᵐJ_r 0]` (eq. 4) |
 //! | [`BaseTask`] | 3 | `{w}` | `[0 0 J_m]` (eq. 5) |
+//! | [`PostureTask`] | 1 per variable | q | `eᵢᵀ` |
+//! | [`ComTask`] | 1–3 | `{w}` | `Σ mᵢ Jᵢ(cᵢ) / M` |
+//!
+//! Frames may be any of a [`Model`](crate::kinematics::Model)'s, a pose
+//! task may drive a point offset from its frame's origin
+//! ([`PoseTask::with_point`]) and keep only some axes ([`Axes`]).
 
 mod base;
+mod com;
 mod pose;
+mod posture;
 mod relative;
 
 pub use base::BaseTask;
+pub use com::ComTask;
 pub use pose::{Axes, PoseTask, TaskFrame};
+pub use posture::PostureTask;
 pub use relative::RelativePoseTask;
 
 /// Default feedback gain `K` `[1/s]` on the pose error: with an 8 ms cycle
