@@ -11,7 +11,7 @@ use taskstack::robots::yumi_ridgeback::{self, Frames};
 use taskstack::spatial::Vec3;
 
 /// Capsule end points in each arm link's frame (links 1–7, then the gripper
-/// capsule, given in link 7), from the facts sheet.
+/// capsule, given in link 7): `yumi_ridgeback::LINK_CAPSULES` and `GRIPPER_CAPSULE`.
 const CAPSULES: [([f64; 3], [f64; 3]); 8] = [
     ([-0.0035, 0.0006, 0.0399], [0.0167, -0.0326, 0.0822]),
     ([-0.0025, -0.0006, -0.0295], [-0.0299, 0.1316, -0.0018]),

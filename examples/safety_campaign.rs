@@ -23,7 +23,7 @@
 //!   point.
 //! - writes `DIR/summary.json` and `DIR/runs.json` (every run's figures and
 //!   people) into `DIR` (default `target/safety_campaign/`).
-//! - `--sweep` instead runs the head-on limit (DESIGN §5): a person walking
+//! - `--sweep` instead runs the head-on limit (`docs/DESIGN.md#head-on`): a person walking
 //!   straight at the standing robot's base (from the front) and at its right
 //!   arm (from the side), 0.1, 0.2, … 1.5 m/s until ground-truth contact,
 //!   with the plain dampers and with the feed-forward, side by side;

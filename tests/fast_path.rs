@@ -1,5 +1,5 @@
 //! The active-set fast path against the reference Clarabel cascade: both
-//! must give the same answer (DESIGN §2) on random stacks, binding
+//! must give the same answer (`docs/DESIGN.md#lexicographic`) on random stacks, binding
 //! inequalities, duplicate and zero rows and infeasible levels included, and
 //! on the paper-shaped stacks of the bench.
 //!

@@ -1,5 +1,5 @@
 //! Property and known-answer tests of the lexicographic (strictly
-//! prioritised) solver, DESIGN §2.
+//! prioritised) solver (`docs/DESIGN.md#lexicographic`).
 //!
 //! The reference is an independent brute-force solver for tiny problems
 //! (module [`brute`]): every level is solved exactly by enumerating active

@@ -1,6 +1,7 @@
-//! Closed loop on the whole robot: the pick-and-place of the scenario sheet
-//! runs to the end and meets the paper-level figures, judged from the run
-//! itself (ground truth, the placed object, the relative pose while held).
+//! Closed loop on the whole robot: the pick-and-place scene
+//! (`src/scenarios/pick_place.rs`) runs to the end and meets the paper-level
+//! figures, judged from the run itself (ground truth, the placed object, the
+//! relative pose while held).
 
 use taskstack::scenarios::{PHASES, PickPlaceOptions, PickPlaceScene, run_pick_place};
 

@@ -42,7 +42,7 @@ fn yumi_zero_configuration_matches_the_known_answer() {
 }
 
 #[test]
-#[allow(clippy::approx_constant)] // 3.1416 rad/s is the sheet's speed limit, not π
+#[allow(clippy::approx_constant)] // 3.1416 rad/s is the URDF's speed limit, not π
 fn yumi_arm_joints_follow_the_serial_order_with_the_sheets_limits() {
     let chain = UrdfChain::from_str(URDF, Some(BODY), "yumi_tcp_r").unwrap();
     let order = ["1", "2", "7", "3", "4", "5", "6"].map(|k| format!("yumi_joint_{k}_r"));

@@ -19,9 +19,10 @@ fn collision_structural_pairs_follow_the_stated_rule() {
         .map(|(a, b, _)| format!("{}-{}", shapes.body(*a).name, shapes.body(*b).name))
         .collect();
     names.sort();
-    // The facts sheet's list: within each arm 1-2, 2-3, 2-4, 3-4, 4-5, 4-6, 5-6, 5-7,
-    // 5-gripper, 6-7, 6-gripper (7-gripper share a frame); the two shoulders; the
-    // torso against links 1 and 2 of both arms; and the torso on its pedestal.
+    // The rule's list (docs/DESIGN.md#structural-pairs): within each arm 1-2, 2-3,
+    // 2-4, 3-4, 4-5, 4-6, 5-6, 5-7, 5-gripper, 6-7, 6-gripper (7-gripper share a
+    // frame); the two shoulders; the torso against links 1 and 2 of both arms; and
+    // the torso on its pedestal.
     let mut expect = vec![
         "torso-pedestal".to_string(),
         "yumi_link_1_l-yumi_link_1_r".to_string(),

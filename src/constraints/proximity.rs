@@ -240,7 +240,7 @@ impl ProximityConstraint {
     /// the approach speed of the nearest obstacle in each sector of each
     /// sensor is estimated over its readings (see [`Tracking`]) and added to
     /// the bound of every row of that sector, so the robot retreats as fast
-    /// as it is approached, up to its limits (DESIGN §5):
+    /// as it is approached, up to its limits (`docs/DESIGN.md#tracking`):
     ///
     /// ```text
     /// n_iᵀ J_i q̇ ≥ −ε_r (d_i − d_si) + u_s,   u_s = min(max(0, û_s − k σ_û), u_max)

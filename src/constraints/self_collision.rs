@@ -173,7 +173,7 @@ pub type BodyPair = (BodyId, BodyId);
 pub type ExcludedPair = (BodyId, BodyId, f64);
 
 /// The pairs of `shapes` that a damper can keep apart, by the rule of
-/// DESIGN §5: a pair closer than `threshold` (2 cm) in more than `fraction`
+/// `docs/DESIGN.md#structural-pairs`: a pair closer than `threshold` (2 cm) in more than `fraction`
 /// (half) of `samples` configurations drawn uniformly inside the joint
 /// limits of `model` (seeded) is structural and excluded; so is a pair of
 /// bodies on the same frame. Returns `(kept, excluded)`.

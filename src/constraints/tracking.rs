@@ -1,6 +1,6 @@
 //! Tracking of the nearest obstacle in each sector of each sensor: its
 //! approach speed, for the moving-obstacle feed-forward of the proximity
-//! dampers (DESIGN §5).
+//! dampers (`docs/DESIGN.md#tracking`).
 //!
 //! A sensor's beams are grouped into sectors (a time-of-flight sensor is
 //! one sector; a lidar's scan is cut into [`Tracking::sector_beams`]-beam

@@ -2,7 +2,7 @@
 //! people walking past the robot's route, with sensor noise and dropouts,
 //! judged on ground truth ([`run_campaign`]); and the head-on sweep that
 //! finds the walking speed above which a damper can no longer keep a person
-//! off the standing robot ([`run_sweep`], DESIGN §5).
+//! off the standing robot ([`run_sweep`], `docs/DESIGN.md#head-on`).
 //!
 //! # The people of one run ([`campaign_people`])
 //!

@@ -1,5 +1,5 @@
 //! The bimanual pick-and-place of the paper's section IV.B, with two people
-//! walking by (`shared/models/scenario.md`).
+//! walking by (why the scene is as it is: `docs/README.md#scene`).
 //!
 //! The scene (world `{w}`, floor at z = 0, metres):
 //! - robot start: base at (0, 0), yaw 0, arms at the home pose;
@@ -7,11 +7,11 @@
 //! - object: 0.20 (x) × 0.30 (y) × 0.20 m box standing on the table, its
 //!   centre 0.10 m beyond the near edge, held from its ±y faces;
 //! - container: 0.4 × 0.4 × 0.7 m centred at (1.0, 2.15), its near face at
-//!   y = 1.95; the object is placed on its top, centred. (The scenario
-//!   sheet's 0.5 × 0.5 × 0.6 m box puts the place target 0.67 m ahead of
-//!   `yumi_body` with the base held 0.2 m off the face by its front lidar,
-//!   beyond the arms' reach with the tools horizontal; a smaller, taller
-//!   container keeps the place reachable.)
+//!   y = 1.95; the object is placed on its top, centred. (A 0.5 × 0.5 ×
+//!   0.6 m box would put the place target 0.67 m ahead of `yumi_body` with
+//!   the base held 0.2 m off the face by its front lidar, beyond the arms'
+//!   reach with the tools horizontal; a smaller, taller container keeps the
+//!   place reachable.)
 //! - shelf: a box x 0.0–0.35, y 0.9–1.9, 1.8 m high, on the base's left as
 //!   it arrives at the container, about 0.25 m from its outline there
 //!   (0.5 m from the outline at the start).

@@ -1,7 +1,6 @@
 //! Pose maintenance (the paper's section IV.C): the robot stands in the open
 //! holding the object while a person walks at its base and around it; the
-//! base and the arm joints give way, the tool poses should not move
-//! (`shared/models/scenario.md`, "Pose maintenance").
+//! base and the arm joints give way, the tool poses should not move.
 //!
 //! The scene (world `{w}`, floor at z = 0, metres): no furniture; the robot
 //! starts with its base at (0, 0), yaw 0, the arms at the home pose.
@@ -81,8 +80,8 @@ use super::driver::{Driver, Side};
 use super::log::{Clearance, CycleRecord, RunStats, SolverSummary};
 use super::pick_place::PoseError;
 
-/// Times at which the person comes close to the base `[s]` (the scenario
-/// sheet's).
+/// Times at which the person comes close to the base `[s]` (those of the
+/// paper's section IV.C).
 pub const APPROACH_TIMES: [f64; 6] = [7.0, 10.0, 12.0, 20.0, 22.0, 25.0];
 
 /// Distance of the person's surface from the base's start outline at each

@@ -66,8 +66,8 @@ pub struct Sensor {
     /// sensor, 0 for a lidar beam).
     pub cone_half_angle: f64,
     /// Standard deviation of a reading's noise `[m]`, for the proximity
-    /// constraint's tracking (0.001 for a time-of-flight sensor, 0.04 for
-    /// a lidar: the facts sheet's figures).
+    /// constraint's tracking (0.001 for a time-of-flight sensor, its
+    /// resolution; 0.04 for a lidar, the Hokuyo UST-10LX's stated accuracy).
     pub noise_sigma: f64,
     /// Indices of this sensor's beams in [`SensorSuite::beams`].
     pub beams: std::ops::Range<usize>,

@@ -1,4 +1,4 @@
-//! The dense hierarchical active-set solver (DESIGN §2, exact form).
+//! The dense hierarchical active-set solver (`docs/DESIGN.md#active-set`): the exact answer, δ = 0.
 //!
 //! Level k minimises the convex, continuously differentiable, piecewise
 //! quadratic `f(q̇) = ½ Σᵢ dist(aᵢ·q̇, [loᵢ, hiᵢ])²` of its own rows over the

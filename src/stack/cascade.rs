@@ -1,4 +1,4 @@
-//! The lexicographic cascade: one Clarabel QP per level (DESIGN §2).
+//! The lexicographic cascade: one Clarabel QP per level (`docs/DESIGN.md#cascade`).
 //!
 //! Level k, with variables `x = [q̇; w]` (one slack per row that has a finite
 //! side):

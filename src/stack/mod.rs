@@ -1,4 +1,4 @@
-//! The priority stack and its lexicographic solver (DESIGN §2).
+//! The priority stack and its lexicographic solver (`docs/DESIGN.md#lexicographic`).
 //!
 //! Every row, of a task or of a constraint, has one form, `lo ≤ a·q̇ ≤ hi`
 //! (an equality when `lo == hi`, an open side as `±∞`). Its violation at q̇

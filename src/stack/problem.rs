@@ -158,7 +158,7 @@ impl Problem {
         rows
     }
 
-    /// Solves the problem (DESIGN §2 semantics).
+    /// Solves the problem: the answer of `docs/DESIGN.md#lexicographic`.
     ///
     /// # Errors
     /// As [`Problem::validate`].

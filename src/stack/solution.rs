@@ -195,7 +195,7 @@ pub struct Solution {
     /// Wall time of the whole solve `[µs]`.
     pub time_us: f64,
     /// True if every level was solved and q̇ is the minimal-norm
-    /// lexicographic optimum (the unique answer of DESIGN §2).
+    /// lexicographic optimum (the unique answer of `docs/DESIGN.md#lexicographic`).
     pub complete: bool,
 }
 

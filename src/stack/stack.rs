@@ -369,7 +369,7 @@ impl<C: 'static> Stack<C> {
         Ok(())
     }
 
-    /// Assembles the rows for `ctx` and solves the stack (DESIGN §2).
+    /// Assembles the rows for `ctx` and solves the stack (`docs/DESIGN.md#lexicographic`).
     ///
     /// # Errors
     /// As [`Stack::assemble`]. A level that cannot be solved is not an

@@ -8,7 +8,7 @@ use taskstack::spatial::{Mat3, Pose, Vec3};
 
 use super::yumi_at_rest;
 
-/// Front lidar's x in base_link `[m]` (facts sheet).
+/// Front lidar's x in base_link `[m]` (the URDF's `lidar_front_joint`).
 const LIDAR_X: f64 = 0.3932;
 
 fn beam_of(suite: &SensorSuite, sensor: &str) -> usize {

@@ -59,7 +59,7 @@ pub struct ControllerParams {
     /// control period.
     pub deadline: Option<f64>,
     /// Obstacle tracking: smoothed gaps and the moving-obstacle
-    /// feed-forward (DESIGN §5, [`ProximityConstraint::set_tracking`]);
+    /// feed-forward (`docs/DESIGN.md#tracking`, [`ProximityConstraint::set_tracking`]);
     /// `None` (default) gives the paper's plain dampers. The safety
     /// campaign runs with `Some(Tracking::default())`. In the pose
     /// maintenance scene it costs the right tool 6.7 cm and 20 mrad: the

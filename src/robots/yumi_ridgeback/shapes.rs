@@ -1,7 +1,7 @@
 //! The YuMi-on-Ridgeback's collision bodies.
 //!
 //! Capsules fitted to the public coarse meshes of the YuMi links (every mesh
-//! vertex inside; facts sheet), the same numbers for both arms in their own
+//! vertex inside), the same numbers for both arms in their own
 //! link frames; the YuMi torso, the pedestal and the Ridgeback chassis as
 //! boxes:
 //! - torso: `yumi_body` box from (−0.3607, −0.1997, −0.1) to
