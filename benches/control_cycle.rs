@@ -116,7 +116,7 @@ fn cycle(crit: &mut Criterion) {
         });
     }
     group.finish();
-    // The same cycles with the reference cascade, side by side (tens of
+    // The same cycles with the reference cascade, side by side (several
     // milliseconds each, so fewer samples).
     let mut group = crit.benchmark_group("control_cycle_clarabel_cascade");
     group.sample_size(20);

@@ -8,7 +8,7 @@
 //! completes without a loop error, every command is finite, and the same
 //! seed replays exactly. (It does not assert success: with the campaign's
 //! lidar noise the place phase falls short of its tolerance, see
-//! `docs/README.md`.)
+//! `docs/README.md#known-limits`.)
 
 use taskstack::scenarios::{CampaignOptions, campaign_people, run_campaign, run_one, summarise};
 
@@ -80,11 +80,11 @@ fn campaign_seed_replays_exactly() {
 }
 
 /// Seed 19: a person whose walk ends against the container's side stands by
-/// the right wrist while the tool draws back before release. With the
-/// forearm sensors at the elbow end of the forearm the wrist link
-/// (`yumi_link_6_r`, between the two rings, carrying no sensor) touched
-/// them 9 mm deep while every sensor read more than its safety distance;
-/// with the ring nearer the wrist the forearm sensors see them.
+/// the right wrist while the tool draws back before release. The wrist link
+/// (`yumi_link_6_r`, between the two sensor rings, carrying no sensor) must
+/// not touch them: the forearm ring sits near enough to the wrist for its
+/// sensors to see them (`docs/DESIGN.md#sensors`; the contact this guards
+/// against is in `docs/MEASUREMENTS.md#forearm-ring`).
 #[test]
 fn issue_seed_19_person_beside_the_wrist_link() {
     let r = run_one(&options(), 19).unwrap();

@@ -4,7 +4,8 @@
 //! each other stay apart; and the order of two conflicting levels decides
 //! which of them gives way.
 //!
-//! The measured figures are printed (`--nocapture`) for the project notes.
+//! The measured figures are printed (`--nocapture`); `docs/MEASUREMENTS.md`
+//! records them.
 
 use taskstack::constraints::JointLimits;
 use taskstack::kinematics::{Configuration, JointLimit, WholeBody};

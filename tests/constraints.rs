@@ -800,9 +800,8 @@ fn filter_invalid_readings_and_nothing_seen_add_no_row() {
     let r = robot();
     let config = home(&r);
     // A 5 mm ball on the elbow link 8 mm beside f4_r's origin, across its
-    // beam: f4_r sits against another body (as it sat against the elbow's
-    // capsule when the forearm ring was at the elbow end; with the ring
-    // nearer the wrist no sensor touches another body at home).
+    // beam, so that f4_r sits against another body (at home no sensor
+    // touches one).
     let f4 = r.beam("f4_r");
     let (o, v) = r.beam_in_world(&config, f4);
     let helper = if v.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };

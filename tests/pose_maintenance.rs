@@ -3,7 +3,8 @@
 //! figures the paper reports are asserted from the run itself, with no
 //! solver deadline so the run is the same on a loaded machine.
 //!
-//! The measured figures are printed (`--nocapture`) for the project notes.
+//! The measured figures are printed (`--nocapture`); `docs/MEASUREMENTS.md`
+//! records them.
 
 use taskstack::robots::yumi_ridgeback::ControllerParams;
 use taskstack::scenarios::{
@@ -152,11 +153,10 @@ fn the_walk_keeps_the_scenario_sheet() {
 }
 
 /// The same walk mirrored to the robot's right side: the tool poses hold
-/// there too. (This failed while the proximity constraint tested a
-/// time-of-flight reading's hit point on the beam's axis only: the cones'
-/// off-axis rays saw the robot's own torso and arm links, and those rows held
-/// the right arm back. The filter now asks whether the robot's own body
-/// enters the cone no farther than the reading.)
+/// there too. On this side the right arm's time-of-flight cones see the
+/// robot's own torso and arm links with their off-axis rays; the
+/// self-measurement filter must take those readings for the robot
+/// (`docs/DESIGN.md#reading-filters`), or their rows hold the right arm back.
 #[test]
 fn the_same_walk_on_the_right() {
     let r = run_pose_maintenance(&options(Some(side_walk(Side::Right).unwrap()))).unwrap();

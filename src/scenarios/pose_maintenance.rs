@@ -43,30 +43,12 @@
 //! | 25 – 28.8 | leaves at 1.2 m/s via (0, 2.197) to (−3, 2.5) |
 //!
 //! The hold lasts [`PoseMaintenanceOptions::duration`] = 30 s (3,750
-//! cycles of 8 ms); closing onto the object takes 7.84 s before it.
+//! cycles of 8 ms); closing onto the object comes before it.
 //!
-//! Measured (`cargo test --release --test pose_maintenance -- --nocapture`,
-//! no deadline; the example gives the same with the 8 ms deadline on an
-//! idle machine): the person's closest gap to the moving outline is
-//! 0.105 m at each of the six stops, the base having moved 0.058 m by then
-//! (0.136 m at most, after a linger; |yaw| at most 0.018 rad); the relative
-//! pose error stays below 1.9e-4 m and 6.0e-4 rad, the right tool's below
-//! 1.5e-4 m and 4.9e-4 rad; the smallest robot–person distance is
-//! 0.105 m, no contact, no failed level, 6.6 s with the person inside a
-//! lidar safety distance (0.096 m at most), median cycle 0.15–0.2 ms.
-//!
-//! Why the left side: with the same walk mirrored onto the right side
-//! ([`side_walk`]`(Side::Right)`) the right tool drifts by 0.13 m and
-//! 0.044 rad. The right forearm's and wrist's time-of-flight cones see the
-//! robot's own torso and links with their off-axis rays (the reading is
-//! the nearest hit over the cone, but the proximity constraint tests the
-//! point along the beam's axis against the robot's shapes, so it takes the
-//! robot for an obstacle); as the base evades to the left those rows hold
-//! the right arm back. Earlier walks were dropped: a stop at the rear-right
-//! corner turned the base by 0.25 rad and the tools drifted by 0.1 m (the
-//! rows above also in play), and stops behind the robot push the base
-//! forward into its arms, where the right tool drifted by 0.05–0.1 m even
-//! with the self-seen readings left out (an experiment, not kept).
+//! The same walk mirrored to the robot's right side is
+//! [`side_walk`]`(Side::Right)`. The measured errors, clearances and cycle
+//! times are in `docs/MEASUREMENTS.md#pose-maintenance`; the integration
+//! test (`tests/pose_maintenance.rs`) asserts them from the run.
 
 use serde::Serialize;
 
@@ -383,12 +365,11 @@ fn pose_error(current: Pose, target: Pose) -> (f64, f64) {
 const GRASP_TOL: f64 = 1e-4;
 const GRASP_TIMEOUT: f64 = 15.0;
 
-/// Runs the pose-maintenance scene (see the module docs for the walk and
-/// the measured figures).
+/// Runs the pose-maintenance scene (see the module docs for the walk).
 ///
 /// # Errors
 /// Bad options, an internal failure of the loop, or a grasp that does not
-/// settle within 5 s.
+/// settle within 15 s of simulated time.
 pub fn run_pose_maintenance(options: &PoseMaintenanceOptions) -> Result<PoseMaintenanceResult> {
     if !(options.duration.is_finite() && options.duration > 0.0) {
         return Err(Error::InvalidParameter {

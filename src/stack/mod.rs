@@ -11,10 +11,11 @@
 //! number.
 //!
 //! Two solvers are available ([`SolveOptions::method`]): the default dense
-//! active-set solver, exact and fast for small `n` (the paper's stack of 17
-//! joints and 2,200 rows in about a millisecond), and the reference
-//! cascade of one Clarabel interior-point QP per level. They agree to within
-//! the cascade's widening δ times the conditioning of the stack.
+//! active-set solver, exact and fast for small `n` (up to 128 variables;
+//! timings in `docs/MEASUREMENTS.md#stack`), and the reference cascade of
+//! one Clarabel interior-point QP per level. They agree to within the
+//! cascade's widening δ times the conditioning of the stack
+//! (`docs/DESIGN.md#agreement`).
 
 mod active_set;
 mod backend;
