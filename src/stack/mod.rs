@@ -1,4 +1,4 @@
-//! The priority stack and its lexicographic solver (DESIGN §2).
+//! The priority stack and its lexicographic solver (`docs/DESIGN.md#lexicographic`).
 //!
 //! Every row, of a task or of a constraint, has one form, `lo ≤ a·q̇ ≤ hi`
 //! (an equality when `lo == hi`, an open side as `±∞`). Its violation at q̇
@@ -11,10 +11,11 @@
 //! number.
 //!
 //! Two solvers are available ([`SolveOptions::method`]): the default dense
-//! active-set solver, exact and fast for small `n` (the paper's stack of 17
-//! joints and 2,200 rows in about a millisecond), and the reference
-//! cascade of one Clarabel interior-point QP per level. They agree to within
-//! the cascade's widening δ times the conditioning of the stack.
+//! active-set solver, exact and fast for small `n` (up to 128 variables;
+//! timings in `docs/MEASUREMENTS.md#stack`), and the reference cascade of
+//! one Clarabel interior-point QP per level. They agree to within the
+//! cascade's widening δ times the conditioning of the stack
+//! (`docs/DESIGN.md#agreement`).
 
 mod active_set;
 mod backend;
