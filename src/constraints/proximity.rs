@@ -100,8 +100,9 @@ pub struct ProximityStats {
 /// inside the velocity limits (`max n_iᵀ J_i q̇ < ε_r (d_i − d_si)`, exact).
 /// [`ProximityConstraint::stats`] counts each reason.
 ///
-/// The rows of a sensor fixed on the base (a lidar) are built in the base's
-/// frame. A row implied by its neighbours inside the velocity limits is
+/// Sensors may sit on any frame of the model, on any base. On a planar
+/// base, the rows of a sensor fixed on the base (a lidar) are built in the
+/// base's frame, over its three columns. A row implied by its neighbours inside the velocity limits is
 /// marked redundant ([`Rows::mark_redundant`]). While such a sensor's
 /// readings do not change (a lidar scans every 25 ms, the controller runs
 /// every 8 ms), no moving body comes near what it reads and no setting

@@ -18,9 +18,12 @@ pub const TOF_CONE_HALF_ANGLE: f64 = 12.5 * std::f64::consts::PI / 180.0;
 /// What kind of sensor a beam belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SensorKind {
-    /// A time-of-flight distance sensor on an arm link.
+    /// A time-of-flight distance sensor: one beam reporting the nearest hit
+    /// in its cone. It may sit on any frame.
     TimeOfFlight,
-    /// One beam of a scanning lidar on the base.
+    /// One beam of a scanning lidar. It may sit on any frame; a lidar fixed
+    /// on a planar base gets the base's fast row path (see the proximity
+    /// constraint).
     Lidar,
 }
 
