@@ -52,7 +52,43 @@ pub struct TaskRows<'a> {
     pub feedforward: &'a mut [f64],
 }
 
-impl TaskRows<'_> {
+impl<'a> TaskRows<'a> {
+    /// Buffers for `error.len()` rows over `n` variables (to evaluate a task
+    /// outside a stack, e.g. in a test): `jacobian` has `dim × n` entries,
+    /// `feedforward` `dim`; all are zeroed.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for buffers of the wrong lengths.
+    pub fn new(
+        n: usize,
+        jacobian: &'a mut [f64],
+        error: &'a mut [f64],
+        feedforward: &'a mut [f64],
+    ) -> Result<Self> {
+        let dim = error.len();
+        for (what, got, expected) in [
+            ("task Jacobian buffer", jacobian.len(), dim * n),
+            ("task feed-forward buffer", feedforward.len(), dim),
+        ] {
+            if got != expected {
+                return Err(Error::DimensionMismatch {
+                    what: what.into(),
+                    expected,
+                    got,
+                });
+            }
+        }
+        jacobian.fill(0.0);
+        error.fill(0.0);
+        feedforward.fill(0.0);
+        Ok(TaskRows {
+            n,
+            jacobian,
+            error,
+            feedforward,
+        })
+    }
+
     /// Number of variables.
     pub fn n(&self) -> usize {
         self.n
