@@ -13,7 +13,7 @@ use taskstack::constraints::{DEFAULT_POSITION_GAIN, JointLimits};
 use taskstack::kinematics::{Base, Configuration, Jacobian, Model, ModelBuilder};
 use taskstack::spatial::{Pose, Quat, Vec3};
 use taskstack::stack::{SolveOptions, Stack};
-use taskstack::tasks::{Axes, DEFAULT_GAIN, PoseTask};
+use taskstack::tasks::{Axes, DEFAULT_GAIN, PoseTask, PostureTask};
 
 /// A random configuration: bounded joints uniform in their range, unbounded
 /// ones and the base's yaw in (−π, π), base positions in (−1, 1) m, a
@@ -606,6 +606,9 @@ fn reach(model: &Model, tip: &str, target: Pose, axes: Axes, q0: &[f64], max_ste
     let level = stack.add_level("reach");
     let task = PoseTask::global(frame, target).with_axes(axes).unwrap();
     let task = stack.add_task(level, tip, task, DEFAULT_GAIN).unwrap();
+    let level = stack.add_level("posture");
+    let posture = PostureTask::new(model, q0).unwrap();
+    stack.add_task(level, "posture", posture, 1.0).unwrap();
     let mut q = q0.to_vec();
     let mut cfg = model.configure(&q).unwrap();
     let limits = model.joint_limits();
