@@ -70,8 +70,8 @@ fn perturbed(model: &Model, q: &[f64], h: f64) -> Vec<(Configuration, Configurat
 }
 
 /// The three Jacobians of every frame of `model` (at its origin and at an
-/// offset point) and the centre-of-mass Jacobian, at `configs` random
-/// configurations.
+/// offset point), the rate rows along a normal, and the centre-of-mass
+/// Jacobian, at `configs` random configurations.
 fn check_every_frame(model: &Model, seed: u64, configs: usize) {
     let h = 1e-6;
     let mut rng = Rng::new(seed);
@@ -118,6 +118,28 @@ fn check_every_frame(model: &Model, seed: u64, configs: usize) {
                     fd.set_column(j, v, w);
                 }
                 assert_jacobians_close(&jac, &fd, &format!("local: {ctx}"));
+                // The damper-row helpers: a normal times the point's motion,
+                // in the world and relative to the base.
+                let normal = rng.vec3(1.0);
+                let mut row = vec![0.0; nv];
+                let p_world = cfg.world_from(frame).unwrap().transform_point(point);
+                cfg.rate_world(frame, p_world, normal, &mut row).unwrap();
+                cfg.jacobian_world(frame, point, &mut jac).unwrap();
+                for j in 0..nv {
+                    let expected = normal.dot(jac.linear(j));
+                    assert!((row[j] - expected).abs() < 1e-12, "rate_world: {ctx}, column {j}");
+                }
+                let p_base = cfg.base_from(frame).unwrap().transform_point(point);
+                row.fill(1.0);
+                cfg.add_rate_base(frame, p_base, normal, 2.0, &mut row).unwrap();
+                cfg.jacobian_base(frame, point, &mut jac).unwrap();
+                for j in 0..nv {
+                    let expected = 1.0 + 2.0 * normal.dot(jac.linear(j));
+                    assert!(
+                        (row[j] - expected).abs() < 1e-12,
+                        "add_rate_base: {ctx}, column {j}"
+                    );
+                }
             }
         }
         cfg.com_jacobian(&mut jac).unwrap();
