@@ -34,6 +34,7 @@
 //! a malformed number, a target of the wrong length) it exits with status 1
 //! and one line on stderr.
 
+use std::io::Write;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -285,10 +286,14 @@ fn main() -> ExitCode {
         return ExitCode::SUCCESS;
     }
     match parse_args(args).and_then(run) {
-        Ok(out) => {
-            println!("{out}");
-            ExitCode::SUCCESS
-        }
+        // A closed stdout (`reach … | head`) is an error, not a panic.
+        Ok(out) => match writeln!(std::io::stdout().lock(), "{out}") {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("reach: cannot write the result: {e}");
+                ExitCode::FAILURE
+            }
+        },
         Err(e) => {
             eprintln!("reach: {}", e.split_whitespace().collect::<Vec<_>>().join(" "));
             ExitCode::FAILURE

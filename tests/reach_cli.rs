@@ -347,3 +347,34 @@ fn bad_input_exits_non_zero_with_one_line_on_stderr() {
     }
     std::fs::remove_file(bad_urdf).unwrap();
 }
+
+#[test]
+fn a_closed_stdout_is_a_one_line_error_not_a_panic() {
+    use std::process::Stdio;
+    let path = fixture("arm7").path();
+    // An unreachable target keeps it busy for all its steps, long after the
+    // reading end is closed here.
+    let mut child = Command::new(example("reach"))
+        .args([
+            &path,
+            "--frame",
+            "tool",
+            "--target",
+            "2,0,0.5",
+            "--max-steps",
+            "3000",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(!out.status.success());
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("cannot write") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+}
