@@ -390,12 +390,20 @@ impl Quat {
     pub fn dot(self, o: Quat) -> f64 {
         self.w * o.w + self.x * o.x + self.y * o.y + self.z * o.z
     }
-    /// The orientation error `e_o = 2η ε` of `self` (an error quaternion such
-    /// as `Q_d ⊗ Q⁻¹`), taken the short way round. For small errors it is the
-    /// rotation vector `[rad]`.
+    /// The orientation error of `self` (an error quaternion such as
+    /// `Q_d ⊗ Q⁻¹`), taken the short way round, along the rotation's axis:
+    /// `e_o = 2η ε` (= `sin θ · axis`) up to a quarter turn, where for small
+    /// errors it is the rotation vector `[rad]`; past a quarter turn
+    /// `(2 − sin θ) · axis`, so that the error keeps growing up to a half
+    /// turn (where `2η ε` would vanish) and stays continuously
+    /// differentiable in θ.
     pub fn error_vector(self) -> Vec3 {
         let q = self.positive();
-        q.vector() * (2.0 * q.w)
+        if q.w >= std::f64::consts::FRAC_1_SQRT_2 {
+            return q.vector() * (2.0 * q.w);
+        }
+        let s = q.vector().norm();
+        q.vector() * ((2.0 - 2.0 * q.w * s) / s)
     }
     /// The rotation angle `[rad]` in `[0, π]`.
     pub fn angle(self) -> f64 {
@@ -577,6 +585,33 @@ mod tests {
         let e_neg = Quat::new(-q.w, -q.x, -q.y, -q.z).error_vector();
         assert_relative_eq!(e.z, e_neg.z, epsilon = 1e-15);
         assert_relative_eq!(e.z, 0.1_f64.sin(), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn error_vector_follows_the_axis_the_short_way_round_up_to_a_half_turn() {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let axis = Vec3::new(1.0, -2.0, 0.5).try_normalize().unwrap();
+        let magnitude = |theta: f64| {
+            let e = Quat::from_axis_angle(axis, theta).error_vector();
+            // Always along the rotation's own axis, the short way round.
+            let along = e.dot(axis);
+            assert!((e - axis * along).norm() < 1e-12, "θ = {theta}: {e:?}");
+            along
+        };
+        for theta in [0.0, 0.3, 1.0, FRAC_PI_2 - 1e-9] {
+            assert_relative_eq!(magnitude(theta), theta.sin(), epsilon = 1e-12);
+        }
+        for theta in [FRAC_PI_2 + 1e-9, 2.0, 3.0, PI] {
+            assert_relative_eq!(magnitude(theta), 2.0 - theta.sin(), epsilon = 1e-9);
+        }
+        // Growing all the way: a half turn is the largest error, not zero.
+        let samples: Vec<f64> = (0..=100).map(|k| magnitude(PI * k as f64 / 100.0)).collect();
+        assert!(samples.windows(2).all(|w| w[1] > w[0]), "{samples:?}");
+        assert_relative_eq!(magnitude(PI), 2.0, epsilon = 1e-12);
+        // Past a half turn it is the other way round.
+        assert!(magnitude(PI + 0.2) < 0.0);
+        // Continuous (and flat) where the two forms meet.
+        assert!((magnitude(FRAC_PI_2 + 1e-7) - magnitude(FRAC_PI_2 - 1e-7)).abs() < 1e-12);
     }
 
     #[test]

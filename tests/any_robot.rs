@@ -877,3 +877,47 @@ fn on_a_tree_the_higher_task_is_met_and_the_lower_one_is_optimal_in_its_null_spa
         assert!((solution.levels[1].slack_norm - best).abs() < 1e-8 * (1.0 + best));
     }
 }
+
+#[test]
+fn a_tool_target_half_a_turn_away_is_reached() {
+    // The tool's z axis is joint 7's: turning that joint by π turns the tool
+    // exactly half a turn, where the error 2ηε alone would vanish.
+    let model = Model::from_urdf_str(ARM7, Base::FIXED).unwrap();
+    let mut q0 = model.neutral();
+    q0[6] = -1.5;
+    let mut qt = q0.clone();
+    qt[6] += std::f64::consts::PI;
+    let tool = model.frame("tool").unwrap();
+    let target = model.configure(&qt).unwrap().world_from(tool).unwrap();
+    let start = model.configure(&q0).unwrap();
+    let e = PoseTask::global(tool, target).error(&start).unwrap();
+    let orientation = Vec3::new(e[3], e[4], e[5]).norm();
+    assert!((orientation - 2.0).abs() < 1e-6, "{e:?}");
+    let reached = reach(&model, "tool", target, Axes::ALL, &q0, 3000);
+    assert!(
+        reached.position_error < 1e-4 && reached.orientation_error < 1e-3,
+        "{} steps: {} m, {} rad",
+        reached.steps,
+        reached.position_error,
+        reached.orientation_error
+    );
+}
+
+#[test]
+fn a_movable_joint_without_limits_is_unbounded_not_pinned() {
+    let urdf = r#"<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
+      <joint name="spin" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+      <joint name="slide" type="prismatic"><parent link="b"/><child link="c"/><axis xyz="1 0 0"/></joint>
+    </robot>"#;
+    let model = Model::from_urdf_str(urdf, Base::FIXED).unwrap();
+    for l in model.joint_limits() {
+        assert_eq!(
+            (l.lower, l.upper, l.velocity),
+            (f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY)
+        );
+    }
+    // Driven, the joints move.
+    let target = Pose::from_translation(Vec3::new(0.0, 0.3, 0.0));
+    let reached = reach(&model, "c", target, Axes::POSITION, &[0.0, 0.1], 3000);
+    assert!(reached.position_error < 1e-4, "{} m", reached.position_error);
+}

@@ -281,37 +281,7 @@ impl UrdfChain {
     }
 
     fn limit(j: &urdf_rs::Joint) -> Result<JointLimit> {
-        let l = &j.limit;
-        if l.lower.is_nan() || l.upper.is_nan() || l.velocity.is_nan() {
-            return Err(Error::NonFinite {
-                what: format!("limits of joint `{}`", j.name),
-            });
-        }
-        if l.velocity < 0.0 {
-            return Err(invalid(format!(
-                "joint `{}` has a negative velocity limit",
-                j.name
-            )));
-        }
-        let velocity = if l.velocity == 0.0 {
-            f64::INFINITY
-        } else {
-            l.velocity
-        };
-        if j.joint_type == urdf_rs::JointType::Continuous {
-            return Ok(JointLimit::unbounded(velocity));
-        }
-        if l.lower > l.upper {
-            return Err(invalid(format!(
-                "joint `{}` has lower limit {} above upper limit {}",
-                j.name, l.lower, l.upper
-            )));
-        }
-        Ok(JointLimit {
-            lower: l.lower,
-            upper: l.upper,
-            velocity,
-        })
+        super::urdf_tree::urdf_limit(j)
     }
 
     /// The tip link.

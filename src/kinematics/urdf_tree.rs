@@ -58,9 +58,15 @@ fn joint_kind(j: &urdf_rs::Joint) -> Option<JointKind> {
     }
 }
 
-/// The URDF limit of a movable joint (a velocity of 0 or none: unlimited).
-fn urdf_limit(j: &urdf_rs::Joint) -> Result<JointLimit> {
+/// The URDF limit of a movable joint: a velocity of 0 or none is
+/// unlimited; a revolute or prismatic joint without a `<limit>` element
+/// (read by the parser as all zeros) has no position limits either.
+pub(crate) fn urdf_limit(j: &urdf_rs::Joint) -> Result<JointLimit> {
     let l = &j.limit;
+    let absent = l.lower == 0.0 && l.upper == 0.0 && l.effort == 0.0 && l.velocity == 0.0;
+    if absent {
+        return Ok(JointLimit::unbounded(f64::INFINITY));
+    }
     if l.lower.is_nan() || l.upper.is_nan() || l.velocity.is_nan() {
         return Err(Error::NonFinite {
             what: format!("limits of joint `{}`", j.name),
@@ -86,8 +92,6 @@ fn urdf_limit(j: &urdf_rs::Joint) -> Result<JointLimit> {
             j.name, l.lower, l.upper
         )));
     }
-    // URDF before 1.2 writes an absent limit as 0..0 on a prismatic or
-    // revolute joint; only an explicit range is read as one.
     Ok(JointLimit {
         lower: l.lower,
         upper: l.upper,
