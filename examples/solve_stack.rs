@@ -9,6 +9,7 @@
 //! On bad input it exits with status 1 and one line on stderr that names the
 //! file and what is wrong.
 
+use std::io::Write;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
@@ -123,8 +124,14 @@ fn run() -> Result<serde_json::Value, String> {
 fn main() -> ExitCode {
     match run() {
         Ok(out) => {
-            println!("{out}");
-            ExitCode::SUCCESS
+            // A closed stdout (`solve_stack … | head`) is an error, not a panic.
+            match writeln!(std::io::stdout().lock(), "{out}") {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("solve_stack: cannot write the result: {e}");
+                    ExitCode::FAILURE
+                }
+            }
         }
         Err(e) => {
             eprintln!("solve_stack: {e}");
