@@ -1,0 +1,39 @@
+//! Capsules for links that have no collision primitives.
+
+use crate::constraints::RobotShapes;
+use crate::error::Result;
+use crate::geometry::{Capsule, Shape};
+use crate::kinematics::Model;
+use crate::spatial::Vec3;
+
+/// `shapes` plus, for every link of `model` with no collision primitive, a
+/// capsule of `radius` `[m]` from its parent's origin to its own origin
+/// (its joint's origin), fixed on the parent (named `"<link>#link"`).
+/// Links whose origin coincides with their parent's get none.
+///
+/// The joint origin is taken at the model's neutral configuration: exact
+/// for revolute, continuous and fixed joints; for a prismatic joint the
+/// capsule ends where the child is at zero travel.
+///
+/// # Errors
+/// [`crate::Error::InvalidParameter`] for a negative or non-finite radius.
+pub fn link_capsules(model: &Model, shapes: &RobotShapes, radius: f64) -> Result<RobotShapes> {
+    let mut out = shapes.clone();
+    let config = model.configure(&model.neutral())?;
+    for frame in model.frames() {
+        if !model.collision(frame)?.is_empty() {
+            continue;
+        }
+        let Some(parent) = model.parent(frame)? else {
+            continue;
+        };
+        let parent_from_child = config.base_from(parent)?.inverse() * config.base_from(frame)?;
+        let end = parent_from_child.translation;
+        if end.norm() < 1e-6 {
+            continue;
+        }
+        let capsule = Capsule::new(Vec3::ZERO, end, radius)?;
+        out.add(format!("{}#link", model.frame_name(frame)?), parent, Shape::Capsule(capsule));
+    }
+    Ok(out)
+}
