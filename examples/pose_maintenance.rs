@@ -10,7 +10,8 @@
 //! `summary.json`, `tool_errors.svg` (right tool position and orientation
 //! errors), `relative_errors.svg` (relative pose errors) and
 //! `base_and_clearance.svg` (base displacement and the person's gap to the
-//! base outline) into `DIR` (default `target/pose_maintenance/`).
+//! base outline), `replay.html` (the run in 3-D) and `map.svg` (its top
+//! view) into `DIR` (default `target/pose_maintenance/`).
 //! `--no-deadline` lets every solve finish (reproducible on a loaded
 //! machine) instead of cutting it at 8 ms.
 
@@ -24,7 +25,10 @@ use taskstack::scenarios::{PoseMaintenanceOptions, run_pose_maintenance};
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut out = PathBuf::from("target/pose_maintenance");
-    let mut options = PoseMaintenanceOptions::default();
+    let mut options = PoseMaintenanceOptions {
+        replay: true,
+        ..Default::default()
+    };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -42,6 +46,9 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             "{:6.1} s   {:6.3} m at {:6.2} s          {:6.3} m",
             a.scheduled_s, a.min_gap_m, a.at_s, a.base_displacement_m
         );
+    }
+    if let Some(replay) = &r.replay {
+        replay.write(&out)?;
     }
     let s = &r.series;
     figures::errors(

@@ -22,7 +22,8 @@
 //!   `--no-body-rows` without the rows on the body nearest each sensed
 //!   point.
 //! - writes `DIR/summary.json` and `DIR/runs.json` (every run's figures and
-//!   people) into `DIR` (default `target/safety_campaign/`).
+//!   people) into `DIR` (default `target/safety_campaign/`); with
+//!   `--runs 1`, also the run's `replay.html` and `map.svg`.
 //! - `--sweep` instead runs the head-on limit (`docs/DESIGN.md#head-on`): a person walking
 //!   straight at the standing robot's base (from the front) and at its right
 //!   arm (from the side), 0.1, 0.2, … 1.5 m/s until ground-truth contact,
@@ -127,7 +128,17 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
         options.noise.dropout
     );
     let start = std::time::Instant::now();
+    // One run (`--runs 1`) is recorded as a replay.
+    options.replay = options.runs == 1;
     let outcomes = run_campaign(&options, bar)?;
+    if let Some(replay) = outcomes.first().and_then(|o| o.replay.as_ref()) {
+        replay.write(&out)?;
+        eprintln!(
+            "wrote {} and {}",
+            out.join("replay.html").display(),
+            out.join("map.svg").display()
+        );
+    }
     let summary = summarise(&options, &outcomes);
     let text = serde_json::to_string_pretty(&summary)?;
     println!("{text}");

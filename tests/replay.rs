@@ -29,7 +29,11 @@ fn script_after<'a>(page: &'a str, open: &str) -> &'a str {
 }
 
 fn meta(page: &str) -> Value {
-    serde_json::from_str(script_after(page, "<script type=\"application/json\" id=\"meta\">")).unwrap()
+    serde_json::from_str(script_after(
+        page,
+        "<script type=\"application/json\" id=\"meta\">",
+    ))
+    .unwrap()
 }
 
 fn base64_decode(text: &str) -> Vec<u8> {
@@ -151,7 +155,18 @@ fn rover() -> Rover {
     let mut suite = SensorSuite::new();
     let lidar = model.frame("lidar").unwrap();
     suite
-        .add_lidar("scan", lidar, Pose::IDENTITY, -1.5, 0.01, 301, 8.0, 0.025, |_, _| 0.05, 0.3)
+        .add_lidar(
+            "scan",
+            lidar,
+            Pose::IDENTITY,
+            -1.5,
+            0.01,
+            301,
+            8.0,
+            0.025,
+            |_, _| 0.05,
+            0.3,
+        )
         .unwrap();
     let tool = model.frame("tool").unwrap();
     suite
@@ -186,7 +201,13 @@ fn record_rover(frames: usize) -> (Rover, Recorder, Vec<Readings>) {
     let mut rec = Recorder::new("rover");
     let mut rng = Rng::new(11);
     let mut all = Vec::new();
-    let table = Shape::Cuboid(Cuboid::new(Pose::from_translation(Vec3::new(2.0, 0.0, 0.35)), Vec3::new(0.4, 0.6, 0.35)).unwrap());
+    let table = Shape::Cuboid(
+        Cuboid::new(
+            Pose::from_translation(Vec3::new(2.0, 0.0, 0.35)),
+            Vec3::new(0.4, 0.6, 0.35),
+        )
+        .unwrap(),
+    );
     for k in 0..frames {
         let t = k as f64 * 0.04;
         let config = r.model.configure(&rover_q(&r.model, t)).unwrap();
@@ -202,12 +223,19 @@ fn record_rover(frames: usize) -> (Rover, Recorder, Vec<Readings>) {
         rec.start_frame(t).unwrap();
         rec.robot(&config, &r.shapes).unwrap();
         rec.shape("table", TrackKind::Furniture, &table).unwrap();
-        let walker = Capsule::new(Vec3::new(3.0 - 0.05 * k as f64, 1.0, 0.0), Vec3::new(3.0 - 0.05 * k as f64, 1.0, 1.7), 0.2).unwrap();
-        rec.shape("walker", TrackKind::Person, &Shape::Capsule(walker)).unwrap();
+        let walker = Capsule::new(
+            Vec3::new(3.0 - 0.05 * k as f64, 1.0, 0.0),
+            Vec3::new(3.0 - 0.05 * k as f64, 1.0, 1.7),
+            0.2,
+        )
+        .unwrap();
+        rec.shape("walker", TrackKind::Person, &Shape::Capsule(walker))
+            .unwrap();
         let tool = config.world_from(r.model.frame("tool").unwrap()).unwrap();
         rec.point("tool", PointKind::Tool, tool.translation).unwrap();
         if k % 2 == 0 {
-            rec.point("tool target", PointKind::Target, Vec3::new(1.0, 0.0, 0.8)).unwrap();
+            rec.point("tool target", PointKind::Target, Vec3::new(1.0, 0.0, 0.8))
+                .unwrap();
         }
         rec.label(if t < 1.0 { "start" } else { "wave" });
         rec.readings(&config, &r.suite, &r.shapes, &readings).unwrap();
@@ -222,7 +250,9 @@ fn record_rover(frames: usize) -> (Rover, Recorder, Vec<Readings>) {
 fn the_page_references_no_network_address() {
     let (_, rec, _) = record_rover(30);
     let page = rec.html();
-    for bad in ["http://", "https://", " src=", " href=", "import ", "import(", "@import", "url("] {
+    for bad in [
+        "http://", "https://", " src=", " href=", "import ", "import(", "@import", "url(",
+    ] {
         assert!(!page.contains(bad), "the page contains `{bad}`");
     }
     assert!(page.contains("DecompressionStream(\"deflate\")"));
@@ -238,11 +268,19 @@ fn poses_decode_to_the_forward_kinematics() {
     assert_eq!(meta["frames"].as_u64().unwrap() as usize, frames);
     let time = f64s(&page, &meta, "time");
     assert_eq!(time, rec.times());
-    let tracks: Vec<&str> = meta["tracks"].as_array().unwrap().iter().map(|t| t["name"].as_str().unwrap()).collect();
+    let tracks: Vec<&str> = meta["tracks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["name"].as_str().unwrap())
+        .collect();
     // Every body of the rover (its URDF boxes and cylinder, and a capsule
     // for the bare forearm), then the world's shapes.
     let bodies: Vec<&str> = r.shapes.bodies().iter().map(|b| b.name.as_str()).collect();
-    assert_eq!(bodies, ["chassis", "upper", "forearm#link", "tool#link", "lidar#link"]);
+    assert_eq!(
+        bodies,
+        ["chassis", "upper", "forearm#link", "tool#link", "lidar#link"]
+    );
     assert_eq!(tracks[..bodies.len()], bodies[..]);
     assert_eq!(&tracks[bodies.len()..], ["table", "walker"]);
     let pose = f64s(&page, &meta, "pose");
@@ -290,7 +328,10 @@ fn readings_round_trip_to_the_millimetre() {
                 assert_eq!(s, READING_NOTHING);
                 nothing += 1;
             } else {
-                assert!((f64::from(s) * 1e-3 - d).abs() <= 0.5e-3 + 1e-12, "beam {i}: {d} stored as {s} mm");
+                assert!(
+                    (f64::from(s) * 1e-3 - d).abs() <= 0.5e-3 + 1e-12,
+                    "beam {i}: {d} stored as {s} mm"
+                );
             }
         }
     }
@@ -298,7 +339,10 @@ fn readings_round_trip_to_the_millimetre() {
     // The fixed beam data: the lidar's safety distance is its outline plus
     // margin, the time-of-flight sensor's its own.
     let (raw, _) = blob(&page, &meta, "beam");
-    let beam: Vec<f32> = raw.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+    let beam: Vec<f32> = raw
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect();
     assert_eq!(beam.len(), 8 * n);
     assert!((beam[7] - 0.35).abs() < 1e-6 && (beam[8 * (n - 1) + 7] - 0.1).abs() < 1e-6);
 }
@@ -314,7 +358,11 @@ fn check_xml(text: &str) -> Vec<String> {
         assert!(!before.contains('>'), "stray `>` in {before:?}");
         if at.starts_with('&') {
             let end = at.find(';').expect("an entity ends with `;`");
-            assert!(["&amp;", "&lt;", "&gt;", "&quot;", "&apos;"].contains(&&at[..=end]), "entity {}", &at[..=end]);
+            assert!(
+                ["&amp;", "&lt;", "&gt;", "&quot;", "&apos;"].contains(&&at[..=end]),
+                "entity {}",
+                &at[..=end]
+            );
             rest = &at[end + 1..];
             continue;
         }
@@ -328,11 +376,17 @@ fn check_xml(text: &str) -> Vec<String> {
         let self_closing = tag.ends_with('/');
         let body = tag.trim_end_matches('/');
         let name = body.split_whitespace().next().expect("a tag name");
-        assert!(name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == ':'), "tag name {name}");
+        assert!(
+            name.chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == ':'),
+            "tag name {name}"
+        );
         // Attributes: name="value" pairs.
         let mut attrs = body[name.len()..].trim();
         while !attrs.is_empty() {
-            let eq = attrs.find("=\"").unwrap_or_else(|| panic!("attribute in <{tag}>"));
+            let eq = attrs
+                .find("=\"")
+                .unwrap_or_else(|| panic!("attribute in <{tag}>"));
             let close = attrs[eq + 2..].find('"').expect("a quoted value") + eq + 2;
             assert!(!attrs[eq + 2..close].contains('<'));
             attrs = attrs[close + 1..].trim_start();
@@ -353,12 +407,27 @@ fn the_map_is_well_formed_and_has_its_layers() {
     let map = rec.map_svg();
     let names = check_xml(&map);
     assert_eq!(names[0], "svg");
-    for id in ["furniture", "base-outlines", "tool-paths", "base-path", "people", "phases", "breaches", "legend"] {
+    for id in [
+        "furniture",
+        "base-outlines",
+        "tool-paths",
+        "base-path",
+        "people",
+        "phases",
+        "breaches",
+        "legend",
+    ] {
         assert!(map.contains(&format!("<g id=\"{id}\"")), "layer {id}");
     }
     // Five seconds: the base's outline at 0, 1, … 4 s, each of its two
     // bodies fixed on the base (the chassis box, the lidar's link capsule).
-    let outlines = map.split("<g id=\"base-outlines\"").nth(1).unwrap().split("</g>").next().unwrap();
+    let outlines = map
+        .split("<g id=\"base-outlines\"")
+        .nth(1)
+        .unwrap()
+        .split("</g>")
+        .next()
+        .unwrap();
     assert_eq!(outlines.matches("<polygon").count(), 10);
     // The walker moves 1.25 m/s: a tick every second, labelled.
     assert_eq!(map.matches("class=\"tick\"").count(), 5);
@@ -410,18 +479,36 @@ fn a_pick_and_place_sized_replay_stays_under_10_mib() {
             names.insert(name.clone(), kind);
             rec.shape(&name, kind, &shape).unwrap();
         }
-        rec.point("tcp_l", PointKind::Tool, config.world_from(tcp_l).unwrap().translation).unwrap();
-        rec.point("tcp_r", PointKind::Tool, config.world_from(tcp_r).unwrap().translation).unwrap();
+        rec.point(
+            "tcp_l",
+            PointKind::Tool,
+            config.world_from(tcp_l).unwrap().translation,
+        )
+        .unwrap();
+        rec.point(
+            "tcp_r",
+            PointKind::Tool,
+            config.world_from(tcp_r).unwrap().translation,
+        )
+        .unwrap();
         rec.label(["approach", "grasp", "carry", "place"][k * 4 / frames]);
-        rec.readings(&config, &suite, controller.shapes(), &readings).unwrap();
+        rec.readings(&config, &suite, controller.shapes(), &readings)
+            .unwrap();
     }
     let page = rec.html();
     let size = page.len();
-    println!("replay of {frames} frames, {} tracks, 2178 beams: {size} bytes", names.len() + controller.shapes().len());
+    println!(
+        "replay of {frames} frames, {} tracks, 2178 beams: {size} bytes",
+        names.len() + controller.shapes().len()
+    );
     assert!(size < 10 * 1024 * 1024, "{size} bytes");
     // Lidar readings, far and near, were recorded.
     let meta = meta(&page);
     let stored = u16s(&page, &meta, "reading");
     let seen = stored.iter().filter(|&&v| v < READING_FAULT).count();
-    assert!(seen > stored.len() / 10, "{seen} of {} readings saw something", stored.len());
+    assert!(
+        seen > stored.len() / 10,
+        "{seen} of {} readings saw something",
+        stored.len()
+    );
 }

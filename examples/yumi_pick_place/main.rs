@@ -7,7 +7,8 @@
 //!
 //! Prints one line per phase and the summary; writes `log.csv`,
 //! `right_ee_world.svg` (the paper's Fig. 5), `relative_pose.svg` (Fig. 6),
-//! `distances.svg` (Fig. 7) and `summary.json` into `DIR` (default
+//! `distances.svg` (Fig. 7), `summary.json`, `replay.html` (the run in
+//! 3-D) and `map.svg` (its top view) into `DIR` (default
 //! `target/yumi_pick_place/`). `--no-deadline` lets every solve finish
 //! (reproducible on a loaded machine) instead of cutting it at 8 ms.
 
@@ -24,6 +25,7 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
     let mut out = PathBuf::from("target/yumi_pick_place");
     let mut options = PickPlaceOptions {
         log: true,
+        replay: true,
         ..Default::default()
     };
     let mut args = std::env::args().skip(1);
@@ -73,6 +75,9 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
         &safety,
         lidar_min_safety,
     )?;
+    if let Some(replay) = &r.replay {
+        replay.write(&out)?;
+    }
     let summary = serde_json::to_string_pretty(&r.summary())?;
     std::fs::write(out.join("summary.json"), &summary)?;
     println!("{summary}");

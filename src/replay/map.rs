@@ -43,7 +43,8 @@ fn hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     if pts.len() < 3 {
         return pts;
     }
-    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    let cross =
+        |o: [f64; 2], a: [f64; 2], b: [f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
     let mut out: Vec<[f64; 2]> = Vec::new();
     for pass in 0..2 {
         let start = out.len();
@@ -64,7 +65,10 @@ fn hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// Maps `{w}` x, y `[m]` to SVG pixels (y up on the page).
@@ -138,7 +142,7 @@ pub(super) fn svg(r: &Recorder) -> String {
     };
     let (w, h) = (
         2.0 * PAD + (hi[0] - lo[0]) * scale,
-        2.0 * PAD + (hi[1] - lo[1]) * scale + 60.0,
+        2.0 * PAD + (hi[1] - lo[1]) * scale + 76.0,
     );
     let mut s = String::new();
     let _ = writeln!(
@@ -154,7 +158,7 @@ pub(super) fn svg(r: &Recorder) -> String {
     people(&mut s, r, &v);
     phases(&mut s, r, &v);
     breaches(&mut s, r, &v);
-    legend(&mut s, r, h);
+    legend(&mut s, r, w, h);
     s.push_str("</svg>\n");
     s
 }
@@ -162,17 +166,29 @@ pub(super) fn svg(r: &Recorder) -> String {
 fn grid(s: &mut String, v: &View, lo: [f64; 2], hi: [f64; 2]) {
     s.push_str("<g id=\"grid\" stroke=\"#dde1e6\" stroke-width=\"1\">\n");
     for x in (lo[0].ceil() as i64)..=(hi[0].floor() as i64) {
-        let _ = writeln!(s, "<polyline points=\"{}\"/>", v.polygon(&[[x as f64, lo[1]], [x as f64, hi[1]]]));
+        let _ = writeln!(
+            s,
+            "<polyline points=\"{}\"/>",
+            v.polygon(&[[x as f64, lo[1]], [x as f64, hi[1]]])
+        );
     }
     for y in (lo[1].ceil() as i64)..=(hi[1].floor() as i64) {
-        let _ = writeln!(s, "<polyline points=\"{}\"/>", v.polygon(&[[lo[0], y as f64], [hi[0], y as f64]]));
+        let _ = writeln!(
+            s,
+            "<polyline points=\"{}\"/>",
+            v.polygon(&[[lo[0], y as f64], [hi[0], y as f64]])
+        );
     }
     s.push_str("</g>\n");
 }
 
 fn furniture(s: &mut String, r: &Recorder, v: &View) {
     s.push_str("<g id=\"furniture\">\n");
-    for t in r.tracks.iter().filter(|t| matches!(t.kind, TrackKind::Furniture | TrackKind::Object)) {
+    for t in r
+        .tracks
+        .iter()
+        .filter(|t| matches!(t.kind, TrackKind::Furniture | TrackKind::Object))
+    {
         let shown: Vec<usize> = (0..r.frames()).filter(|&f| t.shown[f] != HIDDEN).collect();
         let (Some(&first), Some(&last)) = (shown.first(), shown.last()) else {
             continue;
@@ -181,12 +197,18 @@ fn furniture(s: &mut String, r: &Recorder, v: &View) {
             TrackKind::Furniture => ("#e3d5c1", "#8a6f4d"),
             _ => ("#bfe5c8", "#2f8a47"),
         };
+        // An object that moved: where it started (dashed) and where it ended.
+        let moved = t.kind == TrackKind::Object && t.poses[first] != t.poses[last];
         for (k, f) in [first, last].into_iter().enumerate() {
-            if k == 1 && last == first {
+            if k == 1 && !moved {
                 break;
             }
             let pts = outline(&t.poses[f], &t.shapes[usize::from(t.shown[f])]);
-            let dash = if k == 0 && last != first { " stroke-dasharray=\"4 3\"" } else { "" };
+            let dash = if k == 0 && moved {
+                " stroke-dasharray=\"4 3\""
+            } else {
+                ""
+            };
             let _ = writeln!(
                 s,
                 "<polygon points=\"{}\" fill=\"{fill}\" fill-opacity=\"0.8\" stroke=\"{stroke}\"{dash}><title>{}</title></polygon>",
@@ -229,10 +251,17 @@ fn paths(s: &mut String, r: &Recorder, v: &View) {
         ("tool-paths", PointKind::Tool, "#9b37c8"),
         ("base-path", PointKind::Base, "#2a62c9"),
     ] {
-        let _ = writeln!(s, "<g id=\"{id}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"1.5\">");
+        let _ = writeln!(
+            s,
+            "<g id=\"{id}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"1.5\">"
+        );
         for p in r.points.iter().filter(|p| p.kind == kind) {
             for line in polylines(&p.at, v) {
-                let _ = writeln!(s, "<polyline points=\"{line}\"><title>{}</title></polyline>", escape(&p.name));
+                let _ = writeln!(
+                    s,
+                    "<polyline points=\"{line}\"><title>{}</title></polyline>",
+                    escape(&p.name)
+                );
             }
         }
         s.push_str("</g>\n");
@@ -300,7 +329,10 @@ fn phases(s: &mut String, r: &Recorder, v: &View) {
             continue;
         }
         // Labels at the same place stack downwards.
-        let stacked = placed.iter().filter(|p| (p[0] - a[0]).hypot(p[1] - a[1]) < 0.3).count();
+        let stacked = placed
+            .iter()
+            .filter(|p| (p[0] - a[0]).hypot(p[1] - a[1]) < 0.3)
+            .count();
         placed.push([a[0], a[1]]);
         let xy = v.p([a[0], a[1]]);
         let (x, y) = xy.split_once(',').unwrap_or(("0", "0"));
@@ -320,7 +352,10 @@ fn breaches(s: &mut String, r: &Recorder, v: &View) {
     // One mark per 2 cm cell.
     let mut seen = std::collections::HashSet::new();
     for b in &r.breaches {
-        let cell = ((b.point.x / 0.02).floor() as i64, (b.point.y / 0.02).floor() as i64);
+        let cell = (
+            (b.point.x / 0.02).floor() as i64,
+            (b.point.y / 0.02).floor() as i64,
+        );
         if !seen.insert(cell) {
             continue;
         }
@@ -340,8 +375,8 @@ fn breaches(s: &mut String, r: &Recorder, v: &View) {
     s.push_str("</g>\n");
 }
 
-fn legend(s: &mut String, r: &Recorder, h: f64) {
-    let y = h - 40.0;
+fn legend(s: &mut String, r: &Recorder, w: f64, h: f64) {
+    let y = h - 56.0;
     let _ = writeln!(
         s,
         "<g id=\"legend\" font-size=\"11\"><text x=\"{PAD}\" y=\"{:.0}\" font-size=\"13\" font-weight=\"bold\">{} (top view, 1 m grid, {:.1} s)</text>",
@@ -358,16 +393,20 @@ fn legend(s: &mut String, r: &Recorder, h: f64) {
         ("#174a8b", "phase start"),
         ("#d21f1b", "reading inside safety distance"),
     ];
-    let mut x = PAD;
+    let (mut x, mut row) = (PAD, 0.0);
     for (colour, text) in items {
+        let width = 20.0 + 6.5 * text.len() as f64;
+        if x + width > w - PAD && x > PAD {
+            (x, row) = (PAD, row + 16.0);
+        }
         let _ = writeln!(
             s,
             "<rect x=\"{x:.0}\" y=\"{:.0}\" width=\"10\" height=\"10\" fill=\"{colour}\"/><text x=\"{:.0}\" y=\"{:.0}\">{text}</text>",
-            y + 10.0,
+            y + 10.0 + row,
             x + 14.0,
-            y + 19.0
+            y + 19.0 + row
         );
-        x += 20.0 + 6.5 * text.len() as f64;
+        x += width;
     }
     s.push_str("</g>\n");
 }

@@ -299,10 +299,13 @@ impl Recorder {
     }
 
     fn current(&self) -> Result<usize> {
-        self.times.len().checked_sub(1).ok_or_else(|| Error::InvalidParameter {
-            name: "replay frame".into(),
-            reason: "call start_frame first".into(),
-        })
+        self.times
+            .len()
+            .checked_sub(1)
+            .ok_or_else(|| Error::InvalidParameter {
+                name: "replay frame".into(),
+                reason: "call start_frame first".into(),
+            })
     }
 
     /// Places the track `name` (of `kind` when it is new) in this frame:
@@ -311,11 +314,24 @@ impl Recorder {
     /// # Errors
     /// No frame started; a non-finite pose; more than 65,535 distinct
     /// shapes on one track.
-    pub fn body(&mut self, name: &str, kind: TrackKind, world_from_local: &Pose, shape: &Shape) -> Result<()> {
+    pub fn body(
+        &mut self,
+        name: &str,
+        kind: TrackKind,
+        world_from_local: &Pose,
+        shape: &Shape,
+    ) -> Result<()> {
         self.place(name, kind, false, world_from_local, shape)
     }
 
-    fn place(&mut self, name: &str, kind: TrackKind, on_base: bool, pose: &Pose, shape: &Shape) -> Result<()> {
+    fn place(
+        &mut self,
+        name: &str,
+        kind: TrackKind,
+        on_base: bool,
+        pose: &Pose,
+        shape: &Shape,
+    ) -> Result<()> {
         let frame = self.current()?;
         if !pose.is_finite() {
             return Err(Error::NonFinite {
@@ -485,7 +501,9 @@ impl Recorder {
             if d.is_finite() && d >= 0.0 && d < beams.safety[i] {
                 let pose = &world_from_mount[usize::from(beams.mount[i])];
                 let hit = pose.transform_point(beams.origin[i] + beams.direction[i] * d);
-                let own = active.iter().any(|s| point_distance(hit, s) < beams.self_margin[i]);
+                let own = active
+                    .iter()
+                    .any(|s| point_distance(hit, s) < beams.self_margin[i]);
                 if !own {
                     self.breaches.push(Breach {
                         time: self.times[frame],
@@ -574,7 +592,11 @@ impl Beams {
             range: suite.beams.iter().map(|b| b.range).collect(),
             safety: suite.beams.iter().map(|b| b.safety_distance).collect(),
             self_margin,
-            sensors: suite.sensors.iter().map(|s| (s.name.clone(), s.beams.clone())).collect(),
+            sensors: suite
+                .sensors
+                .iter()
+                .map(|s| (s.name.clone(), s.beams.clone()))
+                .collect(),
         })
     }
 }

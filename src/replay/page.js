@@ -166,7 +166,7 @@ void main() {
   float sky = 0.5 + 0.5 * n.z;
   vec3 v = normalize(uEye - vWorld);
   float spec = pow(max(dot(reflect(-l, n), v), 0.0), 24.0) * 0.25;
-  vec3 c = uColor.rgb * (0.35 + 0.2 * sky + 0.55 * diffuse) + vec3(spec);
+  vec3 c = uColor.rgb * (0.42 + 0.22 * sky + 0.5 * diffuse) + vec3(spec);
   outColor = vec4(c, uColor.a);
 }`;
 const LINE_VS = `#version 300 es
@@ -365,6 +365,15 @@ async function main() {
   const fromHash = () => {
     const m = /(?:^|[#&])t=([0-9.eE+-]+)/.exec(location.hash);
     if (m && Number.isFinite(+m[1])) { now = Math.min(Math.max(+m[1], 0), duration); setPlaying(false); }
+    // Optional camera: view=YAW,PITCH,DISTANCE[,X,Y,Z] (radians, metres).
+    const v = /(?:^|[#&])view=([0-9.eE+,-]+)/.exec(location.hash);
+    if (v) {
+      const a = v[1].split(",").map(Number);
+      if (a.length >= 3 && a.every(Number.isFinite)) {
+        [cam.yaw, cam.pitch, cam.dist] = a;
+        if (a.length >= 6) cam.target = a.slice(3, 6);
+      }
+    }
   };
   fromHash();
   window.addEventListener("hashchange", () => { fromHash(); draw(); });

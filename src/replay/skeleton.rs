@@ -33,7 +33,11 @@ pub fn link_capsules(model: &Model, shapes: &RobotShapes, radius: f64) -> Result
             continue;
         }
         let capsule = Capsule::new(Vec3::ZERO, end, radius)?;
-        out.add(format!("{}#link", model.frame_name(frame)?), parent, Shape::Capsule(capsule));
+        out.add(
+            format!("{}#link", model.frame_name(frame)?),
+            parent,
+            Shape::Capsule(capsule),
+        );
     }
     Ok(out)
 }

@@ -75,6 +75,8 @@ pub struct CampaignOptions {
     /// Rows on the robot body nearest each sensed point too (the default;
     /// [`ControllerParams::nearest_body_rows`]).
     pub nearest_body_rows: bool,
+    /// Record each run's replay ([`RunOutcome::replay`]; default false).
+    pub replay: bool,
 }
 
 impl Default for CampaignOptions {
@@ -88,6 +90,7 @@ impl Default for CampaignOptions {
             noise: campaign_noise(0),
             tracking: true,
             nearest_body_rows: true,
+            replay: false,
         }
     }
 }
@@ -195,6 +198,9 @@ pub struct RunOutcome {
     /// People who did not appear because furniture blocked both their
     /// paths.
     pub skipped_people: usize,
+    /// The run's replay, if [`CampaignOptions::replay`] (not serialised).
+    #[serde(skip)]
+    pub replay: Option<crate::replay::Recorder>,
 }
 
 /// Runs the campaign's run with `seed`.
@@ -217,6 +223,7 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
             ..options.noise
         },
         log: false,
+        replay: options.replay,
         people: None,
         encounters: people.clone(),
     };
@@ -243,9 +250,11 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
         people,
         paths: Vec::new(),
         skipped_people: 0,
+        replay: None,
     };
     match run_pick_place(&options.scene, &run) {
-        Ok(r) => {
+        Ok(mut r) => {
+            out.replay = r.replay.take();
             let s = &r.stats;
             out.success = r.success;
             out.failed_phase = r.phases.iter().find(|p| !p.reached).map(|p| p.name.clone());

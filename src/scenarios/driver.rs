@@ -12,6 +12,7 @@ use crate::sim::{ObjectId, SensorNoise, SensorSim, World, ground_truth};
 use crate::spatial::Pose;
 
 use super::log::{CycleRecord, RunStats};
+use super::replay::Replay;
 
 /// Which arm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -53,6 +54,8 @@ pub struct Driver {
     pub stats: RunStats,
     /// One record per cycle, if logging is on.
     pub log: Option<Vec<CycleRecord>>,
+    /// The run's replay, if one is recorded.
+    pub replay: Option<Replay>,
 }
 
 fn idx(side: Side) -> usize {
@@ -110,6 +113,7 @@ impl Driver {
             excluded: Vec::new(),
             stats: RunStats::default(),
             log: log.then(Vec::new),
+            replay: None,
         })
     }
 
@@ -353,6 +357,11 @@ impl Driver {
             if let Some(log) = self.log.as_mut() {
                 log.push(record);
             }
+        }
+        if let Some(mut replay) = self.replay.take() {
+            let recorded = replay.record(self, &readings, phase);
+            self.replay = Some(replay);
+            recorded?;
         }
         Ok(())
     }

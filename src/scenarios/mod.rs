@@ -8,6 +8,7 @@ mod driver;
 mod log;
 mod pick_place;
 mod pose_maintenance;
+mod replay;
 
 pub use campaign::{
     CampaignOptions, CampaignSettings, CampaignSummary, Distribution, RunOutcome, SweepResult, SweepTarget,
@@ -24,3 +25,4 @@ pub use pose_maintenance::{
     APPROACH_TIMES, Approach, PoseMaintenanceOptions, PoseMaintenanceResult, PoseMaintenanceSeries,
     PoseMaintenanceSummary, default_walk, outline_gap, run_pose_maintenance, side_walk,
 };
+pub use replay::{REPLAY_PERIOD, Replay};

@@ -41,6 +41,7 @@ use crate::spatial::{Mat3, Pose, Vec3};
 
 use super::driver::{Driver, Side};
 use super::log::{Clearance, CycleRecord, RunStats, SolverSummary};
+use super::replay::Replay;
 
 /// The pick-and-place scene's numbers `[m]`.
 #[derive(Clone, Debug, PartialEq)]
@@ -88,6 +89,8 @@ pub struct PickPlaceOptions {
     pub noise: SensorNoise,
     /// Keep one record per cycle (for `log.csv` and the figures).
     pub log: bool,
+    /// Record the run's replay ([`PickPlaceResult::replay`]).
+    pub replay: bool,
     /// People to add instead of the two scripted disturbances: each walks
     /// from the start (campaigns). `None` (with no `encounters`): the
     /// scripted disturbances.
@@ -275,6 +278,8 @@ pub struct PickPlaceResult {
     pub stats: RunStats,
     /// Per-cycle records, if asked for.
     pub log: Option<Vec<CycleRecord>>,
+    /// The replay, if asked for ([`PickPlaceOptions::replay`]).
+    pub replay: Option<crate::replay::Recorder>,
     /// Times `[s]` the disturbances started.
     pub disturbances: Vec<f64>,
     /// The robot's bodies' names, by [`BodyId`](crate::constraints::BodyId).
@@ -568,7 +573,8 @@ pub fn run_pick_place(scene: &PickPlaceScene, options: &PickPlaceOptions) -> Res
     }
     let model = crate::robots::yumi_ridgeback::model()?;
     let q0 = home_q(&model, [0.0; 3]);
-    let d = Driver::new(options.params.clone(), world, q0, options.noise, options.log)?;
+    let mut d = Driver::new(options.params.clone(), world, q0, options.noise, options.log)?;
+    d.replay = options.replay.then(|| Replay::new("pick and place", &PHASES));
     let mut run = Run {
         scene,
         d,
@@ -610,6 +616,7 @@ pub fn run_pick_place(scene: &PickPlaceScene, options: &PickPlaceOptions) -> Res
         relative_error_while_held: run.relative_held,
         stats: run.d.stats.clone(),
         log: run.d.log.take(),
+        replay: run.d.replay.take().map(Replay::into_recorder),
         disturbances: run.disturbances,
         encounter_paths: run.encounter_paths,
         body_names: c.shapes().bodies().iter().map(|b| b.name.clone()).collect(),

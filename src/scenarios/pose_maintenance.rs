@@ -100,6 +100,9 @@ pub struct PoseMaintenanceOptions {
     pub duration: f64,
     /// The person's walk instead of [`default_walk`] (started at the grasp).
     pub walk: Option<Walk>,
+    /// Record the run's replay ([`PoseMaintenanceResult::replay`]; default
+    /// off).
+    pub replay: bool,
 }
 
 impl Default for PoseMaintenanceOptions {
@@ -110,6 +113,7 @@ impl Default for PoseMaintenanceOptions {
             log: false,
             duration: 30.0,
             walk: None,
+            replay: false,
         }
     }
 }
@@ -174,6 +178,8 @@ pub struct PoseMaintenanceResult {
     pub stats: RunStats,
     /// Per-cycle records, if asked for.
     pub log: Option<Vec<CycleRecord>>,
+    /// The replay, if asked for ([`PoseMaintenanceOptions::replay`]).
+    pub replay: Option<crate::replay::Recorder>,
 }
 
 /// The summary's JSON form.
@@ -387,6 +393,9 @@ pub fn run_pose_maintenance(options: &PoseMaintenanceOptions) -> Result<PoseMain
     let start = [0.0; 3];
     let q0 = home_q(&model, start);
     let mut d = Driver::new(options.params.clone(), world, q0, options.noise, options.log)?;
+    d.replay = options
+        .replay
+        .then(|| super::Replay::new("pose maintenance", &["grasp", "hold"]));
 
     // Targets: the initial right tool pose and the home relative
     // orientation at the object's width.
@@ -497,5 +506,6 @@ pub fn run_pose_maintenance(options: &PoseMaintenanceOptions) -> Result<PoseMain
         series,
         stats: d.stats.clone(),
         log: d.log.take(),
+        replay: d.replay.take().map(super::Replay::into_recorder),
     })
 }
