@@ -83,7 +83,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     suite.add_time_of_flight(
         "tool_tof",
         tool,
-        Pose::from_xyz_rpy([0.0; 3], [0.0, 1.5708, 0.0]),
+        Pose::from_xyz_rpy([0.0; 3], [0.0, std::f64::consts::FRAC_PI_2, 0.0]),
         0.5,
         0.1,
         0.01,

@@ -294,7 +294,8 @@ async function main() {
   };
   const pointAt = (p, f) => [points[(p * 3) * F + f], points[(p * 3 + 1) * F + f], points[(p * 3 + 2) * F + f]];
 
-  // Scene bounds: every shown track origin and every point.
+  // Scene bounds (for the camera): every shown track but people, and every
+  // point.
   const lo = [Infinity, Infinity, 0], hi = [-Infinity, -Infinity, 0.5];
   const grow = (p) => {
     if (!Number.isFinite(p[0])) return;
@@ -302,7 +303,7 @@ async function main() {
   };
   for (let t = 0; t < T; t++)
     for (let f = 0; f < F; f += Math.max(1, Math.floor(F / 200)))
-      if (shown[t * F + f] !== HIDDEN) grow([pose[t * 7 * F + f], pose[(t * 7 + 1) * F + f], pose[(t * 7 + 2) * F + f]]);
+      if (meta.tracks[t].kind !== "person" && shown[t * F + f] !== HIDDEN) grow([pose[t * 7 * F + f], pose[(t * 7 + 1) * F + f], pose[(t * 7 + 2) * F + f]]);
   for (let p = 0; p < P; p++) for (let f = 0; f < F; f++) grow(pointAt(p, f));
   if (!Number.isFinite(lo[0])) { lo[0] = lo[1] = -1; hi[0] = hi[1] = 1; }
   const centre = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.5];
