@@ -104,7 +104,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         "person",
         Person::new(Walk::new(vec![[3.2, 3.0], [3.2, -3.0]], vec![0.9])?),
     );
-    let mut sensing = SensorSim::new(&suite, Vec::new(), SensorNoise::default())?;
+    // The lidar does not see the chassis it sits on.
+    let mut sensing = SensorSim::new(&suite, vec![shapes.find("chassis")?], SensorNoise::default())?;
 
     let (turret, elbow) = (
         model.joint_index(model.joint("turret")?)?,
