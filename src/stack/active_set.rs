@@ -68,6 +68,45 @@ const SLOPE_TOL: f64 = 1e-12;
 /// the row's norm).
 const MULT_TOL: f64 = 1e-10;
 
+/// True once `deadline` has passed. In unit tests it can also be made to
+/// pass at a chosen check (`test_clock`), to stop a solve at any point.
+fn passed(deadline: Option<Instant>) -> bool {
+    #[cfg(test)]
+    if deadline.is_some() && test_clock::tick() {
+        return true;
+    }
+    deadline.is_some_and(|d| Instant::now() >= d)
+}
+
+/// A deadline that passes at a chosen deadline check of a solve, so that
+/// tests can stop it inside a level without depending on the clock. Per
+/// thread; only a solve given some deadline counts checks.
+#[cfg(test)]
+mod test_clock {
+    use std::cell::Cell;
+
+    thread_local! {
+        static CHECKS: Cell<(usize, Option<usize>)> = const { Cell::new((0, None)) };
+    }
+
+    /// Counts checks from 0 again; from check `at` on (`None`: never), the
+    /// deadline has passed.
+    pub(super) fn expire_at(at: Option<usize>) {
+        CHECKS.set((0, at));
+    }
+
+    /// The number of checks made since [`expire_at`].
+    pub(super) fn checks() -> usize {
+        CHECKS.get().0
+    }
+
+    pub(super) fn tick() -> bool {
+        let (made, at) = CHECKS.get();
+        CHECKS.set((made + 1, at));
+        at.is_some_and(|k| made >= k)
+    }
+}
+
 /// How a level's solve ended.
 enum LevelEnd {
     Solved { iterations: u32 },
@@ -397,7 +436,7 @@ impl Workspace {
         self.soft_slot.resize(m, usize::MAX);
         let max_iterations = 100 + 5 * (n + m);
         for iteration in 1..=max_iterations {
-            if deadline.is_some_and(|d| Instant::now() >= d) {
+            if passed(deadline) {
                 return LevelEnd::Deadline;
             }
             // Rows in the least-squares model: equalities and violated rows.
@@ -1045,7 +1084,7 @@ pub(crate) fn solve_levels(
     for (index, level) in levels.iter().enumerate() {
         let t0 = Instant::now();
         let mut report = LevelReport::not_reached(level.name, level.rows.len(), Method::ActiveSet);
-        let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
+        let out_of_time = passed(opts.deadline);
         if stopped || out_of_time {
             stopped = true;
             reports.push(report);
@@ -1087,7 +1126,7 @@ pub(crate) fn solve_levels(
     }
     let mut complete = !stopped;
     if any_solve && ws.p > 0 {
-        let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
+        let out_of_time = passed(opts.deadline);
         if out_of_time {
             complete = false;
         } else {
@@ -1264,6 +1303,124 @@ mod tests {
         assert!(!s.complete);
         assert_eq!(s.levels[0].status, crate::stack::LevelStatus::NotReached);
         assert_eq!(s.qdot, vec![0.0]);
+    }
+
+    /// A deadline that passes at any check of a solve — before a level,
+    /// inside it after some of its steps, or inside the final step — leaves
+    /// the answer of the levels completed before it, bit for bit: a level
+    /// cut short is undone, never returned half-converged. The slacks are
+    /// still those at the returned q̇, and the workspace solves the next
+    /// problem as a fresh one.
+    #[test]
+    fn a_deadline_inside_a_level_returns_the_levels_completed_before_it() {
+        use super::test_clock;
+        use crate::stack::LevelStatus;
+        let inf = f64::INFINITY;
+        let row = |a: [f64; 6], lo: f64, hi: f64| Row::new(a.to_vec(), lo, hi);
+        let unit = |i: usize| {
+            let mut a = [0.0; 6];
+            a[i] = 1.0;
+            a
+        };
+        // l0 holds at q̇ = 0 (no step). l1 walks into the box one face at a
+        // time, a step per face. l2 asks the impossible of what is left.
+        // l3 and l4 put q̇₄ + q̇₅ ≥ 2 on its bound at (1, 1), then move q̇₅ to
+        // 1.8; the final step then shortens q̇₄ until that row blocks it at
+        // 0.2, a step and a stop.
+        let p = problem(
+            6,
+            vec![
+                (0..4).map(|i| row(unit(i), -1.0, 1.0)).collect(),
+                vec![row([1.0, 2.0, 3.0, 4.0, 0.0, 0.0], 9.0, 9.0)],
+                vec![
+                    row([1.0, -1.0, 0.0, 0.0, 0.0, 0.0], 1.0, 1.0),
+                    row([0.0, 0.0, 1.0, 1.0, 0.0, 0.0], -inf, 0.5),
+                ],
+                vec![row([0.0, 0.0, 0.0, 0.0, 1.0, 1.0], 2.0, inf)],
+                vec![row(unit(5), 1.8, 1.8)],
+            ],
+        );
+        let rows: Vec<_> = p.levels.iter().map(|l| p.level_rows(l)).collect();
+        let names: Vec<std::sync::Arc<str>> = p.levels.iter().map(|l| l.name.as_str().into()).collect();
+        let inputs: Vec<_> = names
+            .iter()
+            .zip(&rows)
+            .map(|(name, rows)| super::LevelInput { name, rows })
+            .collect();
+        let w = [1.0; 6];
+        let mut ws = super::Workspace::new();
+        let far = std::time::Instant::now() + std::time::Duration::from_secs(3600);
+        let opts = SolveOptions::default().with_deadline(far);
+        let solve = |ws: &mut super::Workspace, at: Option<usize>| {
+            test_clock::expire_at(at);
+            let s = super::solve_levels(6, &w, &inputs, &opts, ws).expect("converges");
+            (s, test_clock::checks())
+        };
+        let (full, checks) = solve(&mut ws, None);
+        assert!(full.complete, "{:?}", full.levels);
+        assert!(
+            full.levels[1].iterations >= 3 && full.levels[2].iterations >= 2,
+            "the levels must take steps to be cut inside: {:?}",
+            full.levels
+        );
+        // By the number of levels solved: the answer when the deadline
+        // passed just before the next level (or the final step), at its
+        // first check; every later check up to the next level must give it.
+        let mut before: Vec<Option<Vec<f64>>> = vec![None; 6];
+        let mut inside = vec![0; 6];
+        for at in 0..checks {
+            let (s, _) = solve(&mut ws, Some(at));
+            assert!(!s.complete, "deadline at check {at}: {:?}", s.levels);
+            let solved = s
+                .levels
+                .iter()
+                .take_while(|l| l.status == LevelStatus::Solved)
+                .count();
+            assert!(
+                s.levels[solved..]
+                    .iter()
+                    .all(|l| l.status == LevelStatus::NotReached),
+                "deadline at check {at}: {:?}",
+                s.levels
+            );
+            for (l, r) in s.levels.iter().zip(&rows) {
+                assert!(
+                    (l.slack_norm - r.violation_norm(&s.qdot)).abs() <= 1e-12,
+                    "deadline at check {at}: {l:?} at {:?}",
+                    s.qdot
+                );
+            }
+            match &before[solved] {
+                None => before[solved] = Some(s.qdot.clone()),
+                Some(x) => {
+                    inside[solved] += 1;
+                    assert_eq!(
+                        &s.qdot,
+                        x,
+                        "deadline at check {at}, inside {}: not the answer of the levels before it",
+                        names.get(solved).map_or("the final step", |n| n)
+                    );
+                }
+            }
+        }
+        // Checks after a step: two or more inside l1, l2 and the final
+        // step.
+        assert!(
+            inside[1] >= 2 && inside[2] >= 2 && inside[5] >= 2,
+            "checks inside each level: {inside:?}"
+        );
+        // The answers before each cut, as known: l0 does not move q̇; l1
+        // ends on the faces q̇₂ = q̇₃ = 1 with q̇₀ + 2 q̇₁ = 2 at least norm;
+        // l4 leaves q̇₄ = 1, the final step 0.2.
+        let got = |k: usize| before[k].clone().unwrap();
+        assert_eq!(got(0), vec![0.0; 6]);
+        assert_eq!(got(1), vec![0.0; 6]);
+        assert_close(&got(2), &[0.4, 0.8, 1.0, 1.0, 0.0, 0.0]);
+        assert_close(&got(5)[4..], &[1.0, 1.8]);
+        assert_close(&full.qdot[4..], &[0.2, 1.8]);
+        // Cut short or not, the workspace solves the next problem cold.
+        let (again, _) = solve(&mut ws, None);
+        assert_eq!(again.qdot, full.qdot);
     }
 
     #[test]
