@@ -217,3 +217,194 @@ fn planar_reference_turns_the_short_way_without_overshoot() {
     assert_relative_eq!(g.current().pose[2], TAU - 3.0, epsilon = 1e-6);
     assert!(g.current().velocity.iter().all(|v| v.abs() < 1e-6));
 }
+
+/// The documented discrete step on one coordinate, written out here: the
+/// error `e` and rate `v` after `dt`, in `⌈dt / 10 ms⌉` equal sub-steps
+/// `v ← (v − h α β e) / (1 + h α)`, `e ← e + h v`.
+fn recurrence(params: ReferenceParams, e: f64, v: f64, dt: f64) -> (f64, f64) {
+    let ReferenceParams { alpha, beta } = params;
+    let n = (dt / 0.01).ceil().max(1.0) as usize;
+    let h = dt / n as f64;
+    let (mut e, mut v) = (e, v);
+    for _ in 0..n {
+        v = (v - h * alpha * beta * e) / (1.0 + h * alpha);
+        e += h * v;
+    }
+    (e, v)
+}
+
+/// Step lengths cycled through by the recurrence tests: one sub-step, a
+/// period split in three, one split in ten.
+const STEPS: [f64; 3] = [0.008, 0.025, 0.1];
+
+/// Other gains than the defaults, still overdamped: poles −1.5 ± √0.45.
+fn other_gains() -> ReferenceParams {
+    ReferenceParams {
+        alpha: 3.0,
+        beta: 0.6,
+    }
+}
+
+#[test]
+fn translation_follows_the_semi_implicit_recurrence_exactly() {
+    for params in [ReferenceParams::default(), other_gains()] {
+        let start = Pose::from_translation(Vec3::new(0.1, 0.2, 0.3));
+        let target = Pose::from_translation(Vec3::new(0.4, -0.3, 0.5));
+        let mut g = ReferenceGenerator::new(start, params).unwrap();
+        g.set_target(target).unwrap();
+        let mut model = [0, 1, 2].map(|i| (g.position_error()[i], 0.0));
+        for k in 0..600 {
+            let dt = STEPS[k % 3];
+            let r = g.step(dt).unwrap();
+            let (e, v) = (g.position_error(), r.linear_velocity);
+            for i in 0..3 {
+                model[i] = recurrence(params, model[i].0, model[i].1, dt);
+                assert!(
+                    (e[i] - model[i].0).abs() < 1e-12 && (v[i] - model[i].1).abs() < 1e-12,
+                    "{params:?}, step {k}, axis {i}: error {} rate {} against {:?}",
+                    e[i],
+                    v[i],
+                    model[i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn rotation_angle_follows_the_semi_implicit_recurrence_exactly() {
+    // About a fixed axis u, Q_e = exp(θ u) and its error vector is
+    // sin θ · u: θ obeys the recurrence with the stiffness term
+    // h α β sin θ, and ω_d = ω u.
+    let params = other_gains();
+    let ReferenceParams { alpha, beta } = params;
+    let axis = skewed_axis();
+    let target = Quat::from_axis_angle(Vec3::new(0.0, 0.6, 0.8), 0.7);
+    let theta0 = 2.5;
+    let start = Quat::from_axis_angle(axis, theta0) * target;
+    let mut g = ReferenceGenerator::new(Pose::from_parts(Vec3::ZERO, start), params).unwrap();
+    g.set_target(Pose::from_parts(Vec3::ZERO, target)).unwrap();
+    let (mut theta, mut omega) = (theta0, 0.0);
+    for k in 0..600 {
+        let dt = STEPS[k % 3];
+        let r = g.step(dt).unwrap();
+        let n = (dt / 0.01).ceil() as usize;
+        let h = dt / n as f64;
+        for _ in 0..n {
+            omega = (omega - h * alpha * beta * theta.sin()) / (1.0 + h * alpha);
+            theta += h * omega;
+        }
+        let e = g.orientation_error();
+        assert!(
+            (e - axis * theta.sin()).norm() < 1e-12,
+            "step {k}: error {e:?}, recurrence θ = {theta}"
+        );
+        assert!(
+            (r.angular_velocity - axis * omega).norm() < 1e-12,
+            "step {k}: ω_d {:?}, recurrence ω = {omega}",
+            r.angular_velocity
+        );
+    }
+    assert!(theta < 0.1, "θ = {theta} after 600 steps");
+}
+
+#[test]
+fn planar_reference_follows_the_semi_implicit_recurrence_exactly() {
+    for params in [ReferenceParams::default(), other_gains()] {
+        // The yaw error starts wrapped: 3 → −3 is 2π − 6 forwards.
+        let mut g = PlanarReferenceGenerator::new([0.2, -0.1, 3.0], params).unwrap();
+        g.set_target([1.0, -0.5, -3.0]).unwrap();
+        let mut model = g.error().map(|e| (e, 0.0));
+        for k in 0..600 {
+            let dt = STEPS[k % 3];
+            let r = g.step(dt).unwrap();
+            let e = g.error();
+            for i in 0..3 {
+                model[i] = recurrence(params, model[i].0, model[i].1, dt);
+                assert!(
+                    (e[i] - model[i].0).abs() < 1e-12 && (r.velocity[i] - model[i].1).abs() < 1e-12,
+                    "{params:?}, step {k}, coordinate {i}: error {} rate {} against {:?}",
+                    e[i],
+                    r.velocity[i],
+                    model[i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn discrete_poles_are_those_of_the_semi_implicit_step() {
+    // One sub-step h maps (e, v) linearly: with d = 1 / (1 + h α),
+    //   v' = d (v − h α β e),  e' = e + h v',
+    // a matrix of trace 1 + d (1 − h² α β) and determinant d. Its
+    // eigenvalues are the discrete poles: real, in (0, 1) (overdamped),
+    // and, a first-order scheme's, within h² α |s| of e^{s h} for the
+    // continuous poles s.
+    for params in [ReferenceParams::default(), other_gains()] {
+        let ReferenceParams { alpha, beta } = params;
+        let h = 0.008;
+        let d = 1.0 / (1.0 + h * alpha);
+        let trace = 1.0 + d * (1.0 - h * h * alpha * beta);
+        let disc = trace * trace - 4.0 * d;
+        assert!(disc > 0.0, "{params:?}: complex discrete poles");
+        let z = [0.5 * (trace + disc.sqrt()), 0.5 * (trace - disc.sqrt())];
+        let (slow, fast) = params.poles();
+        for (z, s) in z.into_iter().zip([slow, fast]) {
+            assert!(z > 0.0 && z < 1.0, "{params:?}: pole {z}");
+            assert!(
+                (z - (s * h).exp()).abs() < h * h * alpha * s.abs(),
+                "{params:?}: discrete pole {z} against e^(sh) = {}",
+                (s * h).exp()
+            );
+        }
+        let mut g = PlanarReferenceGenerator::new([0.0; 3], params).unwrap();
+        g.set_target([1.0, -2.0, 0.5]).unwrap();
+        let mut e = vec![g.error()];
+        for _ in 0..400 {
+            g.step(h).unwrap();
+            e.push(g.error());
+        }
+        // Each coordinate's error is c₁ z₁ᵏ + c₂ z₂ᵏ, fitted on its first
+        // two values.
+        for i in 0..3 {
+            let c2 = (e[1][i] - z[0] * e[0][i]) / (z[1] - z[0]);
+            let c1 = e[0][i] - c2;
+            for (k, ek) in e.iter().enumerate() {
+                let modal = c1 * z[0].powi(k as i32) + c2 * z[1].powi(k as i32);
+                assert!(
+                    (ek[i] - modal).abs() < 1e-12,
+                    "{params:?}, step {k}, coordinate {i}: {} against {modal}",
+                    ek[i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn poles_are_the_roots_of_the_characteristic_polynomial() {
+    // s² + 6 s + 6: −3 ± √3.
+    let p = ReferenceParams {
+        alpha: 6.0,
+        beta: 1.0,
+    };
+    let (slow, fast) = p.poles();
+    assert!((slow - (-3.0 + 3f64.sqrt())).abs() < 1e-14, "{slow}");
+    assert!((fast - (-3.0 - 3f64.sqrt())).abs() < 1e-14, "{fast}");
+    for s in [slow, fast] {
+        assert!((s * s + p.alpha * s + p.alpha * p.beta).abs() < 1e-12);
+    }
+    // β = α / 4: a double pole at −α / 2.
+    let p = ReferenceParams {
+        alpha: 4.0,
+        beta: 1.0,
+    };
+    assert_eq!(p.poles(), (-2.0, -2.0));
+    // Underdamped (β > α / 4): the common real part −α / 2.
+    let p = ReferenceParams {
+        alpha: 2.0,
+        beta: 3.0,
+    };
+    assert_eq!(p.poles(), (-1.0, -1.0));
+}
