@@ -437,4 +437,197 @@ mod tests {
         assert!(bad.validate().unwrap_err().to_string().contains("sector_beams"));
         assert!(Tracking::default().validate().is_ok());
     }
+
+    /// A gap moving at a known rate, read without noise: the smoothed gap
+    /// is carried forward at that rate, so it is the reading itself, however
+    /// the rate changes (without the prediction it would lag by
+    /// `rate · dt · (1 − w) / w`, 0.2 m here).
+    #[test]
+    fn beam_filter_carries_the_gap_forward_at_its_rate() {
+        let p = Tracking::default();
+        let mut f = BeamFilter::default();
+        let (mut gap, mut t) = (1.5, 0.0);
+        for k in 0..120 {
+            let rate = if k < 60 { -0.8 } else { 0.3 + 0.01 * k as f64 };
+            let dt = [0.025, 0.02, 0.03][k % 3];
+            t += dt;
+            gap += rate * dt;
+            let smoothed = f.filter(&p, gap, rate, 1.0, t);
+            assert!((smoothed - gap).abs() < 1e-12, "scan {k}: {smoothed} for {gap}");
+        }
+    }
+
+    /// Within the gate, each reading moves the predicted gap by the weight
+    /// times its innovation; a held reading changes nothing; a reading
+    /// after a pause longer than `max_gap`, or stamped earlier, restarts
+    /// the filter at the reading.
+    #[test]
+    fn beam_filter_is_an_exponential_average_around_its_prediction() {
+        let p = Tracking::default();
+        let mut f = BeamFilter::default();
+        assert_eq!(f.filter(&p, 0.7, 0.0, 0.05, 1.0), 0.7, "the first reading");
+        let (mut model, mut t) = (0.7, 1.0);
+        let readings = [0.71, 0.66, 0.73, 0.69, 0.70, 0.64, 0.75];
+        for (k, z) in readings.into_iter().enumerate() {
+            let rate = 0.1 * k as f64 - 0.3;
+            t += 0.025;
+            let predicted = model + rate * 0.025;
+            model = predicted + p.smoothing * (z - predicted);
+            let got = f.filter(&p, z, rate, 0.05, t);
+            assert!((got - model).abs() < 1e-15, "reading {k}: {got} against {model}");
+            // The same stamp again: held, whatever it reads.
+            assert_eq!(f.filter(&p, z + 1.0, rate, 0.05, t), got);
+        }
+        assert_eq!(
+            f.filter(&p, 0.2, 0.0, 0.05, t + 1.5 * p.max_gap),
+            0.2,
+            "after a pause"
+        );
+        assert_eq!(f.filter(&p, 0.9, 0.0, 0.05, t), 0.9, "stamped earlier");
+    }
+
+    /// One reading off the prediction by more than the gate is smoothed
+    /// like any other; two in a row replace the gap.
+    #[test]
+    fn beam_filter_takes_a_reading_off_the_gate_twice_in_a_row() {
+        let p = Tracking::default();
+        let sigma = 0.001;
+        let mut f = BeamFilter::default();
+        f.filter(&p, 0.5, 0.0, sigma, 0.0);
+        // Off by 0.05 ≫ 3σ once, then back: smoothed both times.
+        let once = f.filter(&p, 0.45, 0.0, sigma, 0.025);
+        assert!((once - (0.5 - 0.1 * 0.05)).abs() < 1e-15, "{once}");
+        let back = f.filter(&p, once, 0.0, sigma, 0.05);
+        assert!((back - once).abs() < 1e-15, "{back}");
+        // Off twice in a row: the second reading is taken as it is.
+        let first = f.filter(&p, 0.3, 0.0, sigma, 0.075);
+        assert!((first - (once + 0.1 * (0.3 - once))).abs() < 1e-15, "{first}");
+        assert_eq!(f.filter(&p, 0.3, 0.0, sigma, 0.1), 0.3);
+        // Just inside the gate is not off.
+        let inside = 0.3 + 2.9 * sigma;
+        f.filter(&p, inside, 0.0, sigma, 0.125);
+        let next = f.filter(&p, inside, 0.0, sigma, 0.15);
+        assert!(
+            next < inside - 1e-4,
+            "replaced by a reading inside the gate: {next}"
+        );
+    }
+
+    /// The sector's track is the constant-velocity Kalman filter of
+    /// `(g, u)` with `ġ = ġ_own − u`, written out here with matrices:
+    /// `F = [[1, −dt], [0, 1]]`, process noise `q G Gᵀ` with
+    /// `G = [−dt²/2, dt]`, measurement `H = [1, 0]`, restarted at the reading
+    /// with speed 0 and variances `(σ², σ_u0²)`.
+    #[test]
+    fn sector_track_is_the_constant_velocity_kalman_filter() {
+        let p = Tracking::default();
+        let sigma = 0.01;
+        let r = sigma * sigma;
+        let q = p.accel_sigma * p.accel_sigma;
+        let mut track = SectorTrack::default();
+        let (mut x, mut cov) = ([0.0; 2], [[0.0; 2]; 2]);
+        let (mut t, mut gap) = (0.0, 2.0);
+        for k in 0..60 {
+            let dt = [0.025, 0.04, 0.01, 0.03][k % 4];
+            t += dt;
+            // An obstacle approaching at 0.5 m/s while the robot moves, the
+            // reading a little off.
+            let own = 0.3 * (k as f64 * 0.2).sin();
+            gap += (own - 0.5) * dt;
+            let z = gap + 0.004 * ((k * 7 % 5) as f64 - 2.0);
+            track.offer(z + 0.1, own, t, 3, 10);
+            track.offer(z, own, t, 5, 10);
+            track.update(&p, sigma);
+            if k == 0 {
+                (x, cov) = ([z, 0.0], [[r, 0.0], [0.0, p.initial_speed_sigma.powi(2)]]);
+            } else {
+                let f = [[1.0, -dt], [0.0, 1.0]];
+                let g = [-dt * dt / 2.0, dt];
+                x = [x[0] + (own - x[1]) * dt, x[1]];
+                let mut next = [[0.0; 2]; 2];
+                for i in 0..2 {
+                    for j in 0..2 {
+                        for a in 0..2 {
+                            for b in 0..2 {
+                                next[i][j] += f[i][a] * cov[a][b] * f[j][b];
+                            }
+                        }
+                        next[i][j] += q * g[i] * g[j];
+                    }
+                }
+                let s = next[0][0] + r;
+                let gain = [next[0][0] / s, next[1][0] / s];
+                let e = z - x[0];
+                x = [x[0] + gain[0] * e, x[1] + gain[1] * e];
+                for i in 0..2 {
+                    for j in 0..2 {
+                        cov[i][j] = next[i][j] - gain[i] * next[0][j];
+                    }
+                }
+            }
+            assert_eq!(track.updates, k as u32 + 1, "scan {k}: restarted");
+            assert!(
+                (track.gap - x[0]).abs() < 1e-12,
+                "scan {k}: gap {} against {}",
+                track.gap,
+                x[0]
+            );
+            assert!(
+                (track.speed - x[1]).abs() < 1e-12,
+                "scan {k}: speed {} against {}",
+                track.speed,
+                x[1]
+            );
+            let want = [cov[0][0], cov[0][1], cov[1][1]];
+            for (got, want) in track.cov.iter().zip(want) {
+                assert!(
+                    (got - want).abs() <= 1e-12 * want.abs(),
+                    "scan {k}: {:?} against {want:?}",
+                    track.cov
+                );
+            }
+        }
+        assert!((track.speed - 0.5).abs() < 0.05, "speed {}", track.speed);
+    }
+
+    /// The speed fed forward is toward the robot only: the estimate less
+    /// its margin, `û − k σ_û`, clamped to `[0, u_max]`, and nothing before
+    /// the third reading of a track.
+    #[test]
+    fn the_feed_forward_is_an_approach_less_its_margin_and_capped() {
+        let p = Tracking::default();
+        let margin = |t: &SectorTrack| p.feed_forward_sigmas * t.cov[2].sqrt();
+        // Approaching at 1 m/s: û − k σ_û exactly.
+        let mut t = SectorTrack::default();
+        run(&mut t, &p, |t| (2.0 - t, 0.0), 0.001, 80);
+        assert_eq!(t.approach(&p), t.speed - margin(&t));
+        // Receding at 1 m/s: a negative speed, nothing fed forward.
+        let mut t = SectorTrack::default();
+        run(&mut t, &p, |t| (0.5 + t, 0.0), 0.001, 80);
+        assert!((t.speed + 1.0).abs() < 1e-3, "speed {}", t.speed);
+        assert_eq!(t.approach(&p), 0.0);
+        // The robot closing on a static obstacle at 0.5 m/s: its own rate,
+        // not an approach.
+        let mut t = SectorTrack::default();
+        run(&mut t, &p, |t| (2.0 - 0.5 * t, -0.5), 0.001, 80);
+        assert!(t.speed.abs() < 1e-6, "speed {}", t.speed);
+        assert_eq!(t.approach(&p), 0.0);
+        // Approaching at 3 m/s: capped at u_max.
+        let mut t = SectorTrack::default();
+        run(&mut t, &p, |t| (5.0 - 3.0 * t, 0.0), 0.001, 80);
+        assert!(t.speed - margin(&t) > p.max_speed);
+        assert_eq!(t.approach(&p), p.max_speed);
+        // A new track: nothing until its third reading.
+        let mut t = SectorTrack::default();
+        for k in 0..3 {
+            t.offer(2.0 - 0.025 * k as f64, 0.0, 0.025 * k as f64, 0, 1);
+            t.update(&p, 0.001);
+            let a = t.approach(&p);
+            match k {
+                0 | 1 => assert_eq!(a, 0.0, "reading {}: {:?}", k + 1, t),
+                _ => assert_eq!(a, t.speed - margin(&t), "reading 3: {:?}", t),
+            }
+        }
+        assert!(t.approach(&p) > 0.5, "{t:?}");
+    }
 }
