@@ -11,7 +11,7 @@ use std::time::Instant;
 use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
-use taskstack::stack::{LevelStatus, Problem, ProblemLevel, Row, Solution, SolveOptions};
+use taskstack::stack::{LevelStatus, Method, Problem, ProblemLevel, Row, Solution, SolveOptions};
 
 const INF: f64 = f64::INFINITY;
 
@@ -446,8 +446,18 @@ fn ineq(a: &[f64], lo: f64, hi: f64) -> Row {
     Row::new(a.to_vec(), lo, hi)
 }
 
+/// Solves with the default options; every level must have been solved by
+/// the active-set solver, not by its Clarabel fallback (which would hide a
+/// wrong active-set answer behind a right one).
 fn solve(p: &Problem) -> Solution {
-    p.solve(&SolveOptions::default()).expect("a valid problem")
+    let s = p.solve(&SolveOptions::default()).expect("a valid problem");
+    assert!(
+        s.levels.iter().all(|l| l.method == Method::ActiveSet),
+        "solved by {:?}\nproblem: {}",
+        s.levels.iter().map(|l| l.method).collect::<Vec<_>>(),
+        json(p)
+    );
+    s
 }
 
 fn json(p: &Problem) -> String {
