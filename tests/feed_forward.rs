@@ -12,18 +12,18 @@
 //! sensors and bodies) is built in one place, [`Robot`].
 
 use taskstack::constraints::{JointLimits, ProximityConstraint, Tracking};
-use taskstack::kinematics::{Configuration, WholeBody};
+use taskstack::kinematics::{Configuration, Model};
 use taskstack::robots::yumi_ridgeback;
 use taskstack::sensors::{Readings, SensorKind};
 use taskstack::stack::{Constraint, Rows};
 
 /// The only use of a robot in this file: a configuration at rest, and
 /// proximity dampers over its sensors with the gain `gain`.
-struct Robot(WholeBody);
+struct Robot(Model);
 
 impl Robot {
     fn new() -> Self {
-        Robot(yumi_ridgeback::whole_body().expect("the YuMi model builds"))
+        Robot(yumi_ridgeback::model().expect("the YuMi model builds"))
     }
     fn at_home(&self) -> Configuration {
         let q = yumi_ridgeback::home_q(&self.0, [0.0; 3]);
@@ -34,7 +34,7 @@ impl Robot {
         let (shapes, bodies) = yumi_ridgeback::robot_shapes(&self.0).unwrap();
         let limits = JointLimits::new(yumi_ridgeback::soft_limits(&self.0), 0.5)
             .unwrap()
-            .with_planar_base(self.0.base(), yumi_ridgeback::BASE_VELOCITY_LIMITS)
+            .with_planar_base(self.0.base_columns(), yumi_ridgeback::BASE_VELOCITY_LIMITS)
             .unwrap();
         let mut d = ProximityConstraint::new(suite, shapes, gain, limits.velocity_box()).unwrap();
         d.set_transparent(SensorKind::Lidar, &[bodies.chassis]);

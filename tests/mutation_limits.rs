@@ -10,23 +10,23 @@
 use std::ops::Range;
 
 use taskstack::constraints::JointLimits;
-use taskstack::kinematics::{Configuration, JointLimit, WholeBody};
+use taskstack::kinematics::{Configuration, JointLimit, Model};
 use taskstack::robots::yumi_ridgeback;
 use taskstack::stack::{Constraint, Handle, LevelStatus, Method, Rows, SolveOptions, Stack};
 
 /// The only use of a robot model in this file: its joint count, its base
 /// columns (x, y, yaw) and a configuration at `q`.
-struct Robot(WholeBody);
+struct Robot(Model);
 
 impl Robot {
     fn new() -> Self {
-        Robot(yumi_ridgeback::whole_body().expect("the YuMi model builds"))
+        Robot(yumi_ridgeback::model().expect("the YuMi model builds"))
     }
     fn dof(&self) -> usize {
         self.0.dof()
     }
     fn base(&self) -> Range<usize> {
-        self.0.base()
+        self.0.base_columns()
     }
     fn configure(&self, q: &[f64]) -> Configuration {
         self.0.configure(q).expect("a finite q of the right length")
