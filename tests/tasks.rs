@@ -61,7 +61,10 @@ fn posture_of_named_joints_and_its_errors() {
     assert_eq!(j[0].iter().sum::<f64>() + j[1].iter().sum::<f64>(), 2.0);
     assert!((e[0] - 0.5).abs() < 1e-12 && (e[1] - 0.0).abs() < 1e-12, "{e:?}");
     // A mimic joint is no variable; twice the same joint is refused.
-    assert!(matches!(model.joint("l_finger_b_joint"), Err(Error::InvalidParameter { .. })));
+    assert!(matches!(
+        model.joint("l_finger_b_joint"),
+        Err(Error::InvalidParameter { .. })
+    ));
     assert!(PostureTask::joints(&model, &[elbow, elbow], &[0.0, 0.0]).is_err());
     assert!(PostureTask::joints(&model, &[elbow], &[0.0, 0.0]).is_err());
     assert!(task.set_target(&[f64::NAN, 0.0]).is_err());
@@ -101,7 +104,10 @@ fn the_centre_of_mass_and_its_rows_match_the_closed_form() {
     let c = config.com().unwrap();
     assert!((c - expect).norm() < 1e-12, "{c:?} vs {expect:?}");
     let target = Vec3::new(0.0, 0.0, 1.0);
-    let mut task = ComTask::new(target).unwrap().with_axes([true, true, false]).unwrap();
+    let mut task = ComTask::new(target)
+        .unwrap()
+        .with_axes([true, true, false])
+        .unwrap();
     let (j, e, _) = rows(&mut task, &config);
     assert_eq!(j.len(), 2);
     // ċ = r ω ẑ × (cos a, sin a) + (ẋ, ẏ), with ω = ṫ + ψ̇.
