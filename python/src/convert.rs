@@ -65,6 +65,12 @@ pub fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
     }
 }
 
+/// A float64 NumPy vector.
+pub type Array<'py> = Bound<'py, PyArray1<f64>>;
+
+/// `(position, quaternion_xyzw)` arrays.
+pub type PoseArrays<'py> = (Array<'py>, Array<'py>);
+
 static NUMPY_ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 
 /// `obj` as a float64 NumPy array (a NumPy array of float64 as is; lists,
@@ -225,7 +231,7 @@ pub fn quat_xyzw(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Quat> {
     let v = vector_n(obj, what, 4)?;
     let q = Quat::new(v[3], v[0], v[1], v[2]);
     let norm = q.norm();
-    if !(norm > 1e-9) {
+    if norm <= 1e-9 {
         return Err(value_error(format!(
             "{what}: the quaternion [x, y, z, w] must not be zero"
         )));
@@ -244,10 +250,7 @@ pub fn quat_array<'py>(py: Python<'py>, q: Quat) -> Bound<'py, PyArray1<f64>> {
 }
 
 /// `(position, quaternion_xyzw)` of a pose.
-pub fn pose_tuple<'py>(
-    py: Python<'py>,
-    pose: &Pose,
-) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+pub fn pose_tuple<'py>(py: Python<'py>, pose: &Pose) -> PoseArrays<'py> {
     (position_array(py, pose.translation), quat_array(py, pose.quat()))
 }
 

@@ -5,7 +5,9 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use taskstack::kinematics::{self as kin, Base, FrameId, Jacobian};
 
-use crate::convert::{IntoPy, finite_scalar, guard, matrix_array, pose_tuple, value_error, vector_n};
+use crate::convert::{
+    Array, IntoPy, PoseArrays, finite_scalar, guard, matrix_array, pose_tuple, value_error, vector_n,
+};
 
 /// A robot model read from a URDF: an immutable kinematic tree on a fixed,
 /// planar (``"planar"``), differential-drive (``"diff"``) or floating base.
@@ -130,14 +132,7 @@ impl Model {
     /// The limits of q's entries as three arrays ``(lower, upper,
     /// velocity)`` [rad or m, rad/s or m/s]; ``±inf`` where unbounded.
     #[getter]
-    fn joint_limits<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> (
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-    ) {
+    fn joint_limits<'py>(&self, py: Python<'py>) -> (Array<'py>, Array<'py>, Array<'py>) {
         let limits = self.inner.joint_limits();
         let column = |f: fn(&kin::JointLimit) -> f64| PyArray1::from_vec(py, limits.iter().map(f).collect());
         (column(|l| l.lower), column(|l| l.upper), column(|l| l.velocity))
@@ -227,11 +222,7 @@ impl Configuration {
     /// ``(position, quaternion_xyzw)`` of frame ``name`` in the world:
     /// position [m] (3,), unit quaternion ``[x, y, z, w]`` (4,) with
     /// ``w ≥ 0``. Raises ``KeyError`` for an unknown frame.
-    fn frame_pose<'py>(
-        &self,
-        py: Python<'py>,
-        name: &str,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn frame_pose<'py>(&self, py: Python<'py>, name: &str) -> PyResult<PoseArrays<'py>> {
         guard(|| {
             let frame = self.inner.model().frame(name).py()?;
             Ok(pose_tuple(py, &self.inner.world_from(frame).py()?))
@@ -240,11 +231,7 @@ impl Configuration {
 
     /// ``(position, quaternion_xyzw)`` of frame ``name`` in the base frame
     /// (the URDF root).
-    fn frame_pose_in_base<'py>(
-        &self,
-        py: Python<'py>,
-        name: &str,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn frame_pose_in_base<'py>(&self, py: Python<'py>, name: &str) -> PyResult<PoseArrays<'py>> {
         guard(|| {
             let frame = self.inner.model().frame(name).py()?;
             Ok(pose_tuple(py, &self.inner.base_from(frame).py()?))

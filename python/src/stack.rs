@@ -12,7 +12,7 @@ use taskstack::stack::{
     self as st, Constraint, Handle, LevelId, LevelReport as Report, Method, Problem, Rows, SolveOptions, Task,
 };
 
-use crate::convert::{IntoPy, bounds, finite, guard, matrix, matrix_array, value_error, vector_n};
+use crate::convert::{Array, IntoPy, bounds, finite, guard, matrix, matrix_array, value_error, vector_n};
 use crate::entries;
 use crate::model::{Configuration, Model};
 
@@ -537,14 +537,7 @@ impl RowsEntry {
 
     /// ``(A, lo, hi)``: the rows as arrays (open sides as ``±inf``).
     #[getter]
-    fn rows<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(
-        Bound<'py, PyAny>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-    )> {
+    fn rows<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Array<'py>, Array<'py>)> {
         guard(|| {
             let stack = self.stack.try_borrow(py)?;
             let rows = stack.rows_get(self.handle);

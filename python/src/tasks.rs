@@ -9,8 +9,8 @@ use taskstack::spatial::{Pose, Quat, Vec3};
 use taskstack::tasks::{self as tk, Axes};
 
 use crate::convert::{
-    IntoPy, finite_scalar, guard, pose_tuple, position_array, quat_array, quat_xyzw, value_error, vec3,
-    vector_n,
+    Array, IntoPy, PoseArrays, finite_scalar, guard, pose_tuple, position_array, quat_array, quat_xyzw,
+    value_error, vec3, vector_n,
 };
 use crate::entries::{Slot, check_gain, entry_methods};
 use crate::model::{Configuration, Model};
@@ -159,7 +159,7 @@ entry_methods!(task FrameTask, tk::PoseTask, {
     /// ``(position, quaternion_xyzw)`` of the target (``None`` for a part
     /// the task does not keep).
     #[getter]
-    fn target<'py>(&self, py: Python<'py>) -> PyResult<(Option<Bound<'py, PyArray1<f64>>>, Option<Bound<'py, PyArray1<f64>>>)> {
+    fn target<'py>(&self, py: Python<'py>) -> PyResult<(Option<Array<'py>>, Option<Array<'py>>)> {
         let desired = self.slot.with(py, |t| Ok(t.desired()))?;
         Ok((
             self.position.then(|| position_array(py, desired.translation)),
@@ -267,7 +267,7 @@ entry_methods!(task RelativeFrameTask, tk::RelativePoseTask, {
 
     /// ``(position, quaternion_xyzw)`` of the relative target.
     #[getter]
-    fn target<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn target<'py>(&self, py: Python<'py>) -> PyResult<PoseArrays<'py>> {
         let desired = self.slot.with(py, |t| Ok(t.desired()))?;
         Ok(pose_tuple(py, &desired))
     }
@@ -417,7 +417,7 @@ entry_methods!(task ComTask, tk::ComTask, {
     fn new(model: PyRef<'_, Model>, target: &Bound<'_, PyAny>, gain: f64, axes: &str) -> PyResult<Self> {
         guard(|| {
             check_gain(gain)?;
-            if !(model.inner.total_mass() > 0.0) {
+            if model.inner.total_mass() <= 0.0 {
                 return Err(value_error(format!(
                     "ComTask: `{}` has no link with a mass (no <inertial> in the URDF)",
                     model.inner.name()
@@ -505,7 +505,7 @@ entry_methods!(constraint JointLimits, cons::JointLimits, {
         &self,
         py: Python<'py>,
         cfg: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    ) -> PyResult<PoseArrays<'py>> {
         guard(|| {
             let model = self.slot.model().clone();
             let (lo, hi): (Vec<f64>, Vec<f64>) = self.slot.with(py, |l| {
