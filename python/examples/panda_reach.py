@@ -7,10 +7,10 @@ The URDF is not shipped: take it from PyPI's ``example-robot-data``
 ``cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf``).
 Meshes are not read, so none need be found.
 
-Stack: joint limits ≻ the hand's pose ≻ a posture. The target lies beyond
-joint 1's upper limit seen from the start, so the limit binds on the way;
-the hand still reaches a pose the limits allow. Prints the error every
-100 steps, the solve time, and whether the limits held.
+Stack: joint limits ≻ the hand's pose (position and orientation) ≻ a
+posture toward the start, q̇ integrated every dt. Prints the hand's errors
+every 100 steps, the median solve time, the smallest margin any joint kept
+to its limits and the fastest joint speed against its limit.
 """
 
 import argparse
@@ -46,6 +46,9 @@ def main():
 
     times = []
     held = True
+    margin = np.inf
+    speed = 0.0
+    _, _, velocity = model.joint_limits
     for step in range(args.steps + 1):
         cfg = model.configuration(q)
         if step % 100 == 0:
@@ -58,11 +61,14 @@ def main():
         times.append(time.perf_counter() - t0)
         q = model.integrate(q, sol.qdot, args.dt)
         held &= bool(np.all(q >= lower - 1e-9) and np.all(q <= upper + 1e-9))
+        margin = min(margin, float(np.min(np.minimum(q - lower, upper - q))))
+        speed = max(speed, float(np.max(np.abs(sol.qdot) / velocity)))
 
     p, quat = model.configuration(q).frame_pose(args.frame)
     print(f"hand at {np.round(p, 4)}, quaternion {np.round(quat, 4)}")
     print(f"levels: {[(lv.name, lv.status) for lv in sol.levels]}")
-    print(f"median solve {1e6 * np.median(times):.1f} µs over {len(times)} cycles; limits held: {held}")
+    print(f"median solve {1e6 * np.median(times):.1f} µs over {len(times)} cycles")
+    print(f"limits held: {held} (smallest margin {margin:.4f}, fastest joint at {100 * speed:.0f} % of its limit)")
     if not held:
         raise SystemExit("a joint left its limits")
 
