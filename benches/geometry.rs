@@ -8,32 +8,28 @@ use parry3d_f64::math::{Pose as PPose, Vector};
 use parry3d_f64::query;
 use parry3d_f64::shape::Capsule as PCapsule;
 use taskstack::geometry::{Capsule, Cuboid, capsule_capsule, capsule_cuboid};
+use taskstack::rng::Rng;
 use taskstack::spatial::{Pose, Quat, Vec3};
 
 const PAIRS: usize = 64;
 
-/// A small seeded generator (SplitMix64).
-struct Rng(u64);
+/// A point in the cube of half side `half`, and a capsule, drawn from `rng`.
+trait Draw {
+    fn vec(&mut self, half: f64) -> Vec3;
+    fn capsule(&mut self) -> Capsule;
+}
 
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
+impl Draw for Rng {
     fn vec(&mut self, half: f64) -> Vec3 {
         Vec3::new(
-            half * (2.0 * self.next() - 1.0),
-            half * (2.0 * self.next() - 1.0),
-            half * (2.0 * self.next() - 1.0),
+            half * (2.0 * self.uniform() - 1.0),
+            half * (2.0 * self.uniform() - 1.0),
+            half * (2.0 * self.uniform() - 1.0),
         )
     }
     fn capsule(&mut self) -> Capsule {
         let p0 = self.vec(0.5);
-        Capsule::new(p0, p0 + self.vec(0.3), 0.02 + 0.06 * self.next()).unwrap()
+        Capsule::new(p0, p0 + self.vec(0.3), 0.02 + 0.06 * self.uniform()).unwrap()
     }
 }
 
@@ -43,7 +39,7 @@ fn to_parry(c: &Capsule) -> PCapsule {
 }
 
 fn capsule_pairs(c: &mut Criterion) {
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     let ours: Vec<(Capsule, Capsule)> = (0..PAIRS).map(|_| (rng.capsule(), rng.capsule())).collect();
     let theirs: Vec<(PCapsule, PCapsule)> = ours.iter().map(|(a, b)| (to_parry(a), to_parry(b))).collect();
     let id = PPose::IDENTITY;
@@ -81,7 +77,7 @@ fn capsule_pairs(c: &mut Criterion) {
     });
     group.finish();
 
-    let mut rng = Rng(8);
+    let mut rng = Rng::new(8);
     let boxes: Vec<(Capsule, Cuboid)> = (0..PAIRS)
         .map(|_| {
             let pose = Pose::from_parts(rng.vec(0.3), Quat::from_rotation_vector(rng.vec(3.0)));

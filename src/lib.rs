@@ -7,6 +7,7 @@ pub mod error;
 pub mod geometry;
 pub mod kinematics;
 pub mod reference;
+pub mod rng;
 pub mod robots;
 pub mod scenarios;
 pub mod sensors;

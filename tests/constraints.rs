@@ -9,6 +9,7 @@ use taskstack::constraints::{
 };
 use taskstack::geometry::{Capsule, Cuboid, Shape};
 use taskstack::kinematics::{Configuration, Model};
+use taskstack::rng::Rng;
 use taskstack::robots::yumi_ridgeback::{
     self, BASE_VELOCITY_LIMITS, Bodies, Controller, ControllerParams, FOREARM_SAFETY, Frames, LIDAR_RANGE,
     TOF_RANGE, WRIST_SAFETY, home_q, robot_shapes, sensor_suite, soft_limits,
@@ -20,21 +21,6 @@ use taskstack::stack::{Constraint, Rows};
 // ---------------------------------------------------------------------------
 // Helpers (kept here: tests/common belongs to other test files).
 // ---------------------------------------------------------------------------
-
-/// SplitMix64, seeded.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
-    }
-}
 
 /// A configuration inside the soft limits; base anywhere in a 4 m square,
 /// any yaw in (−π, π).
@@ -214,7 +200,7 @@ fn finite_difference_self_collision_rows_predict_pair_distances() {
     shapes.set_active(r.bodies.held_object, true);
     let mut sc = SelfCollision::new(shapes.clone(), pairs.clone(), 0.5, 0.03).unwrap();
 
-    let mut rng = Rng(21);
+    let mut rng = Rng::new(21);
     let (mut checked, mut skipped, mut worst) = (0usize, 0usize, 0.0f64);
     let mut checked_box = 0usize;
     let mut placed = Vec::new();
@@ -291,7 +277,7 @@ fn finite_difference_self_collision_rows_predict_pair_distances() {
 fn finite_difference_proximity_rows_predict_the_distance_to_the_sensed_point() {
     let r = robot();
     let mut px = r.proximity(r.shapes.clone());
-    let mut rng = Rng(22);
+    let mut rng = Rng::new(22);
     let tof: Vec<usize> = r
         .suite
         .sensors
@@ -396,7 +382,7 @@ fn finite_difference_joint_limit_rows_follow_eq_9() {
     let soft = soft_limits(&r.model);
     let mut limits = r.limits.clone();
     let eps = 0.5;
-    let mut rng = Rng(23);
+    let mut rng = Rng::new(23);
     let check = |rows: &Rows, q: &[f64], what: &str| {
         assert_eq!(rows.len(), 17, "{what}");
         for i in 0..14 {
@@ -509,7 +495,7 @@ fn filter_a_hit_on_the_robots_own_arm_adds_no_row() {
     // Search seeded random configurations for a time-of-flight beam whose
     // first hit is an arm body (any but the one the sensor sits on).
     let arms = arm_bodies(&r.bodies);
-    let mut rng = Rng(31);
+    let mut rng = Rng::new(31);
     let mut placed = Vec::new();
     let mut found = None;
     'search: for _ in 0..400 {
@@ -951,7 +937,7 @@ fn finite_difference_nearest_body_rows_predict_the_body_distance() {
     let r = robot();
     let mut px = r.proximity(r.shapes.clone());
     px.set_nearest_body_rows(true);
-    let mut rng = Rng(31);
+    let mut rng = Rng::new(31);
     let tof: Vec<usize> = r
         .suite
         .sensors

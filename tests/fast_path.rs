@@ -15,27 +15,22 @@
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use taskstack::rng::Rng;
 use taskstack::stack::{Method, Problem, ProblemLevel, Row, Solution, SolveOptions};
 
-/// SplitMix64, as in the bench: seeded, no extra crate.
-struct Rng(u64);
+/// The draws these cases need, on the crate's seeded generator.
+trait Draw {
+    fn below(&mut self, k: usize) -> usize;
+    fn chance(&mut self, p: f64) -> bool;
+    fn vector(&mut self, n: usize) -> Vec<f64>;
+}
 
-impl Rng {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
+impl Draw for Rng {
     fn below(&mut self, k: usize) -> usize {
-        ((self.next_f64() * k as f64) as usize).min(k - 1)
+        ((self.uniform() * k as f64) as usize).min(k - 1)
     }
     fn chance(&mut self, p: f64) -> bool {
-        self.next_f64() < p
+        self.uniform() < p
     }
     fn vector(&mut self, n: usize) -> Vec<f64> {
         (0..n).map(|_| self.range(-1.0, 1.0)).collect()
@@ -46,7 +41,7 @@ impl Rng {
 /// one- and two-sided inequalities (some binding, some violated at q̇ = 0),
 /// box rows, duplicate rows, zero rows and mutually infeasible equalities.
 fn random_problem(seed: u64) -> Problem {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let n = if rng.chance(0.3) { 17 } else { 1 + rng.below(8) };
     let n_levels = 1 + rng.below(5);
     let mut levels = Vec::new();

@@ -3,25 +3,11 @@
 //! first-order change of the quantity it constrains.
 
 use taskstack::kinematics::{Configuration, Model};
+use taskstack::rng::Rng;
 use taskstack::robots::yumi_ridgeback::{self, Frames};
 use taskstack::spatial::{Mat3, Pose, Quat, Vec3};
 use taskstack::stack::{Rows, Stack, Task};
 use taskstack::tasks::{BaseTask, PoseTask, RelativePoseTask};
-
-/// SplitMix64, seeded.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
-    }
-}
 
 fn random_q(model: &Model, rng: &mut Rng) -> Vec<f64> {
     model
@@ -98,7 +84,7 @@ const H: f64 = 1e-6;
 #[test]
 fn finite_difference_global_and_local_pose_tasks() {
     let (model, frames) = setup();
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     for _ in 0..20 {
         let q = random_q(&model, &mut rng);
         let dir = unit_direction(q.len(), &mut rng);
@@ -123,7 +109,7 @@ fn finite_difference_global_and_local_pose_tasks() {
 #[test]
 fn finite_difference_relative_pose_task() {
     let (model, frames) = setup();
-    let mut rng = Rng(12);
+    let mut rng = Rng::new(12);
     for _ in 0..20 {
         let q = random_q(&model, &mut rng);
         let dir = unit_direction(q.len(), &mut rng);
@@ -142,7 +128,7 @@ fn finite_difference_relative_pose_task() {
 #[test]
 fn finite_difference_base_task() {
     let (model, _) = setup();
-    let mut rng = Rng(13);
+    let mut rng = Rng::new(13);
     let q = random_q(&model, &mut rng);
     let dir = unit_direction(q.len(), &mut rng);
     let config = model.configure(&q).unwrap();
@@ -154,7 +140,7 @@ fn finite_difference_base_task() {
 #[test]
 fn pose_errors_vanish_at_the_target_and_point_toward_it() {
     let (model, frames) = setup();
-    let q = random_q(&model, &mut Rng(14));
+    let q = random_q(&model, &mut Rng::new(14));
     let config = model.configure(&q).unwrap();
     let here = config.world_from(frames.tcp_r).unwrap();
     let task = PoseTask::global(frames.tcp_r, here);

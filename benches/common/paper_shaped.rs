@@ -2,31 +2,18 @@
 //! n = 17; joint-limit box rows; m obstacle-like inequality rows that q̇ = 0
 //! satisfies for the most part; then 6, 12 and 3 equality rows.
 
+use taskstack::rng::Rng;
 use taskstack::stack::{Problem, ProblemLevel, Row};
 
-/// SplitMix64: a tiny seeded generator, so the bench needs no extra crate.
-struct Rng(u64);
-
-impl Rng {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
-    fn vector(&mut self, n: usize, scale: f64) -> Vec<f64> {
-        (0..n).map(|_| self.range(-scale, scale)).collect()
-    }
+/// A vector of `n` draws in `[-scale, scale)`.
+fn vector(rng: &mut Rng, n: usize, scale: f64) -> Vec<f64> {
+    (0..n).map(|_| rng.range(-scale, scale)).collect()
 }
 
 /// The paper-shaped stack with `m` inequality rows, seeded.
 pub fn paper_shaped(m: usize, seed: u64) -> Problem {
     let n = 17;
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let unit = |j: usize| {
         (0..n)
             .map(|k| if k == j { 1.0 } else { 0.0 })
@@ -42,8 +29,8 @@ pub fn paper_shaped(m: usize, seed: u64) -> Problem {
     // a few inside their safety distance (violated at q̇ = 0).
     let dampers = (0..m)
         .map(|_| {
-            let a = rng.vector(n, 1.0);
-            let margin = if rng.next_f64() < 0.03 {
+            let a = vector(&mut rng, n, 1.0);
+            let margin = if rng.uniform() < 0.03 {
                 rng.range(-0.05, 0.0)
             } else {
                 rng.range(0.05, 2.0)
@@ -55,7 +42,7 @@ pub fn paper_shaped(m: usize, seed: u64) -> Problem {
         (0..rows)
             .map(|_| {
                 let b = rng.range(-0.5, 0.5);
-                Row::new(rng.vector(n, 1.0), b, b)
+                Row::new(vector(&mut rng, n, 1.0), b, b)
             })
             .collect()
     };

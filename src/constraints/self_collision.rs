@@ -3,6 +3,7 @@
 use crate::error::{Error, Result};
 use crate::geometry::{Distance, Shape, distance};
 use crate::kinematics::{Configuration, Model};
+use crate::rng::XorShift64;
 use crate::stack::{Constraint, Rows};
 
 use super::shapes::{BodyId, RobotShapes};
@@ -209,13 +210,7 @@ pub fn classify_pairs(
     let limits = model.joint_limits();
     // Unbounded variables (the base's) stay where the neutral pose has them.
     let neutral = model.neutral();
-    let mut rng = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-    let mut uniform = || {
-        rng ^= rng << 13;
-        rng ^= rng >> 7;
-        rng ^= rng << 17;
-        (rng >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = XorShift64::new(seed);
     let mut placed = Vec::new();
     for _ in 0..samples {
         let q: Vec<f64> = limits
@@ -227,7 +222,7 @@ pub fn classify_pairs(
                 } else {
                     (mid, mid)
                 };
-                lo + (hi - lo) * uniform()
+                lo + (hi - lo) * rng.uniform()
             })
             .collect();
         let config = model.configure(&q)?;

@@ -1,5 +1,6 @@
 use super::convert::{from_parry_vec, to_parry_capsule, to_parry_vec};
 use super::*;
+use crate::rng::Rng;
 use crate::spatial::Mat3;
 use approx::assert_relative_eq;
 use parry3d_f64::math::Pose as PPose;
@@ -7,21 +8,13 @@ use parry3d_f64::query;
 use parry3d_f64::shape::Segment;
 use proptest::prelude::*;
 
-/// SplitMix64: a small seeded generator, enough for test cases.
-struct Rng(u64);
+/// The draws these cases need, on the crate's seeded generator.
+trait Draw {
+    fn vec(&mut self, half: f64) -> Vec3;
+    fn unit(&mut self) -> Vec3;
+}
 
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
+impl Draw for Rng {
     fn vec(&mut self, half: f64) -> Vec3 {
         Vec3::new(
             self.range(-half, half),
@@ -69,7 +62,7 @@ fn random_pair(rng: &mut Rng, kind: Kind) -> (Capsule, Capsule, bool) {
             (b0, b0 + ub * rng.range(0.05, 0.5), false)
         }
         Kind::Parallel => {
-            let sign = if rng.next() < 0.5 { 1.0 } else { -1.0 };
+            let sign = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
             let b0 = a0 + rng.vec(0.3);
             (b0, b0 + ua * (sign * rng.range(0.05, 0.5)), false)
         }
@@ -83,7 +76,7 @@ fn random_pair(rng: &mut Rng, kind: Kind) -> (Capsule, Capsule, bool) {
         }
         Kind::Degenerate => {
             let b0 = rng.vec(0.5);
-            if rng.next() < 0.5 {
+            if rng.uniform() < 0.5 {
                 (b0, b0, true)
             } else {
                 // Both are points.
@@ -131,7 +124,7 @@ fn parry_axes(a: &Capsule, b: &Capsule) -> (Vec3, Vec3) {
 
 #[test]
 fn closed_form_capsules_agree_with_parry_on_random_pairs() {
-    let mut rng = Rng(0x5eed_0001);
+    let mut rng = Rng::new(0x5eed_0001);
     let kinds = [
         Kind::General,
         Kind::NearParallel,
@@ -426,7 +419,7 @@ fn oracle(a0: Vec3, a1: Vec3, b0: Vec3, b1: Vec3) -> f64 {
 
 #[test]
 fn capsule_box_agrees_with_points_sampled_along_the_axis() {
-    let mut rng = Rng(0x5eed_0002);
+    let mut rng = Rng::new(0x5eed_0002);
     for i in 0..300 {
         let pose = Pose::from_parts(
             rng.vec(0.3),
@@ -474,7 +467,7 @@ fn capsule_box_agrees_with_points_sampled_along_the_axis() {
 
 #[test]
 fn closed_form_segment_box_distance_agrees_with_parry() {
-    let mut rng = Rng(0x5eed_0003);
+    let mut rng = Rng::new(0x5eed_0003);
     let mut apart = 0;
     for i in 0..3000 {
         let pose = Pose::from_parts(

@@ -20,14 +20,13 @@
 mod beams;
 mod ground_truth;
 mod people;
-mod rng;
 mod sensing;
 mod world;
 
 pub use crate::geometry::{Target, ray_capsule, ray_cuboid, ray_shape};
+pub use crate::rng::Rng;
 pub use ground_truth::{Contact, GroundTruth, ground_truth};
 pub use people::{Person, SLOW_STRETCH, Walk};
-pub use rng::Rng;
 pub use sensing::{SensorNoise, SensorSim, TOF_HALF_ANGLE, TOF_RING_RAYS};
 pub use world::{BoxId, ObjectId, Obstacle, PersonId, World};
 

@@ -8,9 +8,9 @@ use crate::sensors::{Readings, SensorKind, SensorSuite};
 use crate::spatial::Vec3;
 
 use super::beams::{Fan, cone, in_cone};
-use super::rng::Rng;
 use super::world::World;
 use crate::geometry::Target;
+use crate::rng::Rng;
 
 /// Half angle of a time-of-flight cone `[rad]` (12.5°, a 25° cone).
 pub const TOF_HALF_ANGLE: f64 = crate::sensors::TOF_CONE_HALF_ANGLE;

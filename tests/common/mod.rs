@@ -121,24 +121,20 @@ pub const BRANCHING: &str = r#"<?xml version="1.0"?>
 </robot>
 "#;
 
-/// A small deterministic generator (SplitMix64), so tests are seeded
-/// without extra dependencies.
-pub struct Rng(u64);
+/// Seeded draws for the tests, on the crate's generator
+/// ([`taskstack::rng::Rng`], SplitMix64).
+pub struct Rng(taskstack::rng::Rng);
 
 impl Rng {
     pub fn new(seed: u64) -> Self {
-        Rng(seed)
+        Rng(taskstack::rng::Rng::new(seed))
     }
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
     /// Uniform in `[lo, hi)`.
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        self.0.range(lo, hi)
     }
     pub fn vec3(&mut self, r: f64) -> Vec3 {
         Vec3::new(self.uniform(-r, r), self.uniform(-r, r), self.uniform(-r, r))
