@@ -9,8 +9,10 @@ pub mod kinematics;
 pub mod reference;
 pub mod rng;
 pub mod robots;
+#[cfg(feature = "sim")]
 pub mod scenarios;
 pub mod sensors;
+#[cfg(feature = "sim")]
 pub mod sim;
 pub mod spatial;
 pub mod stack;
