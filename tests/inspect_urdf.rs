@@ -1,13 +1,17 @@
-//! The `inspect_urdf` logic (library function) and the example binary.
+//! The `inspect_urdf` logic (library function), the example's command line
+//! and the example binary.
 
+#[path = "../examples/inspect_urdf/args.rs"]
+mod args;
 mod common;
 
 use std::path::PathBuf;
 use std::process::Command;
 
+use args::{InspectArgs, parse_q};
 use common::SKEWED;
 use taskstack::Error;
-use taskstack::kinematics::inspect::{InspectArgs, inspect, parse_q};
+use taskstack::kinematics::inspect::inspect;
 use taskstack::robots::yumi_ridgeback::URDF;
 
 fn args(a: &[&str]) -> Vec<String> {

@@ -12,7 +12,9 @@
 
 use std::process::ExitCode;
 
-use taskstack::kinematics::inspect::{InspectArgs, USAGE};
+mod args;
+
+use args::{InspectArgs, USAGE};
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
