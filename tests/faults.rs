@@ -13,7 +13,9 @@ use taskstack::robots::yumi_ridgeback::{
     self, Controller, ControllerParams, FOREARM_SAFETY, TOF_PERIOD, URDF, home_q, home_tool_poses_in_body,
     model as yumi_model, soft_limits,
 };
-use taskstack::scenarios::{Driver, PickPlaceOptions, PickPlaceScene, Side, campaign_noise, run_pick_place};
+use taskstack::scenarios::{
+    PickPlaceOptions, PickPlaceScene, Side, Simulation, campaign_noise, run_pick_place,
+};
 use taskstack::sensors::{Readings, SensorKind, SensorSuite};
 use taskstack::sim::{SensorNoise, World};
 use taskstack::spatial::{Mat3, Pose, Vec3};
@@ -40,14 +42,14 @@ fn looking_along(z: Vec3) -> Mat3 {
     Mat3::from_cols(x, z.cross(x), z)
 }
 
-/// A driver at the home pose in `world`, holding the arms (local tasks) and
+/// A simulation at the home pose in `world`, holding the arms (local tasks) and
 /// the base (base task) where they are, no noise.
-fn holding_driver(world: World) -> Driver {
+fn holding_simulation(world: World) -> Simulation {
     let model = yumi_model().unwrap();
     let q0 = home_q(&model, [0.0; 3]);
-    let mut d = Driver::new(params(), world, q0, SensorNoise::default(), false).unwrap();
+    let mut d = Simulation::new(params(), world, q0, SensorNoise::default(), false).unwrap();
     let (body_l, body_r) = home_tool_poses_in_body();
-    let base_from_body = d.controller.base_from_body();
+    let base_from_body = d.controller().base_from_body();
     d.local(Side::Left, base_from_body * body_l).unwrap();
     d.local(Side::Right, base_from_body * body_r).unwrap();
     d.base([0.0; 3]).unwrap();
@@ -57,8 +59,8 @@ fn holding_driver(world: World) -> Driver {
 /// The right forearm's sensor looking most nearly along −y (outward, away
 /// from the torso): its index in the suite, its beam, the beam's origin and
 /// direction in `{w}` at the home pose.
-fn right_forearm_sensor(d: &Driver) -> (usize, usize, Vec3, Vec3) {
-    let suite = d.controller.sensors();
+fn right_forearm_sensor(d: &Simulation) -> (usize, usize, Vec3, Vec3) {
+    let suite = d.controller().sensors();
     (1..=4)
         .map(|k| {
             let s = suite.sensor(&format!("f{k}_r")).unwrap();
@@ -85,11 +87,11 @@ fn right_forearm_sensor(d: &Driver) -> (usize, usize, Vec3, Vec3) {
 /// with single-ray beams they are all recognised as self hits). The fault
 /// tests count rows on top of these.
 fn empty_world_rows() -> usize {
-    let mut d = holding_driver(World::new());
+    let mut d = holding_simulation(World::new());
     d.step(0).unwrap();
-    d.controller
+    d.controller()
         .stack()
-        .get(d.controller.handles().proximity)
+        .get(d.controller().handles().proximity)
         .stats()
         .rows
 }
@@ -150,7 +152,7 @@ fn fault_invalid_readings_are_rejected_and_counted() {
     // The same faults injected into the simulated sensors of a running loop:
     // every cycle counts them, adds no row, and the loop goes on.
     let baseline = empty_world_rows();
-    let mut d = holding_driver(World::new());
+    let mut d = holding_simulation(World::new());
     for (b, v) in bad {
         d.sensing_mut().force_beam(b, Some(v)).unwrap();
     }
@@ -158,12 +160,16 @@ fn fault_invalid_readings_are_rejected_and_counted() {
     for _ in 0..cycles {
         d.step(0).unwrap();
     }
-    let stats = d.controller.stack().get(d.controller.handles().proximity).stats();
+    let stats = d
+        .controller()
+        .stack()
+        .get(d.controller().handles().proximity)
+        .stats();
     assert_eq!(stats.invalid, 5);
     assert_eq!(stats.rows, baseline, "{stats:?}");
-    assert_eq!(d.stats.invalid_readings, 5 * cycles);
-    assert_eq!(d.stats.nonfinite_commands, 0);
-    assert_eq!(d.stats.collision_cycles, 0);
+    assert_eq!(d.stats().invalid_readings, 5 * cycles);
+    assert_eq!(d.stats().nonfinite_commands, 0);
+    assert_eq!(d.stats().collision_cycles, 0);
 }
 
 /// A sensor that stops updating (`SensorSim::freeze`): its readings are
@@ -179,19 +185,19 @@ fn fault_invalid_readings_are_rejected_and_counted() {
 #[test]
 fn fault_frozen_sensor_keeps_its_held_reading() {
     let mut world = World::new();
-    let probe = holding_driver(World::new());
+    let probe = holding_simulation(World::new());
     let (sensor, beam, origin, dir) = right_forearm_sensor(&probe);
     drop(probe);
     let baseline = empty_world_rows();
     let near = world.add_object("near", box_ahead(origin, dir, 0.30));
-    let mut d = holding_driver(world);
-    let px = d.controller.handles().proximity;
+    let mut d = holding_simulation(world);
+    let px = d.controller().handles().proximity;
     d.step(0).unwrap();
     let seen = d.sensing_mut().readings().distances[beam];
     assert!((seen - 0.30).abs() < 0.02, "{seen}");
     d.sensing_mut().freeze(sensor, true).unwrap();
     // The object leaves; the frozen sensor still reads it.
-    d.world.set_object_present(near, false);
+    d.world_mut().set_object_present(near, false);
     // Once the other sensors have updated (one period), only the frozen
     // one still sees the object: one row on top of the empty world's.
     let mut rows_from_frozen = 0;
@@ -199,15 +205,15 @@ fn fault_frozen_sensor_keeps_its_held_reading() {
     let settle = (TOF_PERIOD / DT).ceil() as usize + 1;
     for k in 0..steps {
         d.step(0).unwrap();
-        let s = d.controller.stack().get(px).stats();
+        let s = d.controller().stack().get(px).stats();
         if k >= settle {
             assert_eq!(s.rows, baseline + 1, "cycle {k}: {s:?}");
             rows_from_frozen += 1;
         }
     }
     let r = d.sensing_mut().readings().clone();
-    let other = d.controller.sensors().sensor("f5_r").unwrap();
-    let other_beam = d.controller.sensors().sensors[other].beams.start;
+    let other = d.controller().sensors().sensor("f5_r").unwrap();
+    let other_beam = d.controller().sensors().sensors[other].beams.start;
     println!(
         "frozen: reading {:.4} m held, age {:.3} s (others {:.3} s); a row from it in {rows_from_frozen}/{steps} cycles",
         r.distances[beam], r.age[beam], r.age[other_beam]
@@ -221,18 +227,18 @@ fn fault_frozen_sensor_keeps_its_held_reading() {
         "the stale reading is used every cycle"
     );
     // It was reported stale, and the speed limits were slowed meanwhile.
-    assert!(d.stats.stale_cycles > 0, "no stale cycle reported");
-    let q = d.q.clone();
+    assert!(d.stats().stale_cycles > 0, "no stale cycle reported");
+    let q = d.q().to_vec();
     let mut readings = d.sensing_mut().readings().clone();
-    let report = d.controller.step(&q, &readings).unwrap();
+    let report = d.controller_mut().step(&q, &readings).unwrap();
     assert!(report.stale_sensors >= 1);
-    let limits = d.controller.model().joint_limits().to_vec();
-    let scale = d.controller.params().stale_speed_scale;
+    let limits = d.controller().model().joint_limits().to_vec();
+    let scale = d.controller().params().stale_speed_scale;
     for (j, v) in report.solution.qdot.iter().enumerate().take(14) {
         assert!(v.abs() <= scale * limits[j].velocity + 1e-6, "joint {j}: {v}");
     }
     readings.age.iter_mut().for_each(|a| *a = 0.0);
-    assert_eq!(d.controller.step(&q, &readings).unwrap().stale_sensors, 0);
+    assert_eq!(d.controller_mut().step(&q, &readings).unwrap().stale_sensors, 0);
 
     // Frozen on "nothing seen", the sensor is blind to an object that comes
     // inside its safety distance: no row.
@@ -244,16 +250,16 @@ fn fault_frozen_sensor_keeps_its_held_reading() {
     d.sensing_mut().freeze(sensor, true).unwrap();
     let origin = d
         .config()
-        .world_from(d.controller.sensors().beams[beam].frame)
+        .world_from(d.controller().sensors().beams[beam].frame)
         .unwrap()
-        .transform_point(d.controller.sensors().beams[beam].origin);
-    d.world
+        .transform_point(d.controller().sensors().beams[beam].origin);
+    d.world_mut()
         .set_object_pose(near, box_ahead(origin, dir, 0.10).frame_from_box);
-    d.world.set_object_present(near, true);
+    d.world_mut().set_object_present(near, true);
     let mut rows = 0;
     for _ in 0..steps {
         d.step(0).unwrap();
-        rows = rows.max(d.controller.stack().get(px).stats().rows);
+        rows = rows.max(d.controller().stack().get(px).stats().rows);
     }
     let r = d.sensing_mut().readings();
     println!(
@@ -388,17 +394,17 @@ fn fault_joint_outside_its_limits_returns_smoothly() {
 /// nothing freezes or fails.
 #[test]
 fn fault_start_inside_safety_distance_moves_away() {
-    let probe = holding_driver(World::new());
+    let probe = holding_simulation(World::new());
     let (_, beam, origin, dir) = right_forearm_sensor(&probe);
     drop(probe);
     let mut world = World::new();
     world.add_box("close", box_ahead(origin, dir, 0.05));
-    let mut d = holding_driver(world);
-    let px = d.controller.handles().proximity;
-    let gain = d.controller.params().proximity_gain;
+    let mut d = holding_simulation(world);
+    let px = d.controller().handles().proximity;
+    let gain = d.controller().params().proximity_gain;
     d.step(0).unwrap();
     let first = d.sensing_mut().readings().distances[beam];
-    let s = d.controller.stack().get(px).stats();
+    let s = d.controller().stack().get(px).stats();
     let bound = -gain * s.min_margin;
     println!(
         "start: reading {first:.4} m, margin {:.4} m, bound {bound:.4} m/s",
@@ -413,16 +419,16 @@ fn fault_start_inside_safety_distance_moves_away() {
         d.step(0).unwrap();
         last = d.sensing_mut().readings().distances[beam];
     }
-    let (min_truth, collisions) = (d.stats.min_obstacle_distance, d.stats.collision_cycles);
+    let (min_truth, collisions) = (d.stats().min_obstacle_distance, d.stats().collision_cycles);
     println!(
         "after 3 s: reading {last:.4} m (safety distance {FOREARM_SAFETY}), ground-truth clearance at least {min_truth:.4} m, failed cycles {}",
-        d.stats.failed_cycles
+        d.stats().failed_cycles
     );
     assert!(last.is_finite() && last > first + 0.05, "{last}");
     assert!(last >= FOREARM_SAFETY - 0.02, "{last}");
     assert_eq!(collisions, 0);
-    assert_eq!(d.stats.nonfinite_commands, 0);
-    assert_eq!(d.stats.failed_cycles, 0);
+    assert_eq!(d.stats().nonfinite_commands, 0);
+    assert_eq!(d.stats().failed_cycles, 0);
 }
 
 // ---------------------------------------------------------------------------

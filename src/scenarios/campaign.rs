@@ -48,8 +48,8 @@ use crate::error::{Error, Result};
 use crate::robots::yumi_ridgeback::{CHASSIS_BOX, ControllerParams, home_q, home_tool_poses_in_body};
 use crate::sim::{Person, Rng, SensorNoise, Walk, World};
 
-use super::driver::{Driver, Side};
 use super::pick_place::{Encounter, PHASES, PickPlaceOptions, PickPlaceScene, run_pick_place};
+use super::simulation::{Side, Simulation};
 
 /// How a campaign is run.
 #[derive(Clone, Debug)]
@@ -604,8 +604,8 @@ pub fn sweep_trial(target: SweepTarget, speed: f64, tracking: bool) -> Result<Sw
     let model = crate::robots::yumi_ridgeback::model()?;
     let q0 = home_q(&model, [0.0; 3]);
     let r = Person::DEFAULT_RADIUS;
-    let mut d = Driver::new(params, World::new(), q0, SensorNoise::default(), false)?;
-    let forearm = d.controller.frames().links_r[4];
+    let mut d = Simulation::new(params, World::new(), q0, SensorNoise::default(), false)?;
+    let forearm = d.controller().frames().links_r[4];
     let fp = d.config().world_from(forearm)?.translation;
     let (from, dir, through) = match target {
         SweepTarget::BaseFront => (
@@ -624,10 +624,10 @@ pub fn sweep_trial(target: SweepTarget, speed: f64, tracking: bool) -> Result<Sw
         vec![from, [from[0] + length * dir[0], from[1] + length * dir[1]]],
         vec![speed],
     )?;
-    let id = d.world.add_person("walker", Person::new(walk));
-    d.world.person_mut(id).start();
+    let id = d.world_mut().add_person("walker", Person::new(walk));
+    d.world_mut().person_mut(id).start();
     let (body_l, body_r) = home_tool_poses_in_body();
-    let base_from_body = d.controller.base_from_body();
+    let base_from_body = d.controller().base_from_body();
     d.local(Side::Left, base_from_body * body_l)?;
     d.local(Side::Right, base_from_body * body_r)?;
     d.base([0.0; 3])?;
@@ -635,14 +635,14 @@ pub fn sweep_trial(target: SweepTarget, speed: f64, tracking: bool) -> Result<Sw
     let mut contact_time = None;
     let mut contact_body = None;
     let mut displacement: f64 = 0.0;
-    while d.t < end {
+    while d.time() < end {
         d.step(0)?;
         let b = d.base_pose();
         displacement = displacement.max(b[0].hypot(b[1]));
-        if d.stats.person_collision_cycles > 0 {
-            contact_time = Some(d.t);
-            let truth = crate::sim::ground_truth(d.config(), d.controller.shapes(), &d.world, &[]);
-            contact_body = truth.people[id.0].map(|c| d.controller.shapes().body(c.body).name.clone());
+        if d.stats().person_collision_cycles > 0 {
+            contact_time = Some(d.time());
+            let truth = crate::sim::ground_truth(d.config(), d.controller().shapes(), d.world(), &[]);
+            contact_body = truth.people[id.0].map(|c| d.controller().shapes().body(c.body).name.clone());
             break;
         }
     }
@@ -651,10 +651,10 @@ pub fn sweep_trial(target: SweepTarget, speed: f64, tracking: bool) -> Result<Sw
         contact: contact_time.is_some(),
         contact_time_s: contact_time,
         contact_body,
-        min_clearance_m: d.stats.min_person_distance,
-        deepest_incursion_m: d.stats.max_safety_violation,
+        min_clearance_m: d.stats().min_person_distance,
+        deepest_incursion_m: d.stats().max_safety_violation,
         base_displacement_m: displacement,
-        sim_time_s: d.t,
+        sim_time_s: d.time(),
     })
 }
 

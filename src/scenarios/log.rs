@@ -8,9 +8,19 @@ use serde::Serialize;
 use crate::robots::yumi_ridgeback::CycleReport;
 use crate::sensors::{Readings, SensorKind, SensorSuite};
 use crate::sim::GroundTruth;
+use crate::spatial::{Pose, Vec3};
 use crate::stack::LevelStatus;
 
-use super::driver::{Driver, Side};
+/// The tool poses a [`CycleRecord`] logs, as the simulation hands them
+/// over after a cycle.
+pub(crate) struct ToolPoses {
+    /// The right tool's pose in `{w}`.
+    pub right_tool: Pose,
+    /// The right tool's target position in `{w}`, if a task holds it.
+    pub right_target: Option<Vec3>,
+    /// The left tool in the right tool's frame.
+    pub relative: Pose,
+}
 
 /// One control cycle, as logged.
 #[derive(Clone, Debug, PartialEq)]
@@ -52,7 +62,7 @@ pub struct CycleRecord {
     pub max_approach: f64,
 }
 
-fn pose7(p: crate::spatial::Pose) -> [f64; 7] {
+fn pose7(p: Pose) -> [f64; 7] {
     let q = p.quat();
     let t = p.translation;
     [t.x, t.y, t.z, q.w, q.x, q.y, q.z]
@@ -66,9 +76,9 @@ impl CycleRecord {
         readings: &Readings,
         report: &CycleReport,
         truth: &GroundTruth,
-        driver: &Driver,
+        suite: &SensorSuite,
+        tools: &ToolPoses,
     ) -> Self {
-        let suite = driver.controller.sensors();
         let tof = suite
             .sensors
             .iter()
@@ -85,9 +95,9 @@ impl CycleRecord {
             t,
             phase,
             q: q.to_vec(),
-            right_tool: pose7(driver.tool_world(Side::Right)),
-            right_target: driver.right_target().map_or([f64::NAN; 3], |p| p.to_array()),
-            relative: pose7(driver.relative_pose()),
+            right_tool: pose7(tools.right_tool),
+            right_target: tools.right_target.map_or([f64::NAN; 3], |p| p.to_array()),
+            relative: pose7(tools.relative),
             tof,
             lidar_min,
             rows: report.solution.levels.iter().map(|l| l.rows).collect(),

@@ -39,8 +39,8 @@ use crate::sensors::SensorKind;
 use crate::sim::{ObjectId, Person, PersonId, SensorNoise, Walk, World};
 use crate::spatial::{Mat3, Pose, Vec3};
 
-use super::driver::{Driver, Side};
 use super::log::{Clearance, CycleRecord, RunStats, SolverSummary};
+use super::simulation::{Side, Simulation};
 
 /// The pick-and-place scene's numbers `[m]`.
 #[derive(Clone, Debug, PartialEq)]
@@ -191,8 +191,8 @@ impl Encounter {
 
 /// The robot's outline seen from above, as discs whose convex hull it is:
 /// each active body's capsule end discs and box corners.
-fn robot_outline(d: &Driver) -> Vec<([f64; 2], f64)> {
-    let shapes = d.controller.shapes();
+fn robot_outline(d: &Simulation) -> Vec<([f64; 2], f64)> {
+    let shapes = d.controller().shapes();
     let mut placed = Vec::new();
     if shapes.in_world(d.config(), &mut placed).is_err() {
         return Vec::new();
@@ -397,7 +397,7 @@ fn grasp_poses(object: &Cuboid, offset: f64) -> (Pose, Pose) {
 
 struct Run<'a> {
     scene: &'a PickPlaceScene,
-    d: Driver,
+    d: Simulation,
     object: ObjectId,
     phases: Vec<PhaseResult>,
     disturbances: Vec<f64>,
@@ -412,7 +412,7 @@ struct Run<'a> {
 impl Run<'_> {
     /// Starts the encounters that are due, each past the robot as it is now.
     fn start_encounters(&mut self) -> Result<()> {
-        let t = self.d.t;
+        let t = self.d.time();
         if self.pending.iter().all(|(e, _)| e.at_s > t) {
             return Ok(());
         }
@@ -430,8 +430,8 @@ impl Run<'_> {
             let path = e.waypoints(yaw, &outline, &boxes);
             if let Some(points) = &path {
                 let walk = Walk::new(points.clone(), vec![e.speed_m_s; points.len() - 1])?;
-                *self.d.world.person_mut(id) = Person::new(walk);
-                self.d.world.person_mut(id).start();
+                *self.d.world_mut().person_mut(id) = Person::new(walk);
+                self.d.world_mut().person_mut(id).start();
                 self.disturbances.push(t);
             }
             self.encounter_paths.push(path);
@@ -442,7 +442,7 @@ impl Run<'_> {
     fn known(&mut self, names: &[&str], object: bool) {
         let tof: Vec<usize> = self
             .d
-            .controller
+            .controller()
             .sensors()
             .sensors
             .iter()
@@ -471,18 +471,20 @@ impl Run<'_> {
         }
         if object {
             known.push(KnownObject {
-                shape: Shape::Cuboid(*self.d.world.object(self.object)),
+                shape: Shape::Cuboid(*self.d.world().object(self.object)),
                 margin: 0.01,
                 sensors: tof,
                 whole_cone: true,
             });
         }
-        self.d.controller.set_known_objects(known);
-        self.d.excluded = names
-            .iter()
-            .map(|s| s.to_string())
-            .chain([OBJECT.to_string()])
-            .collect();
+        self.d.controller_mut().set_known_objects(known);
+        self.d.set_excluded(
+            names
+                .iter()
+                .map(|s| s.to_string())
+                .chain([OBJECT.to_string()])
+                .collect(),
+        );
     }
 
     /// Runs cycles until the phase's targets are reached (errors below
@@ -492,14 +494,14 @@ impl Run<'_> {
         index: usize,
         tol: (f64, f64),
         timeout: f64,
-        mut during: impl FnMut(&mut Driver) -> Result<()>,
+        mut during: impl FnMut(&mut Simulation) -> Result<()>,
     ) -> Result<bool> {
-        let start = self.d.t;
+        let start = self.d.time();
         let mut reached = false;
         let mut held_off = false;
         let base_phase = tol == BASE_TOL;
         let (mut best, mut improved_at) = (f64::INFINITY, start);
-        while self.d.t - start < timeout {
+        while self.d.time() - start < timeout {
             self.start_encounters()?;
             during(&mut self.d)?;
             self.d.step(index)?;
@@ -519,9 +521,13 @@ impl Run<'_> {
                 break;
             }
             if p < best - 1e-3 {
-                (best, improved_at) = (p, self.d.t);
+                (best, improved_at) = (p, self.d.time());
             }
-            if base_phase && p < HELD_OFF_TOL && a < HELD_OFF_TOL && self.d.t - improved_at > HELD_OFF_TIME {
+            if base_phase
+                && p < HELD_OFF_TOL
+                && a < HELD_OFF_TOL
+                && self.d.time() - improved_at > HELD_OFF_TIME
+            {
                 (reached, held_off) = (true, true);
                 break;
             }
@@ -529,7 +535,7 @@ impl Run<'_> {
         self.phases.push(PhaseResult {
             name: PHASES[index].into(),
             start_s: start,
-            end_s: self.d.t,
+            end_s: self.d.time(),
             reached,
             held_off,
         });
@@ -568,7 +574,7 @@ pub fn run_pick_place(scene: &PickPlaceScene, options: &PickPlaceOptions) -> Res
     }
     let model = crate::robots::yumi_ridgeback::model()?;
     let q0 = home_q(&model, [0.0; 3]);
-    let d = Driver::new(options.params.clone(), world, q0, options.noise, options.log)?;
+    let d = Simulation::new(options.params.clone(), world, q0, options.noise, options.log)?;
     let mut run = Run {
         scene,
         d,
@@ -583,15 +589,16 @@ pub fn run_pick_place(scene: &PickPlaceScene, options: &PickPlaceOptions) -> Res
     let ok = sequence(&mut run, scripted, &people)?;
     let place_error = match run.phases.iter().any(|p| p.name == "open" && p.reached) {
         true => {
-            let o = run.d.world.object(object).frame_from_box.translation;
+            let o = run.d.world().object(object).frame_from_box.translation;
             let c = (Vec3::from_array(scene.container.0) + Vec3::from_array(scene.container.1)) * 0.5;
             (o.x - c.x).hypot(o.y - c.y)
         }
         false => f64::NAN,
     };
-    let contact = run.d.stats.collision_cycles > 0;
+    let contact = run.d.stats().collision_cycles > 0;
     let success = ok && !contact && place_error <= 0.01;
-    let c = &run.d.controller;
+    let log = run.d.take_log();
+    let c = run.d.controller();
     let names = (
         c.model().joint_names().to_vec(),
         c.sensors()
@@ -604,12 +611,12 @@ pub fn run_pick_place(scene: &PickPlaceScene, options: &PickPlaceOptions) -> Res
     );
     Ok(PickPlaceResult {
         success,
-        sim_time_s: run.d.t,
+        sim_time_s: run.d.time(),
         phases: run.phases,
         object_place_error_m: place_error,
         relative_error_while_held: run.relative_held,
-        stats: run.d.stats.clone(),
-        log: run.d.log.take(),
+        stats: run.d.stats().clone(),
+        log,
         disturbances: run.disturbances,
         encounter_paths: run.encounter_paths,
         body_names: c.shapes().bodies().iter().map(|b| b.name.clone()).collect(),
@@ -621,7 +628,7 @@ pub fn run_pick_place(scene: &PickPlaceScene, options: &PickPlaceOptions) -> Res
 fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bool> {
     let scene = run.scene.clone();
     let (body_l, body_r) = home_tool_poses_in_body();
-    let base_from_body = run.d.controller.base_from_body();
+    let base_from_body = run.d.controller().base_from_body();
     let (home_l, home_r) = (base_from_body * body_l, base_from_body * body_r);
 
     // 1. Approach: base to the table; arms held in the base frame.
@@ -642,9 +649,9 @@ fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bo
             let b = d.predict_base(lead)?;
             let front = [b[0] + 0.48 * b[2].cos(), b[1] + 0.48 * b[2].sin()];
             let walk = Walk::passing(front, [0.0, -1.0], 0.15 + Person::DEFAULT_RADIUS, 1.0, lead)?;
-            *d.world.person_mut(people[0]) = Person::new(walk);
-            d.world.person_mut(people[0]).start();
-            starts.push(d.t);
+            *d.world_mut().person_mut(people[0]) = Person::new(walk);
+            d.world_mut().person_mut(people[0]).start();
+            starts.push(d.time());
         }
         Ok(())
     })?;
@@ -655,7 +662,7 @@ fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bo
 
     // 2. Pre-grasp: both tools 0.08 m outside the faces (global tasks).
     run.known(&[TABLE], true);
-    let object = *run.d.world.object(run.object);
+    let object = *run.d.world().object(run.object);
     let (pre_l, pre_r) = grasp_poses(&object, scene.pregrasp_offset);
     run.d.all_off();
     run.d.base(scene.pick_base)?;
@@ -694,7 +701,7 @@ fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bo
     let total = (scene.place_base[0] - start[0]).hypot(scene.place_base[1] - start[1]);
     let mut triggered = !scripted;
     let mut starts = Vec::new();
-    let forearm = run.d.controller.frames().links_r[4];
+    let forearm = run.d.controller().frames().links_r[4];
     let ok = run.run_phase(4, BASE_TOL, TIMEOUT, |d| {
         let b = d.base_pose();
         let covered = (b[0] - start[0]).hypot(b[1] - start[1]);
@@ -706,9 +713,9 @@ fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bo
             let from = [p.x + 2.5 * right[0], p.y + 2.5 * right[1]];
             let stop = Person::DEFAULT_RADIUS + 0.053 + 0.10;
             let walk = Walk::approach(from, [p.x, p.y], stop, 1.0, 0.3, 1.0)?;
-            *d.world.person_mut(people[1]) = Person::new(walk);
-            d.world.person_mut(people[1]).start();
-            starts.push(d.t);
+            *d.world_mut().person_mut(people[1]) = Person::new(walk);
+            d.world_mut().person_mut(people[1]).start();
+            starts.push(d.time());
         }
         Ok(())
     })?;
@@ -748,7 +755,7 @@ fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bo
     run.d.release();
     run.grasp_relative = None;
     run.known(&[CONTAINER], true);
-    let placed = *run.d.world.object(run.object);
+    let placed = *run.d.world().object(run.object);
     let (open_l, open_r) = grasp_poses(&placed, scene.pregrasp_offset);
     // The arms are at the edge of their reach over the container: opening
     // sideways alone runs into the wrist limits, so the tools also draw

@@ -11,7 +11,7 @@
 //!    axes horizontal, facing each other). Once the relative pose is within
 //!    0.1 mm and the right tool within 0.1 mm of their targets, the object
 //!    — a 0.20 (x) × 0.30 (y) × 0.20 m box — is placed between the tool points
-//!    (its ±y faces on them) and attached with [`Driver::grasp`], as in the
+//!    (its ±y faces on them) and attached with [`Simulation::grasp`], as in the
 //!    pick-and-place.
 //! 2. **Hold**: the targets stay the initial right tool pose (global task,
 //!    level 4) and the grasp's relative pose (relative task, level 3); the
@@ -58,9 +58,9 @@ use crate::robots::yumi_ridgeback::{CHASSIS_BOX, ControllerParams, home_q};
 use crate::sim::{Person, PersonId, SLOW_STRETCH, SensorNoise, Walk, World};
 use crate::spatial::{Mat3, Pose, Vec3};
 
-use super::driver::{Driver, Side};
 use super::log::{Clearance, CycleRecord, RunStats, SolverSummary};
 use super::pick_place::PoseError;
+use super::simulation::{Side, Simulation};
 
 /// Times at which the person comes close to the base `[s]` (those of the
 /// paper's section IV.C).
@@ -386,7 +386,7 @@ pub fn run_pose_maintenance(options: &PoseMaintenanceOptions) -> Result<PoseMain
     let model = crate::robots::yumi_ridgeback::model()?;
     let start = [0.0; 3];
     let q0 = home_q(&model, start);
-    let mut d = Driver::new(options.params.clone(), world, q0, options.noise, options.log)?;
+    let mut d = Simulation::new(options.params.clone(), world, q0, options.noise, options.log)?;
 
     // Targets: the initial right tool pose and the home relative
     // orientation at the object's width.
@@ -405,7 +405,7 @@ pub fn run_pose_maintenance(options: &PoseMaintenanceOptions) -> Result<PoseMain
         if rp.max(tp) < GRASP_TOL && ra.max(ta) < 10.0 * GRASP_TOL {
             break;
         }
-        if d.t > GRASP_TIMEOUT {
+        if d.time() > GRASP_TIMEOUT {
             return Err(Error::InvalidParameter {
                 name: "grasp".into(),
                 reason: format!(
@@ -424,15 +424,15 @@ pub fn run_pose_maintenance(options: &PoseMaintenanceOptions) -> Result<PoseMain
         tool.translation + y * (0.5 * OBJECT_SIZE[1]),
     );
     let object = d
-        .world
+        .world_mut()
         .add_object("object", Cuboid::new(frame, Vec3::from_array(OBJECT_SIZE) * 0.5)?);
     d.grasp(object);
-    d.excluded = vec!["object".into()];
-    let grasp_s = d.t;
+    d.set_excluded(vec!["object".into()]);
+    let grasp_s = d.time();
     // The experiment's clock starts here: the person sets off, and the
     // statistics cover the hold alone.
-    d.world.person_mut(person).start();
-    d.stats = RunStats::default();
+    d.world_mut().person_mut(person).start();
+    d.reset_stats();
     let end = grasp_s + options.duration;
 
     // 2. Hold while the person walks.
@@ -441,20 +441,20 @@ pub fn run_pose_maintenance(options: &PoseMaintenanceOptions) -> Result<PoseMain
     let mut tool_max = PoseError::default();
     let mut base_max: f64 = 0.0;
     let mut yaw_max: f64 = 0.0;
-    while d.t < end - 0.5 * d.dt {
+    while d.time() < end - 0.5 * d.dt() {
         d.step(1)?;
         let (rp, ra) = pose_error(d.relative_pose(), relative_target);
         let (tp, ta) = pose_error(d.tool_world(Side::Right), right_target);
         let b = d.base_pose();
         let disp = (b[0] - start[0]).hypot(b[1] - start[1]);
-        let gap = outline_gap(b, d.world.person(person));
+        let gap = outline_gap(b, d.world().person(person));
         rel_max.position_m = rel_max.position_m.max(rp);
         rel_max.orientation_rad = rel_max.orientation_rad.max(ra);
         tool_max.position_m = tool_max.position_m.max(tp);
         tool_max.orientation_rad = tool_max.orientation_rad.max(ta);
         base_max = base_max.max(disp);
         yaw_max = yaw_max.max(crate::reference::wrap_angle(b[2] - start[2]).abs());
-        series.t.push(d.t - grasp_s);
+        series.t.push(d.time() - grasp_s);
         series.right_position_m.push(tp);
         series.right_orientation_rad.push(ta);
         series.relative_position_m.push(rp);
@@ -492,10 +492,10 @@ pub fn run_pose_maintenance(options: &PoseMaintenanceOptions) -> Result<PoseMain
         base_max_displacement_m: base_max,
         base_max_yaw_rad: yaw_max,
         grasp_s,
-        sim_time_s: d.t - grasp_s,
+        sim_time_s: d.time() - grasp_s,
         approaches,
         series,
-        stats: d.stats.clone(),
-        log: d.log.take(),
+        stats: d.stats().clone(),
+        log: d.take_log(),
     })
 }

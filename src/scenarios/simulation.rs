@@ -1,6 +1,6 @@
-//! The closed loop shared by the scenarios: the controller, the simulated
-//! world and sensors, a reference generator (eq. (11)) per task, and the
-//! per-cycle log and statistics.
+//! The simulation loop shared by the scenarios: the controller, the
+//! simulated world and sensors, a reference generator (eq. (11)) per task,
+//! and the per-cycle log and statistics.
 
 use crate::error::{Error, Result};
 use crate::geometry::{Cuboid, Shape};
@@ -11,7 +11,7 @@ use crate::sensors::SensorKind;
 use crate::sim::{ObjectId, SensorNoise, SensorSim, World, ground_truth};
 use crate::spatial::Pose;
 
-use super::log::{CycleRecord, RunStats};
+use super::log::{CycleRecord, RunStats, ToolPoses};
 
 /// Which arm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -28,19 +28,15 @@ struct ArmTask {
     generator: ReferenceGenerator,
 }
 
-/// The running closed loop.
-pub struct Driver {
-    /// The controller.
-    pub controller: Controller,
-    /// The simulated world.
-    pub world: World,
+/// A running simulation: the controller in closed loop with a simulated
+/// world and its sensors (not a hardware driver).
+pub struct Simulation {
+    controller: Controller,
+    world: World,
     sensing: SensorSim,
-    /// Joint positions.
-    pub q: Vec<f64>,
-    /// Simulated time `[s]`.
-    pub t: f64,
-    /// Control period `[s]`.
-    pub dt: f64,
+    q: Vec<f64>,
+    t: f64,
+    dt: f64,
     global: [ArmTask; 2],
     local: [ArmTask; 2],
     relative: ArmTask,
@@ -48,11 +44,9 @@ pub struct Driver {
     held: Option<(ObjectId, Pose)>,
     /// Obstacles ground truth leaves out (the object being grasped or held,
     /// its support while grasping or placing).
-    pub excluded: Vec<String>,
-    /// Statistics over the run.
-    pub stats: RunStats,
-    /// One record per cycle, if logging is on.
-    pub log: Option<Vec<CycleRecord>>,
+    excluded: Vec<String>,
+    stats: RunStats,
+    log: Option<Vec<CycleRecord>>,
 }
 
 fn idx(side: Side) -> usize {
@@ -62,7 +56,7 @@ fn idx(side: Side) -> usize {
     }
 }
 
-impl Driver {
+impl Simulation {
     /// A loop over `world` with the robot at `q0`, control period `dt`.
     ///
     /// # Errors
@@ -95,7 +89,7 @@ impl Driver {
         let relative = arm(config.base_from(f.tcp_r)?.inverse() * config.base_from(f.tcp_l)?)?;
         let bq = &q0[BASE];
         let base = (false, PlanarReferenceGenerator::new([bq[0], bq[1], bq[2]], rp)?);
-        Ok(Driver {
+        Ok(Simulation {
             controller,
             world,
             sensing,
@@ -111,6 +105,63 @@ impl Driver {
             stats: RunStats::default(),
             log: log.then(Vec::new),
         })
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+
+    /// The controller, to change its parameters or step it by hand.
+    pub fn controller_mut(&mut self) -> &mut Controller {
+        &mut self.controller
+    }
+
+    /// The simulated world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The simulated world, to move or add obstacles and people.
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// Joint positions.
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Simulated time `[s]`.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Control period `[s]`.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Statistics over the run (since the last [`Simulation::reset_stats`]).
+    pub fn stats(&self) -> &RunStats {
+        &self.stats
+    }
+
+    /// Starts the statistics afresh.
+    pub fn reset_stats(&mut self) {
+        self.stats = RunStats::default();
+    }
+
+    /// Sets the obstacles ground truth leaves out (by name: the object being
+    /// grasped or held, its support while grasping or placing).
+    pub fn set_excluded(&mut self, names: Vec<String>) {
+        self.excluded = names;
+    }
+
+    /// The per-cycle records so far, if logging is on (the log is then
+    /// empty).
+    pub fn take_log(&mut self) -> Option<Vec<CycleRecord>> {
+        self.log.take()
     }
 
     /// The configuration at the current `q`.
@@ -349,7 +400,21 @@ impl Driver {
             self.dt,
         );
         if self.log.is_some() {
-            let record = CycleRecord::new(self.t, phase, &self.q, &readings, &report, &truth, self);
+            let tools = ToolPoses {
+                right_tool: self.tool_world(Side::Right),
+                right_target: self.right_target(),
+                relative: self.relative_pose(),
+            };
+            let record = CycleRecord::new(
+                self.t,
+                phase,
+                &self.q,
+                &readings,
+                &report,
+                &truth,
+                self.controller.sensors(),
+                &tools,
+            );
             if let Some(log) = self.log.as_mut() {
                 log.push(record);
             }
