@@ -31,20 +31,14 @@
 use std::ops::Range;
 use std::time::Instant;
 
-use super::cascade::LevelInput;
 use super::dense::{LsScratch, Qr, dot, householder, min_norm_least_squares, norm, qr_in_place};
+use super::levels::{LevelFlow, LevelInput, PINNED_TOL, SATISFIED_TOL, out_of_time, solve_in_order};
 use super::rows::{Rows, violation};
 use super::solution::{LevelReport, LevelStatus, Method, Solution, SolveOptions};
 
 /// Largest `n` handled by the dense active-set solver; larger stacks go to
 /// the Clarabel cascade.
 pub(crate) const MAX_DENSE_N: usize = 128;
-/// As in the cascade: a violation below this (relative to the bound) counts
-/// as satisfied when deciding whether a level needs a solve.
-const SATISFIED_TOL: f64 = 1e-10;
-/// As in the cascade: an inequality row whose optimal violation exceeds this
-/// (relative) is pinned at its optimal value.
-const PINNED_TOL: f64 = 1e-9;
 /// A pinned row adds a direction when the part of its unit vector outside
 /// the directions already pinned is longer than this (the cascade's rank
 /// tracker uses the same threshold).
@@ -1039,56 +1033,48 @@ pub(crate) fn solve_levels(
 ) -> Option<Solution> {
     let start = Instant::now();
     ws.reset(n, weights);
-    let mut reports: Vec<LevelReport> = Vec::with_capacity(levels.len());
-    let mut stopped = false;
     let mut any_solve = false;
-    for (index, level) in levels.iter().enumerate() {
-        let t0 = Instant::now();
-        let mut report = LevelReport::not_reached(level.name, level.rows.len(), Method::ActiveSet);
-        let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
-        if stopped || out_of_time {
-            stopped = true;
-            reports.push(report);
-            continue;
-        }
-        ws.x_saved.clone_from(&ws.x);
-        let earlier = &levels[..index];
-        let mut end = ws.solve_level(level.rows, earlier, false, opts.deadline);
-        let mut with_redundant = false;
-        let mut before = 0;
-        if let LevelEnd::Solved { iterations } = end
-            && level.rows.redundant_count() > 0
-            && !ws.held_at_start
-            && ws.unmet(level.rows, iterations == 0)
-        {
-            // The level cannot be met: its redundant rows count too. The
-            // solve goes on from where it stopped.
-            with_redundant = true;
-            before = iterations;
-            end = ws.solve_level(level.rows, earlier, true, opts.deadline);
-        }
-        match end {
-            LevelEnd::Solved { iterations } => {
-                report.status = LevelStatus::Solved;
-                report.iterations = before + iterations;
-                any_solve |= before + iterations > 0;
-                if ws.p > 0 {
-                    ws.fix_level(levels, index, before + iterations == 0, with_redundant);
+    let (mut reports, mut complete) = solve_in_order(
+        levels,
+        Method::ActiveSet,
+        opts.deadline,
+        |index, level, report| {
+            ws.x_saved.clone_from(&ws.x);
+            let earlier = &levels[..index];
+            let mut end = ws.solve_level(level.rows, earlier, false, opts.deadline);
+            let mut with_redundant = false;
+            let mut before = 0;
+            if let LevelEnd::Solved { iterations } = end
+                && level.rows.redundant_count() > 0
+                && !ws.held_at_start
+                && ws.unmet(level.rows, iterations == 0)
+            {
+                // The level cannot be met: its redundant rows count too. The
+                // solve goes on from where it stopped.
+                with_redundant = true;
+                before = iterations;
+                end = ws.solve_level(level.rows, earlier, true, opts.deadline);
+            }
+            match end {
+                LevelEnd::Solved { iterations } => {
+                    report.status = LevelStatus::Solved;
+                    report.iterations = before + iterations;
+                    any_solve |= before + iterations > 0;
+                    if ws.p > 0 {
+                        ws.fix_level(levels, index, before + iterations == 0, with_redundant);
+                    }
+                    LevelFlow::Continue
                 }
+                LevelEnd::Deadline => {
+                    ws.restore();
+                    LevelFlow::Stop
+                }
+                LevelEnd::NotConverged => LevelFlow::Abort,
             }
-            LevelEnd::Deadline => {
-                ws.restore();
-                stopped = true;
-            }
-            LevelEnd::NotConverged => return None,
-        }
-        report.time_us = t0.elapsed().as_secs_f64() * 1e6;
-        reports.push(report);
-    }
-    let mut complete = !stopped;
+        },
+    )?;
     if any_solve && ws.p > 0 {
-        let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
-        if out_of_time {
+        if out_of_time(opts.deadline) {
             complete = false;
         } else {
             ws.x_saved.clone_from(&ws.x);
@@ -1291,7 +1277,7 @@ mod tests {
         let inputs: Vec<_> = names
             .iter()
             .zip(&rows)
-            .map(|(name, rows)| super::LevelInput { name, rows })
+            .map(|(name, rows)| super::super::levels::LevelInput { name, rows })
             .collect();
         let mut ws = super::Workspace::new();
         let opts = SolveOptions::default();

@@ -27,26 +27,15 @@
 
 use std::time::Instant;
 
-use std::sync::Arc;
-
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT, SupportedConeT::*,
 };
 
+use super::levels::{LevelFlow, LevelInput, PINNED_TOL, SATISFIED_TOL, out_of_time, solve_in_order};
 use super::rows::{RowRef, Rows, violation};
-use super::solution::{LevelReport, LevelStatus, Method, Solution, SolveOptions};
+use super::solution::{LevelStatus, Method, Solution, SolveOptions};
 
-/// One level handed to the solver: a name for the report and its rows.
-pub(crate) struct LevelInput<'a> {
-    /// Shared with the report, so that naming a level allocates nothing.
-    pub name: &'a Arc<str>,
-    pub rows: &'a Rows,
-}
-
-/// A violation below this (relative to the bound) counts as satisfied when
-/// deciding whether a level needs a QP.
-const SATISFIED_TOL: f64 = 1e-10;
 /// Clarabel's tolerances (duality gap, feasibility), tried in turn until one
 /// solves: the tight first tier gives residuals and q̇ to about the widening
 /// δ; the looser ones rescue the rare QP that the first cannot finish, and
@@ -58,8 +47,6 @@ const TOLERANCE_TIERS: [(f64, f64); 3] = [(GAP_TOL, FEAS_TOL), (1e-10, 1e-9), (1
 const GAP_TOL: f64 = 1e-14;
 /// Clarabel's feasibility tolerance, well below the widening δ.
 const FEAS_TOL: f64 = 1e-10;
-/// A violation above this (relative) marks an inequality row as pinned.
-const PINNED_TOL: f64 = 1e-9;
 
 /// Solves the stack `levels` over `n` variables. Rows must have been
 /// validated; the answer is always finite.
@@ -76,50 +63,38 @@ pub(crate) fn solve_levels(
         bands: Rows::new(n),
     };
     let mut pinned = RankTracker::new(n);
-    let mut reports: Vec<LevelReport> = Vec::with_capacity(levels.len());
-    let mut stopped = false;
     let mut any_qp = false;
-
-    for level in levels {
-        let t0 = Instant::now();
-        let mut report = LevelReport::not_reached(level.name, level.rows.len(), Method::Clarabel);
-        let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
-        if stopped || out_of_time {
-            stopped = true;
-            reports.push(report);
-            continue;
-        }
-        // Rows without effect (all-zero, or open on both sides) have a
-        // constant violation: no QP can change it.
-        let satisfied = level.rows.iter().filter(has_effect).all(|r| {
-            let v = r.violation(&qdot);
-            v <= SATISFIED_TOL * (1.0 + r.lo.abs().min(r.hi.abs()))
-        });
-        if pinned.is_full() || satisfied {
-            report.status = LevelStatus::Solved;
-        } else {
-            let outcome = solve_level_qp(n, level.rows, &fixed, opts);
-            report.iterations = outcome.iterations;
-            report.status = outcome.status;
-            match outcome.qdot {
-                Some(x) if outcome.status.is_solved() => {
-                    qdot = x;
-                    any_qp = true;
+    let (mut reports, mut complete) =
+        solve_in_order(levels, Method::Clarabel, opts.deadline, |_, level, report| {
+            let mut flow = LevelFlow::Continue;
+            // Rows without effect (all-zero, or open on both sides) have a
+            // constant violation: no QP can change it.
+            let satisfied = level.rows.iter().filter(has_effect).all(|r| {
+                let v = r.violation(&qdot);
+                v <= SATISFIED_TOL * (1.0 + r.lo.abs().min(r.hi.abs()))
+            });
+            if pinned.is_full() || satisfied {
+                report.status = LevelStatus::Solved;
+            } else {
+                let outcome = solve_level_qp(n, level.rows, &fixed, opts);
+                report.iterations = outcome.iterations;
+                report.status = outcome.status;
+                match outcome.qdot {
+                    Some(x) if outcome.status.is_solved() => {
+                        qdot = x;
+                        any_qp = true;
+                    }
+                    _ => flow = LevelFlow::Stop,
                 }
-                _ => stopped = true,
             }
-        }
-        if report.status.is_solved() {
-            fix_level(level.rows, &qdot, opts.delta, &mut fixed, &mut pinned);
-        }
-        report.time_us = t0.elapsed().as_secs_f64() * 1e6;
-        reports.push(report);
-    }
-
-    let mut complete = !stopped;
+            if report.status.is_solved() {
+                fix_level(level.rows, &qdot, opts.delta, &mut fixed, &mut pinned);
+            }
+            flow
+        })
+        .expect("the cascade never aborts");
     if any_qp && !pinned.is_full() {
-        let out_of_time = opts.deadline.is_some_and(|d| Instant::now() >= d);
-        match (!out_of_time)
+        match (!out_of_time(opts.deadline))
             .then(|| solve_min_norm_qp(n, weights, &fixed, opts))
             .flatten()
         {

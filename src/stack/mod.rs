@@ -18,9 +18,10 @@
 //! (`docs/DESIGN.md#agreement`).
 
 mod active_set;
-mod backend;
 mod cascade;
 mod dense;
+mod dispatch;
+mod levels;
 mod problem;
 mod rows;
 mod solution;

@@ -17,8 +17,8 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use super::active_set::Workspace;
-use super::backend::solve_levels;
-use super::cascade::LevelInput;
+use super::dispatch::solve_levels;
+use super::levels::LevelInput;
 use super::rows::Rows;
 use super::solution::{Solution, SolveOptions};
 use crate::error::{Error, Result};

@@ -5,8 +5,8 @@ use std::marker::PhantomData;
 use std::sync::Arc;
 
 use super::active_set::Workspace;
-use super::backend::solve_levels;
-use super::cascade::LevelInput;
+use super::dispatch::solve_levels;
+use super::levels::LevelInput;
 use super::problem::{Problem, ProblemLevel, Row, validate_weights};
 use super::rows::Rows;
 use super::solution::{Solution, SolveOptions};

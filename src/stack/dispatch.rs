@@ -1,7 +1,8 @@
 //! Dispatch of a solve to the solver chosen in [`SolveOptions::method`].
 
 use super::active_set::{self, MAX_DENSE_N, Workspace};
-use super::cascade::{self, LevelInput};
+use super::cascade;
+use super::levels::LevelInput;
 use super::solution::{Method, Solution, SolveOptions};
 
 /// Solves the stack `levels` over `n` variables with `opts.method`; an
