@@ -43,7 +43,7 @@ pub struct Tracking {
     /// The largest speed fed forward `[m/s]`. Default 2.
     pub max_speed: f64,
     /// A track not updated for longer than this restarts `[s]`. Default 0.2.
-    pub max_gap: f64,
+    pub max_age: f64,
     /// Standard deviation of a restarted track's speed `[m/s]`. Default 2.
     pub initial_speed_sigma: f64,
     /// Weight of a new reading in each beam's smoothed gap, in `(0, 1]`
@@ -62,7 +62,7 @@ impl Default for Tracking {
             gate_sigmas: 4.0,
             feed_forward_sigmas: 2.0,
             max_speed: 2.0,
-            max_gap: 0.2,
+            max_age: 0.2,
             initial_speed_sigma: 2.0,
             smoothing: 0.1,
             smoothing_gate_sigmas: 3.0,
@@ -89,7 +89,7 @@ impl Tracking {
         let positive = [
             ("accel_sigma", self.accel_sigma),
             ("gate_sigmas", self.gate_sigmas),
-            ("max_gap", self.max_gap),
+            ("max_age", self.max_age),
             ("initial_speed_sigma", self.initial_speed_sigma),
             ("smoothing", self.smoothing),
             ("smoothing_gate_sigmas", self.smoothing_gate_sigmas),
@@ -136,7 +136,7 @@ impl BeamFilter {
     /// `stamp` `[s]`. A held reading (same stamp) changes nothing.
     pub(crate) fn filter(&mut self, p: &Tracking, gap: f64, rate: f64, sigma: f64, stamp: f64) -> f64 {
         let dt = stamp - self.stamp;
-        if !self.live || !(0.0..=p.max_gap).contains(&dt) {
+        if !self.live || !(0.0..=p.max_age).contains(&dt) {
             *self = BeamFilter {
                 live: true,
                 stamp,
@@ -242,7 +242,7 @@ impl SectorTrack {
         }
         let r = sigma * sigma;
         let dt = stamp - self.stamp;
-        if !self.live || dt > p.max_gap || dt < 0.0 {
+        if !self.live || dt > p.max_age || dt < 0.0 {
             self.restart(p, z, r, stamp);
             return;
         }
