@@ -30,8 +30,6 @@
 //! [`PlanarReferenceGenerator`] is the same system on the mobile base's
 //! `(x, y, yaw)`, with the yaw error wrapped to (−π, π].
 
-use std::f64::consts::{PI, TAU};
-
 use crate::error::{Error, Result};
 use crate::spatial::{Pose, Quat, Vec3};
 
@@ -346,11 +344,7 @@ impl PlanarReferenceGenerator {
     }
 }
 
-/// Wraps an angle `[rad]` to (−π, π].
-pub fn wrap_angle(a: f64) -> f64 {
-    let r = a.rem_euclid(TAU);
-    if r > PI { r - TAU } else { r }
-}
+pub use crate::spatial::wrap_angle;
 
 /// Number and length of the sub-steps for a step `dt`.
 fn substeps(dt: f64) -> Result<(usize, f64)> {

@@ -497,6 +497,13 @@ impl Mul for Pose {
     }
 }
 
+/// Wraps an angle `[rad]` to `(−π, π]`.
+pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let r = a.rem_euclid(TAU);
+    if r > PI { r - TAU } else { r }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,6 +1,7 @@
 use super::*;
 use crate::spatial::Mat3;
 use approx::assert_relative_eq;
+use std::f64::consts::{PI, TAU};
 
 const DT: f64 = 0.008;
 

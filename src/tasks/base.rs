@@ -99,12 +99,7 @@ impl BaseTask {
     }
 }
 
-/// Wraps an angle to `(−π, π]`.
-pub(crate) fn wrap_angle(a: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let w = a.rem_euclid(TAU);
-    if w > PI { w - TAU } else { w }
-}
+pub(crate) use crate::spatial::wrap_angle;
 
 impl Task<Configuration> for BaseTask {
     fn dim(&self, _: &Configuration) -> usize {
