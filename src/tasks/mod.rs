@@ -50,3 +50,46 @@ pub(crate) fn pose_error(desired: &crate::spatial::Pose, actual: &crate::spatial
 pub(crate) fn orientation_error(desired: Quat, actual: Quat) -> Vec3 {
     (desired * actual.conjugate()).error_vector()
 }
+
+/// A pose reference: the desired pose and its feed-forward velocity
+/// `[m/s]`, `[rad/s]`, as [`PoseTask`] and [`RelativePoseTask`] hold it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PoseReference {
+    pub desired: crate::spatial::Pose,
+    pub linear_velocity: Vec3,
+    pub angular_velocity: Vec3,
+}
+
+impl PoseReference {
+    /// A reference at `desired`, at rest.
+    pub fn at(desired: crate::spatial::Pose) -> Self {
+        PoseReference {
+            desired,
+            linear_velocity: Vec3::ZERO,
+            angular_velocity: Vec3::ZERO,
+        }
+    }
+
+    /// Sets the pose and its velocity; `what` names the task in the error.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`](crate::Error::NonFinite) if any value is not
+    /// finite (the reference is then unchanged).
+    pub fn set(
+        &mut self,
+        desired: crate::spatial::Pose,
+        linear: Vec3,
+        angular: Vec3,
+        what: &str,
+    ) -> crate::Result<()> {
+        if !(desired.is_finite() && linear.is_finite() && angular.is_finite()) {
+            return Err(crate::Error::NonFinite { what: what.into() });
+        }
+        *self = PoseReference {
+            desired,
+            linear_velocity: linear,
+            angular_velocity: angular,
+        };
+        Ok(())
+    }
+}

@@ -5,7 +5,7 @@ use crate::kinematics::{Configuration, FrameId, Jacobian};
 use crate::spatial::{Pose, Vec3};
 use crate::stack::{Task, TaskRows};
 
-use super::pose_error;
+use super::{PoseReference, pose_error};
 
 /// The frame a pose task is written in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -45,9 +45,7 @@ impl Axes {
 pub struct PoseTask {
     frame: FrameId,
     expressed_in: TaskFrame,
-    desired: Pose,
-    linear_velocity: Vec3,
-    angular_velocity: Vec3,
+    reference: PoseReference,
     axes: Axes,
     point: Vec3,
     jacobian: Jacobian,
@@ -68,9 +66,7 @@ impl PoseTask {
         PoseTask {
             frame,
             expressed_in,
-            desired,
-            linear_velocity: Vec3::ZERO,
-            angular_velocity: Vec3::ZERO,
+            reference: PoseReference::at(desired),
             axes: Axes::ALL,
             point: Vec3::ZERO,
             jacobian: Jacobian::zeros(0),
@@ -142,20 +138,13 @@ impl PoseTask {
     /// # Errors
     /// [`Error::NonFinite`] if any value is not finite.
     pub fn set_reference(&mut self, desired: Pose, linear: Vec3, angular: Vec3) -> Result<()> {
-        if !(desired.is_finite() && linear.is_finite() && angular.is_finite()) {
-            return Err(Error::NonFinite {
-                what: "pose task reference".into(),
-            });
-        }
-        self.desired = desired;
-        self.linear_velocity = linear;
-        self.angular_velocity = angular;
-        Ok(())
+        self.reference
+            .set(desired, linear, angular, "pose task reference")
     }
 
     /// The desired pose.
     pub fn desired(&self) -> Pose {
-        self.desired
+        self.reference.desired
     }
 
     /// The frame's current pose (moved to the task's point) in the task's
@@ -180,7 +169,7 @@ impl PoseTask {
     /// # Errors
     /// As [`PoseTask::current`].
     pub fn error(&self, config: &Configuration) -> Result<[f64; 6]> {
-        Ok(pose_error(&self.desired, &self.current(config)?))
+        Ok(pose_error(&self.reference.desired, &self.current(config)?))
     }
 }
 
@@ -196,8 +185,8 @@ impl Task<Configuration> for PoseTask {
             TaskFrame::Base => config.jacobian_base(self.frame, self.point, &mut self.jacobian)?,
         }
         let error = self.error(config)?;
-        let v = self.linear_velocity.to_array();
-        let w = self.angular_velocity.to_array();
+        let v = self.reference.linear_velocity.to_array();
+        let w = self.reference.angular_velocity.to_array();
         let feedforward = [v[0], v[1], v[2], w[0], w[1], w[2]];
         for (k, i) in (0..6).filter(|&i| self.axes.0[i]).enumerate() {
             out.jacobian_row(k).copy_from_slice(self.jacobian.row(i));

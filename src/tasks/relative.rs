@@ -1,12 +1,12 @@
 //! The relative pose task, eq. (4): the left tool frame relative to the
 //! right one, in `{r}`.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::kinematics::{Configuration, FrameId, Jacobian};
 use crate::spatial::{Pose, Vec3};
 use crate::stack::{Task, TaskRows};
 
-use super::pose_error;
+use super::{PoseReference, pose_error};
 
 /// Keeps the pose `r_from_l` of frame `{l}` relative to frame `{r}`: rows
 ///
@@ -23,9 +23,7 @@ use super::pose_error;
 pub struct RelativePoseTask {
     left: FrameId,
     right: FrameId,
-    desired: Pose,
-    linear_velocity: Vec3,
-    angular_velocity: Vec3,
+    reference: PoseReference,
     jl: Jacobian,
     jr: Jacobian,
 }
@@ -36,9 +34,7 @@ impl RelativePoseTask {
         RelativePoseTask {
             left,
             right,
-            desired: r_from_l,
-            linear_velocity: Vec3::ZERO,
-            angular_velocity: Vec3::ZERO,
+            reference: PoseReference::at(r_from_l),
             jl: Jacobian::zeros(0),
             jr: Jacobian::zeros(0),
         }
@@ -47,7 +43,7 @@ impl RelativePoseTask {
     /// Sets a fixed desired relative pose `r_from_l`.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] if it is not finite.
+    /// [`Error::NonFinite`](crate::Error::NonFinite) if it is not finite.
     pub fn set_target(&mut self, r_from_l: Pose) -> Result<()> {
         self.set_reference(r_from_l, Vec3::ZERO, Vec3::ZERO)
     }
@@ -55,28 +51,21 @@ impl RelativePoseTask {
     /// Sets the desired relative pose and its rate `[m/s]`, `[rad/s]` in `{r}`.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] if any value is not finite.
+    /// [`Error::NonFinite`](crate::Error::NonFinite) if any value is not finite.
     pub fn set_reference(&mut self, r_from_l: Pose, linear: Vec3, angular: Vec3) -> Result<()> {
-        if !(r_from_l.is_finite() && linear.is_finite() && angular.is_finite()) {
-            return Err(Error::NonFinite {
-                what: "relative task reference".into(),
-            });
-        }
-        self.desired = r_from_l;
-        self.linear_velocity = linear;
-        self.angular_velocity = angular;
-        Ok(())
+        self.reference
+            .set(r_from_l, linear, angular, "relative task reference")
     }
 
     /// The desired `r_from_l`.
     pub fn desired(&self) -> Pose {
-        self.desired
+        self.reference.desired
     }
 
     /// The current `r_from_l`.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a frame of another model.
+    /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) for a frame of another model.
     pub fn current(&self, config: &Configuration) -> Result<Pose> {
         Ok(config.base_from(self.right)?.inverse() * config.base_from(self.left)?)
     }
@@ -86,7 +75,7 @@ impl RelativePoseTask {
     /// # Errors
     /// As [`RelativePoseTask::current`].
     pub fn error(&self, config: &Configuration) -> Result<[f64; 6]> {
-        Ok(pose_error(&self.desired, &self.current(config)?))
+        Ok(pose_error(&self.reference.desired, &self.current(config)?))
     }
 }
 
@@ -116,7 +105,7 @@ impl Task<Configuration> for RelativePoseTask {
         }
         let error = self.error(config)?;
         out.error.copy_from_slice(&error);
-        let (v, w) = (self.linear_velocity, self.angular_velocity);
+        let (v, w) = (self.reference.linear_velocity, self.reference.angular_velocity);
         out.feedforward.copy_from_slice(&[v.x, v.y, v.z, w.x, w.y, w.z]);
         Ok(())
     }
