@@ -75,6 +75,13 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// A worker thread panicked, so its result is missing (a bug, reported
+    /// rather than propagated as a panic).
+    #[error("a worker thread panicked: {what}")]
+    WorkerPanicked {
+        /// What was lost.
+        what: String,
+    },
 }
 
 /// `Result` with this crate's [`Error`].

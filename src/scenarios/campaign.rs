@@ -510,17 +510,15 @@ pub fn run_campaign(
             });
         }
     });
-    let slots = results.into_inner().map_err(|_| Error::InvalidParameter {
-        name: "campaign".into(),
-        reason: "a worker thread panicked".into(),
+    let slots = results.into_inner().map_err(|_| Error::WorkerPanicked {
+        what: "the campaign's results".into(),
     })?;
     slots
         .into_iter()
         .map(|r| {
             r.unwrap_or_else(|| {
-                Err(Error::InvalidParameter {
-                    name: "campaign".into(),
-                    reason: "a run was lost (a worker thread panicked)".into(),
+                Err(Error::WorkerPanicked {
+                    what: "a campaign run".into(),
                 })
             })
         })
