@@ -8,9 +8,12 @@ pub mod geometry;
 pub mod kinematics;
 pub mod reference;
 pub mod replay;
+pub mod rng;
 pub mod robots;
+#[cfg(feature = "sim")]
 pub mod scenarios;
 pub mod sensors;
+#[cfg(feature = "sim")]
 pub mod sim;
 pub mod spatial;
 pub mod stack;

@@ -1,4 +1,4 @@
-//! A scenario's run as a [`Recorder`]: with [`Driver::replay`] set, each
+//! A scenario's run as a [`Recorder`]: with [`Simulation::set_replay`] given one, each
 //! control cycle at least [`REPLAY_PERIOD`] after the last recorded one
 //! records the robot, the world (people once they have started walking),
 //! both tools, the right tool's target, the phase and the readings.
@@ -8,13 +8,13 @@ use crate::replay::{PointKind, Recorder, TrackKind};
 use crate::sensors::Readings;
 use crate::sim::Obstacle;
 
-use super::driver::{Driver, Side};
+use super::simulation::{Side, Simulation};
 
 /// Time between two recorded frames `[s]` (25 frames per second).
 pub const REPLAY_PERIOD: f64 = 0.04;
 
 /// A recording in progress and the names of the run's phases (by the index
-/// [`Driver::step`] is given).
+/// [`Simulation::step`] is given).
 #[derive(Clone, Debug)]
 pub struct Replay {
     recorder: Recorder,
@@ -45,22 +45,22 @@ impl Replay {
 
     /// Records `d` after a cycle in `phase` with that cycle's `readings`,
     /// if a frame is due.
-    pub(super) fn record(&mut self, d: &Driver, readings: &Readings, phase: usize) -> Result<()> {
+    pub(super) fn record(&mut self, d: &Simulation, readings: &Readings, phase: usize) -> Result<()> {
         let rec = &mut self.recorder;
-        if !rec.due(d.t, REPLAY_PERIOD) {
+        if !rec.due(d.time(), REPLAY_PERIOD) {
             return Ok(());
         }
-        let (config, c) = (d.config(), &d.controller);
-        rec.start_frame(d.t)?;
+        let (config, c) = (d.config(), d.controller());
+        rec.start_frame(d.time())?;
         rec.robot(config, c.shapes())?;
-        for (obstacle, shape) in d.world.obstacles() {
+        for (obstacle, shape) in d.world().obstacles() {
             let kind = match obstacle {
                 Obstacle::Box(_) => TrackKind::Furniture,
                 Obstacle::Object(_) => TrackKind::Object,
-                Obstacle::Person(p) if d.world.person(p).started() => TrackKind::Person,
+                Obstacle::Person(p) if d.world().person(p).started() => TrackKind::Person,
                 Obstacle::Person(_) => continue,
             };
-            rec.shape(d.world.name(obstacle), kind, &shape)?;
+            rec.shape(d.world().name(obstacle), kind, &shape)?;
         }
         rec.point("tcp_l", PointKind::Tool, d.tool_world(Side::Left).translation)?;
         rec.point("tcp_r", PointKind::Tool, d.tool_world(Side::Right).translation)?;
