@@ -275,8 +275,16 @@ fn translation_follows_the_semi_implicit_recurrence_exactly() {
 #[test]
 fn rotation_angle_follows_the_semi_implicit_recurrence_exactly() {
     // About a fixed axis u, Q_e = exp(θ u) and its error vector is
-    // sin θ · u: θ obeys the recurrence with the stiffness term
-    // h α β sin θ, and ω_d = ω u.
+    // f(θ) · u, f = sin θ up to a quarter turn and 2 − sin θ past it: θ
+    // obeys the recurrence with the stiffness term h α β f(θ), and
+    // ω_d = ω u.
+    let f = |theta: f64| {
+        if theta <= std::f64::consts::FRAC_PI_2 {
+            theta.sin()
+        } else {
+            2.0 - theta.sin()
+        }
+    };
     let params = other_gains();
     let ReferenceParams { alpha, beta } = params;
     let axis = skewed_axis();
@@ -292,12 +300,12 @@ fn rotation_angle_follows_the_semi_implicit_recurrence_exactly() {
         let n = (dt / 0.01).ceil() as usize;
         let h = dt / n as f64;
         for _ in 0..n {
-            omega = (omega - h * alpha * beta * theta.sin()) / (1.0 + h * alpha);
+            omega = (omega - h * alpha * beta * f(theta)) / (1.0 + h * alpha);
             theta += h * omega;
         }
         let e = g.orientation_error();
         assert!(
-            (e - axis * theta.sin()).norm() < 1e-12,
+            (e - axis * f(theta)).norm() < 1e-12,
             "step {k}: error {e:?}, recurrence θ = {theta}"
         );
         assert!(
