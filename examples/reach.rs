@@ -29,6 +29,9 @@
 //!   `steps` and `converged` (both final errors under their tolerances).
 //! - `--timing` also prints the median time of one control cycle (forward
 //!   kinematics, assembly, solve, integration) on stderr.
+//! - `--replay FILE` writes a replay of the run to `FILE` (a self-contained
+//!   page, see `taskstack::replay`) and its top view beside it (`FILE` with
+//!   the extension `.svg`).
 //!
 //! On bad input (a file that cannot be read or modelled, an unknown frame,
 //! a malformed number, a target of the wrong length) it exits with status 1
@@ -39,8 +42,9 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use serde_json::json;
-use taskstack::constraints::{DEFAULT_POSITION_GAIN, JointLimits};
+use taskstack::constraints::{DEFAULT_POSITION_GAIN, JointLimits, RobotShapes};
 use taskstack::kinematics::{Base, Configuration, Model};
+use taskstack::replay::{PointKind, Recorder, link_capsules};
 use taskstack::spatial::{Pose, Quat, Vec3};
 use taskstack::stack::{SolveOptions, Stack};
 use taskstack::tasks::{Axes, DEFAULT_GAIN, PoseTask, PostureTask};
@@ -66,6 +70,7 @@ struct Args {
     q0: Option<Vec<f64>>,
     max_steps: usize,
     timing: bool,
+    replay: Option<String>,
 }
 
 /// Parses comma-separated numbers (each may start with `-`).
@@ -84,7 +89,7 @@ fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, String> {
 fn parse_args(args: Vec<String>) -> Result<Args, String> {
     let mut urdf = None;
     let (mut frame, mut target, mut base, mut q0) = (None, None, Base::FIXED, None);
-    let (mut max_steps, mut timing) = (3000, false);
+    let (mut max_steps, mut timing, mut replay) = (3000, false, None);
     let mut it = args.into_iter();
     while let Some(arg) = it.next() {
         // `--flag value` and `--flag=value`; a value may start with `-`.
@@ -135,6 +140,7 @@ fn parse_args(args: Vec<String>) -> Result<Args, String> {
                     .map_err(|_| format!("--max-steps: `{v}` is not a whole number"))?;
             }
             "--timing" if inline.is_none() => timing = true,
+            "--replay" => replay = Some(value()?),
             other if other.starts_with("--") => return Err(format!("unknown option `{other}`; {USAGE}")),
             _ if urdf.is_none() => urdf = Some(arg),
             _ => return Err(format!("unexpected argument `{arg}`; {USAGE}")),
@@ -150,6 +156,7 @@ fn parse_args(args: Vec<String>) -> Result<Args, String> {
         q0,
         max_steps,
         timing,
+        replay,
     })
 }
 
@@ -164,6 +171,9 @@ fn errors(current: &Pose, position: Vec3, orientation: Option<Quat>) -> (f64, Op
 fn converged((ep, eo): (f64, Option<f64>)) -> bool {
     ep < POSITION_TOLERANCE && eo.is_none_or(|e| e < ORIENTATION_TOLERANCE)
 }
+
+/// Time between two replay frames `[s]` (25 frames per second).
+const REPLAY_PERIOD: f64 = 0.04;
 
 fn run(args: Args) -> Result<serde_json::Value, String> {
     let model = Model::from_urdf_file(&args.urdf, args.base).map_err(|e| match e {
@@ -235,6 +245,34 @@ fn run(args: Args) -> Result<serde_json::Value, String> {
         args.position,
         args.orientation,
     );
+    // The replay: the URDF's collision primitives, links without any drawn
+    // as capsules between their joint origins, 25 frames per second.
+    let mut replay = match &args.replay {
+        Some(_) => {
+            let shapes = RobotShapes::from_model(&model).map_err(|e| e.to_string())?;
+            let shapes = link_capsules(&model, &shapes, 0.03).map_err(|e| e.to_string())?;
+            Some((Recorder::new(format!("reach: {}", args.frame)), shapes))
+        }
+        None => None,
+    };
+    let mut record = |t: f64, config: &Configuration| -> Result<(), String> {
+        if let Some((recorder, shapes)) = &mut replay
+            && recorder.due(t, REPLAY_PERIOD)
+        {
+            recorder.start_frame(t).map_err(|e| e.to_string())?;
+            recorder.robot(config, shapes).map_err(|e| e.to_string())?;
+            let tool = config.world_from(frame).map_err(|e| e.to_string())?;
+            recorder
+                .point(&args.frame, PointKind::Tool, tool.translation)
+                .map_err(|e| e.to_string())?;
+            recorder
+                .point("target", PointKind::Target, args.position)
+                .map_err(|e| e.to_string())?;
+            recorder.label("reach");
+        }
+        Ok(())
+    };
+    record(0.0, &config)?;
     while steps < args.max_steps && !converged(err) {
         let t0 = Instant::now();
         let solution = stack.solve(&config, &options).map_err(|e| e.to_string())?;
@@ -244,11 +282,17 @@ fn run(args: Args) -> Result<serde_json::Value, String> {
         config.update(&model, &q).map_err(|e| e.to_string())?;
         cycles_us.push(t0.elapsed().as_secs_f64() * 1e6);
         steps += 1;
+        record(steps as f64 * DT, &config)?;
         err = errors(
             &config.world_from(frame).map_err(|e| e.to_string())?,
             args.position,
             args.orientation,
         );
+    }
+    if let (Some(file), Some((recorder, _))) = (&args.replay, &replay) {
+        std::fs::write(file, recorder.html()).map_err(|e| format!("--replay: {file}: {e}"))?;
+        let map = std::path::Path::new(file).with_extension("svg");
+        std::fs::write(&map, recorder.map_svg()).map_err(|e| format!("--replay: {}: {e}", map.display()))?;
     }
     if args.timing {
         cycles_us.sort_by(f64::total_cmp);

@@ -378,3 +378,57 @@ fn a_closed_stdout_is_a_one_line_error_not_a_panic() {
         "{stderr}"
     );
 }
+
+#[test]
+fn reach_writes_a_replay_of_a_robot_that_is_not_the_yumi() {
+    let f = fixture("torso_two_arms_head");
+    let dir = std::env::temp_dir().join(format!("reach-replay-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("torso.html");
+    let model = Model::from_urdf_str(f.urdf, Base::Planar { height: 0.0 }).unwrap();
+    let mut q = model.neutral();
+    q[..4].copy_from_slice(&[0.1, 0.2, 0.3, -0.3]);
+    q[12..].copy_from_slice(&[0.3, -0.2, 0.4]);
+    let target = pose_at(&f, Base::Planar { height: 0.0 }, "l_tool", &q);
+    let v = run_ok(
+        &f,
+        "planar",
+        "l_tool",
+        &target,
+        &["--replay", file.to_str().unwrap()],
+    );
+    assert_converged(&v, &target, true);
+    let html = std::fs::read_to_string(&file).unwrap();
+    assert!(html.contains("<canvas") || html.contains("canvas"), "not a page");
+    for needle in [
+        "src=\"http",
+        "href=\"http",
+        "import \"http",
+        "from \"http",
+        "src='http",
+        "href='http",
+    ] {
+        assert!(!html.contains(needle), "network reference {needle}");
+    }
+    let svg = std::fs::read_to_string(file.with_extension("svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg") || svg.starts_with("<?xml"),
+        "{}",
+        &svg[..svg.len().min(80)]
+    );
+    // A file that cannot be written is one line of error, not a panic.
+    let bad = reach(&[
+        &f.path(),
+        "--frame",
+        "l_tool",
+        "--target",
+        "0.5,0.3,1.0",
+        "--base",
+        "planar",
+        "--replay",
+        "/nonexistent-dir/x.html",
+    ]);
+    assert!(!bad.ok);
+    assert_eq!(bad.stderr.trim().lines().count(), 1, "{}", bad.stderr);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
