@@ -156,6 +156,9 @@ pub struct ProximityConstraint {
     /// Each beam's range (apart from the rest of the beam, which most
     /// readings, seeing nothing, do not need).
     ranges: Vec<f64>,
+    /// The model whose configurations the beams' frames were checked
+    /// against.
+    beams_checked_for: Option<crate::kinematics::ModelId>,
 }
 
 impl ProximityConstraint {
@@ -217,6 +220,7 @@ impl ProximityConstraint {
             caches: vec![SensorCache::default(); sensor_count],
             generation: 0,
             ranges,
+            beams_checked_for: None,
         })
     }
 
@@ -387,10 +391,13 @@ impl ProximityConstraint {
 impl Constraint<Configuration> for ProximityConstraint {
     fn fill(&mut self, config: &Configuration, out: &mut Rows) -> Result<()> {
         let n = out.n();
-        // Every frame is checked once here; the loops below read poses
-        // without checks.
-        for beam in &self.suite.beams {
-            config.check_frame(beam.frame)?;
+        // Every frame is checked here (the beams' once per model: they do
+        // not change); the loops below read poses without checks.
+        if self.beams_checked_for != Some(config.model().id()) {
+            for beam in &self.suite.beams {
+                config.check_frame(beam.frame)?;
+            }
+            self.beams_checked_for = Some(config.model().id());
         }
         self.shapes.in_world(config, &mut self.placed)?;
         let planar = config.model().base().is_planar();
