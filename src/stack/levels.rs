@@ -33,35 +33,6 @@ pub(crate) fn out_of_time(deadline: Option<Instant>) -> bool {
     deadline.is_some_and(|d| Instant::now() >= d)
 }
 
-/// A deadline that passes at a chosen deadline check of a solve, so that
-/// tests can stop it inside a level without depending on the clock. Per
-/// thread; only a solve given some deadline counts checks.
-#[cfg(test)]
-pub(crate) mod test_clock {
-    use std::cell::Cell;
-
-    thread_local! {
-        static CHECKS: Cell<(usize, Option<usize>)> = const { Cell::new((0, None)) };
-    }
-
-    /// Counts checks from 0 again; from check `at` on (`None`: never), the
-    /// deadline has passed.
-    pub(crate) fn expire_at(at: Option<usize>) {
-        CHECKS.set((0, at));
-    }
-
-    /// The number of checks made since [`expire_at`].
-    pub(crate) fn checks() -> usize {
-        CHECKS.get().0
-    }
-
-    pub(crate) fn tick() -> bool {
-        let (made, at) = CHECKS.get();
-        CHECKS.set((made + 1, at));
-        at.is_some_and(|k| made >= k)
-    }
-}
-
 /// How a level's solve ended, as the level loop needs to know.
 pub(crate) enum LevelFlow {
     /// Go on to the next level.
@@ -102,4 +73,33 @@ pub(crate) fn solve_in_order(
         reports.push(report);
     }
     Some((reports, !stopped))
+}
+
+/// A deadline that passes at a chosen deadline check of a solve, so that
+/// tests can stop it inside a level without depending on the clock. Per
+/// thread; only a solve given some deadline counts checks.
+#[cfg(test)]
+pub(crate) mod test_clock {
+    use std::cell::Cell;
+
+    thread_local! {
+        static CHECKS: Cell<(usize, Option<usize>)> = const { Cell::new((0, None)) };
+    }
+
+    /// Counts checks from 0 again; from check `at` on (`None`: never), the
+    /// deadline has passed.
+    pub(crate) fn expire_at(at: Option<usize>) {
+        CHECKS.set((0, at));
+    }
+
+    /// The number of checks made since [`expire_at`].
+    pub(crate) fn checks() -> usize {
+        CHECKS.get().0
+    }
+
+    pub(crate) fn tick() -> bool {
+        let (made, at) = CHECKS.get();
+        CHECKS.set((made + 1, at));
+        at.is_some_and(|k| made >= k)
+    }
 }
