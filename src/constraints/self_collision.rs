@@ -142,6 +142,13 @@ impl SelfCollision {
 impl Constraint<Configuration> for SelfCollision {
     fn fill(&mut self, config: &Configuration, out: &mut Rows) -> Result<()> {
         let n = out.n();
+        if config.nv() != n {
+            return Err(Error::DimensionMismatch {
+                what: "self-collision rows".into(),
+                expected: config.nv(),
+                got: n,
+            });
+        }
         self.shapes.in_base(config, &mut self.placed)?;
         // (sin, cos) of a zero yaw: rows are relative to the base, its columns are zero.
         let yaw_sc = (0.0, 1.0);
@@ -156,13 +163,6 @@ impl Constraint<Configuration> for SelfCollision {
             let bound = -self.gain * (d.distance - self.safety_distance);
             self.row.clear();
             self.row.resize(n, 0.0);
-            if self.row.len() != n || config.nv() != n {
-                return Err(Error::DimensionMismatch {
-                    what: "self-collision rows".into(),
-                    expected: config.nv(),
-                    got: n,
-                });
-            }
             config.add_rate(ba.frame, d.point_a, d.normal, 1.0, &mut self.row);
             config.add_rate(bb.frame, d.point_b, d.normal, -1.0, &mut self.row);
             let cannot_bind = self

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
   ABB YuMi (IRB 14000) on a Clearpath Ridgeback, kinematics for taskstack.
-  Written from the published numbers in the project's facts sheet; every
+  Written from the manufacturers' published kinematic numbers; every
   joint transform is Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll) Rot(axis, q).
   Arm joints follow the serial order 1, 2, 7, 3, 4, 5, 6 (ABB axis 7 is the
   third joint of the chain). base_link is 0.026 m above the floor.
