@@ -2,7 +2,7 @@
 //! YuMi-on-Ridgeback, with two people walking by.
 //!
 //! ```text
-//! cargo run --release --example yumi_pick_place -- [--out DIR] [--no-deadline]
+//! cargo run --release --example yumi_pick_place -- [--out DIR] [--no-deadline] [--noise [--seed S]]
 //! ```
 //!
 //! Prints one line per phase and the summary; writes `log.csv`,
@@ -11,6 +11,11 @@
 //! 3-D) and `map.svg` (its top view) into `DIR` (default
 //! `target/yumi_pick_place/`). `--no-deadline` lets every solve finish
 //! (reproducible on a loaded machine) instead of cutting it at 8 ms.
+//! `--noise` runs the scene with the safety campaign's sensor noise and
+//! dropouts (`taskstack::scenarios::campaign_noise`), seeded with `--seed S`
+//! (default 1; `--seed` without `--noise` is an error), with the campaign's
+//! controller (obstacle tracking and the nearest-body rows). Exits 0 if the
+//! run succeeded, 1 otherwise.
 
 #[path = "../common/figures.rs"]
 mod figures;
@@ -18,8 +23,9 @@ mod figures;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use taskstack::constraints::Tracking;
 use taskstack::robots::yumi_ridgeback::{FOREARM_SAFETY, WRIST_SAFETY};
-use taskstack::scenarios::{PickPlaceOptions, PickPlaceScene, run_pick_place, write_csv};
+use taskstack::scenarios::{PickPlaceOptions, PickPlaceScene, campaign_noise, run_pick_place, write_csv};
 
 fn run() -> Result<bool, Box<dyn std::error::Error>> {
     let mut out = PathBuf::from("target/yumi_pick_place");
@@ -28,13 +34,38 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
         replay: true,
         ..Default::default()
     };
+    let (mut noise, mut seed) = (false, None);
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--out" => out = PathBuf::from(args.next().ok_or("--out needs a directory")?),
             "--no-deadline" => options.params.deadline = None,
-            other => return Err(format!("unknown argument `{other}` (try --out DIR, --no-deadline)").into()),
+            "--noise" => noise = true,
+            "--seed" => {
+                let s = args.next().ok_or("--seed needs a number")?;
+                seed = Some(
+                    s.parse::<u64>()
+                        .map_err(|_| format!("--seed needs a non-negative integer, got `{s}`"))?,
+                );
+            }
+            other => {
+                return Err(format!(
+                    "unknown argument `{other}` (try --out DIR, --no-deadline, --noise, --seed S)"
+                )
+                .into());
+            }
         }
+    }
+    match (noise, seed) {
+        (false, Some(_)) => return Err("--seed seeds the sensor noise: it needs --noise".into()),
+        (true, s) => {
+            // The campaign's controller: filtered distances, the
+            // moving-obstacle feed-forward and the nearest-body rows.
+            options.noise = campaign_noise(s.unwrap_or(1));
+            options.params.tracking = Some(Tracking::default());
+            options.params.nearest_body_rows = true;
+        }
+        (false, None) => {}
     }
     std::fs::create_dir_all(&out)?;
     let r = run_pick_place(&PickPlaceScene::default(), &options)?;
