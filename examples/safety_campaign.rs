@@ -6,7 +6,7 @@
 //! ```text
 //! cargo run --release --example safety_campaign -- [--runs N] [--seed S] [--out DIR]
 //!     [--threads T] [--deadline] [--lidar-sigma M] [--tof-sigma M] [--dropout P] [--no-tracking]
-//!     [--no-body-rows] [--sweep]
+//!     [--no-body-rows] [--walkers-stay] [--sweep]
 //! ```
 //!
 //! - `--runs N` (default 200) runs with the seeds `S, S+1, …` (`--seed`,
@@ -20,7 +20,8 @@
 //! - `--no-tracking` runs the paper's plain dampers, without the
 //!   moving-obstacle feed-forward and the filtered distances;
 //!   `--no-body-rows` without the rows on the body nearest each sensed
-//!   point.
+//!   point; `--walkers-stay` keeps people whom furniture stops standing
+//!   there (instead of lingering 2–10 s and walking on).
 //! - writes `DIR/summary.json` and `DIR/runs.json` (every run's figures and
 //!   people) into `DIR` (default `target/safety_campaign/`); with
 //!   `--runs 1`, also the run's `replay.html` and `map.svg`.
@@ -74,6 +75,7 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
             "--sweep" => sweep = true,
             "--no-tracking" => options.tracking = false,
             "--no-body-rows" => options.nearest_body_rows = false,
+            "--walkers-stay" => options.walkers_stay = true,
             other => {
                 return Err(format!("unknown argument `{other}` (see the example's docs)").into());
             }

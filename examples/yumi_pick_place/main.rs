@@ -87,13 +87,13 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
     write_csv(
         &mut std::io::BufWriter::new(std::fs::File::create(out.join("log.csv"))?),
         log,
-        &r.names.0,
-        &r.names.1,
-        &r.names.2,
+        &r.names.joints,
+        &r.names.sensors,
+        &r.names.levels,
     )?;
     figures::right_ee_world(&out.join("right_ee_world.svg"), log, &r.phases, &r.disturbances)?;
     figures::relative_pose(&out.join("relative_pose.svg"), log, &r.phases, &r.disturbances)?;
-    let safety: Vec<f64> = (0..r.names.1.len())
+    let safety: Vec<f64> = (0..r.names.sensors.len())
         .map(|i| if i % 8 < 4 { FOREARM_SAFETY } else { WRIST_SAFETY })
         .collect();
     let lidar_min_safety = 0.48 - 0.3932 + 0.20;
@@ -102,7 +102,7 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
         log,
         &r.phases,
         &r.disturbances,
-        &r.names.1,
+        &r.names.sensors,
         &safety,
         lidar_min_safety,
     )?;

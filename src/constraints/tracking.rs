@@ -46,9 +46,21 @@ pub struct Tracking {
     pub max_age: f64,
     /// Standard deviation of a restarted track's speed `[m/s]`. Default 2.
     pub initial_speed_sigma: f64,
-    /// Weight of a new reading in each beam's smoothed gap, in `(0, 1]`
-    /// (1: the raw reading). Default 0.1.
+    /// Largest weight of a new reading in each beam's smoothed gap, in
+    /// `(0, 1]` (1: the raw reading). Default 0.1.
     pub smoothing: f64,
+    /// The noise a beam's smoothed gap is brought down to `[m]`: a sensor
+    /// noisier than this gives each reading the smaller weight
+    /// `w = 2r / (1 + r)`, `r = (smoothed_sigma / σ)²`, under which the
+    /// exponential average of readings of deviation `σ` has deviation
+    /// `smoothed_sigma` (`σ² w / (2 − w)`). Default 0.005: a lidar of σ =
+    /// 0.04 m weighs each reading 0.031, a time-of-flight sensor of σ =
+    /// 1 mm keeps [`smoothing`](Self::smoothing). The smallest of many
+    /// beams' smoothed gaps on one surface is what holds the robot off it,
+    /// and that smallest one lies about `2.5 σ` below the surface's
+    /// distance: this is what keeps a noisy lidar from holding the base
+    /// centimetres farther back than its safety distance.
+    pub smoothed_sigma: f64,
     /// A reading farther than this many of its sensor's noise deviations
     /// from the smoothed gap's prediction replaces it. Default 3.
     pub smoothing_gate_sigmas: f64,
@@ -65,6 +77,7 @@ impl Default for Tracking {
             max_age: 0.2,
             initial_speed_sigma: 2.0,
             smoothing: 0.1,
+            smoothed_sigma: 0.005,
             smoothing_gate_sigmas: 3.0,
         }
     }
@@ -92,6 +105,7 @@ impl Tracking {
             ("max_age", self.max_age),
             ("initial_speed_sigma", self.initial_speed_sigma),
             ("smoothing", self.smoothing),
+            ("smoothed_sigma", self.smoothed_sigma),
             ("smoothing_gate_sigmas", self.smoothing_gate_sigmas),
         ];
         if let Some((name, v)) = positive.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
@@ -111,6 +125,17 @@ impl Tracking {
             });
         }
         Ok(())
+    }
+
+    /// The weight of a new reading from a sensor of noise `sigma` `[m]` in
+    /// a beam's smoothed gap (see [`smoothed_sigma`](Self::smoothed_sigma)).
+    pub fn reading_weight(&self, sigma: f64) -> f64 {
+        if sigma > 0.0 {
+            let r = (self.smoothed_sigma / sigma).powi(2);
+            self.smoothing.min(2.0 * r / (1.0 + r))
+        } else {
+            self.smoothing
+        }
     }
 }
 
@@ -150,7 +175,7 @@ impl BeamFilter {
             self.gap = if off && self.outlier {
                 gap
             } else {
-                predicted + p.smoothing * e
+                predicted + p.reading_weight(sigma) * e
             };
             self.outlier = off;
             self.stamp = stamp;

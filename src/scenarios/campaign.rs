@@ -1,8 +1,6 @@
 //! The safety campaign: the pick-and-place run many times with randomised
 //! people walking past the robot's route, with sensor noise and dropouts,
-//! judged on ground truth ([`run_campaign`]); and the head-on sweep that
-//! finds the walking speed above which a damper can no longer keep a person
-//! off the standing robot ([`run_sweep`], `docs/DESIGN.md#head-on`).
+//! judged on ground truth ([`run_campaign`]).
 //!
 //! # The people of one run ([`campaign_people`])
 //!
@@ -24,11 +22,27 @@
 //!   container or the shelf (inflated by the person's radius) starts or
 //!   stops short of it; one whose closest point lies inside one is
 //!   mirrored to the robot's other side, and a person blocked on both
-//!   sides does not appear (counted in [`RunOutcome::skipped_people`]).
+//!   sides does not appear (counted in [`RunOutcome::skipped_people`]);
+//! - a person whom furniture stops lingers there 2–10 s (drawn from a
+//!   stream of its own, so the other draws do not depend on it) and then
+//!   walks on, away from the robot ([`Encounter`]);
+//!   [`CampaignOptions::walkers_stay`] keeps them standing where they
+//!   stopped instead.
 //!
 //! The robot does not stand still: it moves on during the 2–4 s, toward the
 //! path or away from it, so the actual clearance is anything from a near
 //! head-on encounter to nothing at all.
+//!
+//! # Success and failure
+//!
+//! A run succeeds when every phase is reached within its tolerance, the
+//! object ends within 0.01 m of its target and nothing was touched
+//! (people or furniture, ground truth), within the run's 240 s. A failed run
+//! has one cause ([`RunOutcome::failure_cause`]): `person_in_the_way` if in
+//! its last 10 s a person was within [`PERSON_NEAR`](super::PERSON_NEAR) (0.5 m) of the robot
+//! (ground truth); otherwise `contact`, `error`, `non_finite_command`,
+//! `unreachable` (a phase missed its tolerance after every retry),
+//! `timeout` (the run's time ran out) or `placed_off_target`.
 //!
 //! # Sensors and solver
 //!
@@ -45,11 +59,12 @@ use serde::Serialize;
 
 use crate::constraints::Tracking;
 use crate::error::{Error, Result};
-use crate::robots::yumi_ridgeback::{CHASSIS_BOX, ControllerParams, home_q, home_tool_poses_in_body};
-use crate::sim::{Person, Rng, SensorNoise, Walk, World};
+use crate::robots::yumi_ridgeback::ControllerParams;
+use crate::sim::{Rng, SensorNoise};
 
-use super::pick_place::{Encounter, PHASES, PickPlaceOptions, PickPlaceScene, run_pick_place};
-use super::simulation::{Side, Simulation};
+use super::pick_place::{
+    Encounter, PHASES, PickPlaceOptions, PickPlaceResult, PickPlaceScene, RobotSide, Stop, run_pick_place,
+};
 
 /// How a campaign is run.
 #[derive(Clone, Debug)]
@@ -77,6 +92,9 @@ pub struct CampaignOptions {
     pub nearest_body_rows: bool,
     /// Record each run's replay ([`RunOutcome::replay`]; default false).
     pub replay: bool,
+    /// People whom furniture stops stay standing there (default false:
+    /// they linger 2–10 s and walk on).
+    pub walkers_stay: bool,
 }
 
 impl Default for CampaignOptions {
@@ -91,6 +109,7 @@ impl Default for CampaignOptions {
             tracking: true,
             nearest_body_rows: true,
             replay: false,
+            walkers_stay: false,
         }
     }
 }
@@ -112,6 +131,7 @@ pub fn campaign_people(seed: u64) -> Vec<Encounter> {
     // Mixed so that the people and the sensor noise (seeded with `seed`)
     // do not share a stream.
     let mut rng = Rng::new(seed ^ 0x5EED_CA3B_A16E_0001);
+    let mut linger = Rng::new(seed ^ 0x5EED_CA3B_A16E_0002);
     let count = 1 + (rng.next_u64() % 3) as usize;
     let mut people: Vec<Encounter> = (0..count)
         .map(|_| {
@@ -121,7 +141,11 @@ pub fn campaign_people(seed: u64) -> Vec<Encounter> {
             let lead_s = rng.range(2.0, 4.0);
             let heading_rad =
                 sign(&mut rng) * std::f64::consts::FRAC_PI_2 + rng.range(-30.0, 30.0).to_radians();
-            let side = sign(&mut rng);
+            let robot_side = if rng.uniform() < 0.5 {
+                RobotSide::Right
+            } else {
+                RobotSide::Left
+            };
             let clearance_m = rng.range(0.1, 1.0);
             let bends_rad = if rng.uniform() < 0.5 {
                 [
@@ -136,9 +160,10 @@ pub fn campaign_people(seed: u64) -> Vec<Encounter> {
                 speed_m_s,
                 lead_s,
                 heading_rad,
-                side,
+                robot_side,
                 clearance_m,
                 bends_rad,
+                linger_s: Some(linger.range(2.0, 10.0)),
             }
         })
         .collect();
@@ -153,8 +178,22 @@ pub struct RunOutcome {
     pub seed: u64,
     /// The pick-and-place succeeded (every phase, placed, no contact).
     pub success: bool,
-    /// The first phase that failed (timed out), if any.
+    /// The first phase that failed (missed its tolerance after every retry,
+    /// or ran out of the run's time), if any.
     pub failed_phase: Option<String>,
+    /// Why the run failed (see the module docs; `None` on success).
+    pub failure_cause: Option<String>,
+    /// Time the phases waited for people in the way `[s]`.
+    pub waited_s: f64,
+    /// Retries over every phase.
+    pub retries: usize,
+    /// The last time a person was within 0.5 m of the robot (ground
+    /// truth) `[s]`.
+    pub last_person_near_s: Option<f64>,
+    /// People who ended standing still (their walk done) within 0.5 m of
+    /// the base's remaining route at the time
+    /// ([`PickPlaceResult::people_left_on_route`]).
+    pub people_left_on_route: usize,
     /// Base phases that ended with the base held off short of its target
     /// ([`PhaseResult::held_off`](super::PhaseResult::held_off)).
     pub held_off_phases: usize,
@@ -209,7 +248,12 @@ pub struct RunOutcome {
 /// Bad people or options (never expected); a run whose loop stops with an
 /// error is an outcome with `error` set.
 pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
-    let people = campaign_people(seed);
+    let mut people = campaign_people(seed);
+    if options.walkers_stay {
+        for p in &mut people {
+            p.linger_s = None;
+        }
+    }
     let params = ControllerParams {
         deadline: options.deadline.then_some(0.008),
         tracking: options.tracking.then(Tracking::default),
@@ -231,6 +275,11 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
         seed,
         success: false,
         failed_phase: None,
+        failure_cause: None,
+        waited_s: 0.0,
+        retries: 0,
+        last_person_near_s: None,
+        people_left_on_route: 0,
         held_off_phases: 0,
         error: None,
         sim_time_s: 0.0,
@@ -281,17 +330,66 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
             out.skipped_people = r.encounter_paths.iter().filter(|p| p.is_none()).count();
             out.paths = r.encounter_paths.clone();
             out.paths.resize(out.people.len(), None);
+            out.waited_s = r.waited_s();
+            out.retries = r.retries();
+            out.last_person_near_s = s.last_person_near_s;
+            out.people_left_on_route = r.people_left_on_route;
+            if !r.success {
+                out.failure_cause = Some(failure_cause(&r).into());
+            }
         }
         Err(e) => {
             // The loop's statistics are lost with the error; a non-finite
             // command is the one error the loop itself raises.
-            if matches!(e, Error::NonFinite { .. }) {
+            let cause = if matches!(e, Error::NonFinite { .. }) {
                 out.nonfinite_commands = 1;
-            }
+                "non_finite_command"
+            } else {
+                "error"
+            };
+            out.failure_cause = Some(cause.into());
             out.error = Some(e.to_string());
         }
     }
     Ok(out)
+}
+
+/// The cause of a failed run (see the module docs).
+fn failure_cause(r: &PickPlaceResult) -> &'static str {
+    let near_at_end = r
+        .stats
+        .last_person_near_s
+        .is_some_and(|t| t >= r.sim_time_s - PERSON_IN_THE_WAY_TIME);
+    if r.stats.collision_cycles > 0 {
+        "contact"
+    } else if near_at_end {
+        "person_in_the_way"
+    } else {
+        match r.stopped {
+            Some(Stop::Stalled) => "unreachable",
+            Some(Stop::OutOfTime) => "timeout",
+            None => "placed_off_target",
+        }
+    }
+}
+
+/// A failed run is `person_in_the_way` if a person was near the robot in
+/// this last part of it `[s]`.
+pub const PERSON_IN_THE_WAY_TIME: f64 = 10.0;
+
+/// The Wilson score interval at 95 % for `successes` out of `runs`
+/// (`[0, 1]` for no runs).
+pub fn success_rate_ci95(successes: usize, runs: usize) -> [f64; 2] {
+    if runs == 0 {
+        return [0.0, 1.0];
+    }
+    let z = 1.959_963_984_540_054;
+    let n = runs as f64;
+    let p = successes as f64 / n;
+    let denominator = 1.0 + z * z / n;
+    let centre = (p + z * z / (2.0 * n)) / denominator;
+    let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / denominator;
+    [(centre - half).max(0.0), (centre + half).min(1.0)]
 }
 
 /// Minimum, 1st percentile and median of a distribution.
@@ -366,6 +464,8 @@ pub struct CampaignSettings {
     pub tracking: bool,
     /// Whether the controller kept the body nearest each sensed point off it.
     pub nearest_body_rows: bool,
+    /// Whether people stopped by furniture stayed there.
+    pub walkers_stay: bool,
 }
 
 /// The campaign's `summary.json`.
@@ -375,6 +475,21 @@ pub struct CampaignSummary {
     pub runs: usize,
     /// Runs that succeeded.
     pub successes: usize,
+    /// `successes / runs` (0 without runs).
+    pub success_rate: f64,
+    /// The Wilson score interval of the success rate at 95 %.
+    pub success_rate_ci95: [f64; 2],
+    /// Failed runs by cause (see the module docs): one cause per failed
+    /// run, so the counts sum to `runs − successes`; `person_in_the_way`
+    /// is always present.
+    pub failures_by_cause: std::collections::BTreeMap<String, usize>,
+    /// Time waited for people in the way, all runs `[s]`.
+    pub waited_s: TotalMax,
+    /// Retries, all runs.
+    pub retries: usize,
+    /// Runs in which some person ended standing within 0.5 m of the
+    /// robot's remaining route.
+    pub runs_with_people_left_on_route: usize,
     /// Runs with any ground-truth contact (people or static boxes).
     pub collisions: usize,
     /// Runs with ground-truth contact with a person.
@@ -437,10 +552,29 @@ pub fn summarise(options: &CampaignOptions, outcomes: &[RunOutcome]) -> Campaign
             *failures_by_phase.entry("error".to_string()).or_insert(0) += 1;
         }
     }
+    let mut failures_by_cause = std::collections::BTreeMap::from([("person_in_the_way".to_string(), 0)]);
+    for r in outcomes.iter().filter(|r| !r.success) {
+        let cause = r.failure_cause.clone().unwrap_or_else(|| "unknown".into());
+        *failures_by_cause.entry(cause).or_insert(0) += 1;
+    }
+    let successes = outcomes.iter().filter(|r| r.success).count();
     let noise = options.noise;
     CampaignSummary {
         runs: outcomes.len(),
-        successes: outcomes.iter().filter(|r| r.success).count(),
+        successes,
+        success_rate: if outcomes.is_empty() {
+            0.0
+        } else {
+            successes as f64 / outcomes.len() as f64
+        },
+        success_rate_ci95: success_rate_ci95(successes, outcomes.len()),
+        failures_by_cause,
+        waited_s: TotalMax {
+            total: outcomes.iter().map(|r| r.waited_s).sum(),
+            max_per_run: outcomes.iter().map(|r| r.waited_s).fold(0.0, f64::max),
+        },
+        retries: outcomes.iter().map(|r| r.retries).sum(),
+        runs_with_people_left_on_route: outcomes.iter().filter(|r| r.people_left_on_route > 0).count(),
         collisions: outcomes.iter().filter(|r| r.collision_cycles > 0).count(),
         person_collisions: outcomes.iter().filter(|r| r.person_collision_cycles > 0).count(),
         collision_cycles: outcomes.iter().map(|r| r.collision_cycles).sum(),
@@ -482,6 +616,7 @@ pub fn summarise(options: &CampaignOptions, outcomes: &[RunOutcome]) -> Campaign
             dropout: noise.dropout,
             tracking: options.tracking,
             nearest_body_rows: options.nearest_body_rows,
+            walkers_stay: options.walkers_stay,
         },
     }
 }
@@ -532,166 +667,4 @@ pub fn run_campaign(
             })
         })
         .collect()
-}
-
-// ---------------------------------------------------------------------------
-// The head-on sweep.
-// ---------------------------------------------------------------------------
-
-/// What a head-on walk aims at.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SweepTarget {
-    /// The base, from the front: along −x at y = 0, at the chassis's front
-    /// face.
-    BaseFront,
-    /// The right arm, from the side: along +y from the robot's right, at the
-    /// right forearm's `(x)`.
-    RightArmSide,
-}
-
-/// One head-on trial.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SweepTrial {
-    /// Walking speed `[m/s]`.
-    pub speed_m_s: f64,
-    /// Ground-truth contact happened.
-    pub contact: bool,
-    /// Time of the first contact `[s]`.
-    pub contact_time_s: Option<f64>,
-    /// The robot body nearest the person at the first contact.
-    pub contact_body: Option<String>,
-    /// Smallest ground-truth distance to the person `[m]`.
-    pub min_clearance_m: f64,
-    /// Deepest incursion into a safety distance `[m]`.
-    pub deepest_incursion_m: f64,
-    /// How far the base was pushed from its start `[m]`.
-    pub base_displacement_m: f64,
-    /// Simulated time `[s]`.
-    pub sim_time_s: f64,
-}
-
-/// The sweep's result for one target.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SweepResult {
-    /// The target.
-    pub target: SweepTarget,
-    /// With the moving-obstacle feed-forward (true) or the plain dampers.
-    pub tracking: bool,
-    /// The lowest speed that made contact `[m/s]` (`None`: none up to the
-    /// highest speed tried).
-    pub limit_speed_m_s: Option<f64>,
-    /// The trials, slowest first.
-    pub trials: Vec<SweepTrial>,
-}
-
-/// Gap between the person's surface and the target at the start `[m]`.
-const SWEEP_START_GAP: f64 = 1.0;
-
-/// One head-on trial, with the campaign's controller (`tracking`: the
-/// moving-obstacle feed-forward and the nearest-body rows) or the paper's
-/// plain dampers: the robot at the home pose at the origin, holding no
-/// object, with tasks holding its arms (local tasks) and its base (the base
-/// task at the origin) — the stack's lowest levels, so the dampers may push
-/// it away; no noise, no deadline. The person starts
-/// `SWEEP_START_GAP` (1 m) from the target and walks straight on through
-/// it at `speed`, past the robot's start by `max(1, 4 s · speed)` m; the
-/// trial ends at the first ground-truth contact or when the walk is done
-/// (plus 0.5 s).
-///
-/// # Errors
-/// Controller or loop errors (never expected).
-pub fn sweep_trial(target: SweepTarget, speed: f64, tracking: bool) -> Result<SweepTrial> {
-    let params = ControllerParams {
-        deadline: None,
-        tracking: tracking.then(Tracking::default),
-        nearest_body_rows: tracking,
-        ..Default::default()
-    };
-    let model = crate::robots::yumi_ridgeback::model()?;
-    let q0 = home_q(&model, [0.0; 3]);
-    let r = Person::DEFAULT_RADIUS;
-    let mut d = Simulation::new(params, World::new(), q0, SensorNoise::default(), false)?;
-    let forearm = d.controller().frames().links_r[4];
-    let fp = d.config().world_from(forearm)?.translation;
-    let (from, dir, through) = match target {
-        SweepTarget::BaseFront => (
-            [CHASSIS_BOX.1[0] + r + SWEEP_START_GAP, 0.0],
-            [-1.0, 0.0],
-            CHASSIS_BOX.1[0],
-        ),
-        SweepTarget::RightArmSide => {
-            // From the nearer of the chassis side and the forearm.
-            let side = CHASSIS_BOX.0[1].min(fp.y);
-            ([fp.x, side - r - SWEEP_START_GAP], [0.0, 1.0], -side)
-        }
-    };
-    let length = SWEEP_START_GAP + r + through + (4.0 * speed).max(1.0);
-    let walk = Walk::new(
-        vec![from, [from[0] + length * dir[0], from[1] + length * dir[1]]],
-        vec![speed],
-    )?;
-    let id = d.world_mut().add_person("walker", Person::new(walk));
-    d.world_mut().person_mut(id).start();
-    let (body_l, body_r) = home_tool_poses_in_body();
-    let base_from_body = d.controller().base_from_body();
-    d.local(Side::Left, base_from_body * body_l)?;
-    d.local(Side::Right, base_from_body * body_r)?;
-    d.base([0.0; 3])?;
-    let end = length / speed + 0.5;
-    let mut contact_time = None;
-    let mut contact_body = None;
-    let mut displacement: f64 = 0.0;
-    while d.time() < end {
-        d.step(0)?;
-        let b = d.base_pose();
-        displacement = displacement.max(b[0].hypot(b[1]));
-        if d.stats().person_collision_cycles > 0 {
-            contact_time = Some(d.time());
-            let truth = crate::sim::ground_truth(d.config(), d.controller().shapes(), d.world(), &[]);
-            contact_body = truth.people[id.0].map(|c| d.controller().shapes().body(c.body).name.clone());
-            break;
-        }
-    }
-    Ok(SweepTrial {
-        speed_m_s: speed,
-        contact: contact_time.is_some(),
-        contact_time_s: contact_time,
-        contact_body,
-        min_clearance_m: d.stats().min_person_distance,
-        deepest_incursion_m: d.stats().max_safety_violation,
-        base_displacement_m: displacement,
-        sim_time_s: d.time(),
-    })
-}
-
-/// The head-on sweep for `target`: speeds `step, 2·step, …` up to `max`
-/// until the first contact, with or without `tracking`.
-///
-/// # Errors
-/// As [`sweep_trial`].
-pub fn run_sweep(target: SweepTarget, step: f64, max: f64, tracking: bool) -> Result<SweepResult> {
-    let mut trials = Vec::new();
-    let mut limit = None;
-    let mut k = 1;
-    loop {
-        let speed = (k as f64 * step * 1000.0).round() / 1000.0;
-        if speed > max + 1e-9 {
-            break;
-        }
-        let t = sweep_trial(target, speed, tracking)?;
-        let contact = t.contact;
-        trials.push(t);
-        if contact {
-            limit = Some(speed);
-            break;
-        }
-        k += 1;
-    }
-    Ok(SweepResult {
-        target,
-        tracking,
-        limit_speed_m_s: limit,
-        trials,
-    })
 }

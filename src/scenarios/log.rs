@@ -217,7 +217,14 @@ pub struct RunStats {
     /// The first contact with a person: its time `[s]` and the robot body
     /// touching.
     pub first_person_contact: Option<(f64, crate::constraints::BodyId)>,
+    /// The last time a person was within [`PERSON_NEAR`] of the robot
+    /// (ground truth) `[s]`.
+    pub last_person_near_s: Option<f64>,
 }
+
+/// A person whose surface is within this distance of the robot's surface
+/// (ground truth) is near it `[m]`.
+pub const PERSON_NEAR: f64 = 0.5;
 
 impl RunStats {
     pub(crate) fn record(
@@ -259,6 +266,9 @@ impl RunStats {
             .min_by(|a, b| a.distance.total_cmp(&b.distance));
         if let Some(c) = person {
             self.min_person_distance = self.min_person_distance.min(c.distance);
+            if c.distance < PERSON_NEAR {
+                self.last_person_near_s = Some(self.cycles as f64 * period);
+            }
             if c.distance <= 0.0 {
                 self.person_collision_cycles += 1;
                 if self.first_person_contact.is_none() {

@@ -9,16 +9,18 @@ mod pick_place;
 mod pose_maintenance;
 mod replay;
 mod simulation;
+mod sweep;
 
 pub use campaign::{
-    CampaignOptions, CampaignSettings, CampaignSummary, Distribution, RunOutcome, SweepResult, SweepTarget,
-    SweepTrial, TotalMax, WorstSeed, campaign_noise, campaign_people, run_campaign, run_one, run_sweep,
-    summarise, sweep_trial,
+    CampaignOptions, CampaignSettings, CampaignSummary, Distribution, PERSON_IN_THE_WAY_TIME, RunOutcome,
+    TotalMax, WorstSeed, campaign_noise, campaign_people, run_campaign, run_one, success_rate_ci95,
+    summarise,
 };
-pub use log::{Clearance, CycleRecord, RunStats, SolverSummary, write_csv};
+pub use log::{Clearance, CycleRecord, PERSON_NEAR, RunStats, SolverSummary, write_csv};
 pub use pick_place::{
-    Encounter, HELD_OFF_TIME, HELD_OFF_TOL, PHASES, PhaseResult, PickPlaceOptions, PickPlaceResult,
-    PickPlaceScene, PickPlaceSummary, PoseError, build_world, run_pick_place,
+    ChannelNames, Encounter, HELD_OFF_TIME, HELD_OFF_TOL, IN_THE_WAY, MAX_RETRIES, PHASE_TIMEOUT, PHASES,
+    Phase, PhaseResult, PickPlaceOptions, PickPlaceResult, PickPlaceScene, PickPlaceSummary, PoseError,
+    RUN_TIME, RobotSide, Stop, build_world, run_pick_place, walk_on,
 };
 pub use pose_maintenance::{
     APPROACH_TIMES, Approach, PoseMaintenanceOptions, PoseMaintenanceResult, PoseMaintenanceSeries,
@@ -26,3 +28,4 @@ pub use pose_maintenance::{
 };
 pub use replay::{REPLAY_PERIOD, Replay};
 pub use simulation::{Side, Simulation};
+pub use sweep::{SweepResult, SweepTarget, SweepTrial, run_sweep, sweep_trial};

@@ -272,6 +272,29 @@ impl Simulation {
         Ok(g.current().pose)
     }
 
+    /// The final target of the global task of `side` in `{w}`, if it is on.
+    pub fn global_target(&self, side: Side) -> Option<Pose> {
+        let t = &self.global[idx(side)];
+        t.on.then(|| t.generator.target())
+    }
+
+    /// The final target of the local task of `side` in the base frame, if
+    /// it is on.
+    pub fn local_target(&self, side: Side) -> Option<Pose> {
+        let t = &self.local[idx(side)];
+        t.on.then(|| t.generator.target())
+    }
+
+    /// The final target of the base task `[m, m, rad]`, if it is on.
+    pub fn base_target(&self) -> Option<[f64; 3]> {
+        self.base.0.then(|| self.base.1.target())
+    }
+
+    /// The sensors' current readings.
+    pub fn readings(&self) -> &crate::sensors::Readings {
+        self.sensing.readings()
+    }
+
     /// Switches every task off.
     pub fn all_off(&mut self) {
         for t in self.global.iter_mut().chain(self.local.iter_mut()) {
