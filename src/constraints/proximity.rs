@@ -1,13 +1,16 @@
 //! Obstacle avoidance from distance readings, eqs. (7)–(8).
 
 use crate::error::{Error, Result};
-use crate::geometry::{Capsule, Shape};
+use crate::geometry::{
+    Aabb, Shape, aligned_box_row, bounding_sphere, cone_reaches, cone_reading, nearest_on_box_from,
+    nearest_point, point_distance, unit,
+};
 use crate::kinematics::Configuration;
 use crate::sensors::{Readings, SensorKind, SensorSuite};
 use crate::spatial::Vec3;
 use crate::stack::{Constraint, Rows};
 
-use super::shapes::{BodyId, RobotShapes, nearest_on_box_from, nearest_point, point_distance};
+use super::shapes::{BodyId, RobotShapes};
 use super::tracking::{BeamFilter, SectorTrack, Tracking};
 use super::velocity_box::VelocityBox;
 
@@ -765,35 +768,6 @@ impl Constraint<Configuration> for ProximityConstraint {
     }
 }
 
-/// The unit vector along axis `k`.
-fn unit(k: usize) -> Vec3 {
-    [Vec3::X, Vec3::Y, Vec3::Z][k]
-}
-
-/// For a point at `local` from the centre `centre` of a box fixed on the
-/// base with the base's axes and half extents `half` (all in the base's
-/// frame), outside the box: its distance to the box and the row of the
-/// box's nearest point along the unit vector from the point to it, in the
-/// base's frame (see [`BaseRow`]); `None` inside.
-fn aligned_box_row(local: Vec3, centre: Vec3, half: Vec3) -> Option<(f64, [f64; 3])> {
-    let clamped = Vec3::new(
-        local.x.clamp(-half.x, half.x),
-        local.y.clamp(-half.y, half.y),
-        local.z.clamp(-half.z, half.z),
-    );
-    let back = clamped - local;
-    let gap = back.norm();
-    if gap <= 1e-9 {
-        return None;
-    }
-    let normal = back * (1.0 / gap);
-    let on_box = centre + clamped;
-    Some((
-        gap,
-        [normal.x, normal.y, on_box.x * normal.y - on_box.y * normal.x],
-    ))
-}
-
 /// A row `a·q̇_base ≥ bound` on a point fixed on the base: its base columns
 /// only, in the base's own frame — `a = (n_u, n_w, n·(ẑ × p))` with `n` and
 /// `p` in base axes, for base velocities `(u, w, ψ̇)` along the base's axes.
@@ -978,139 +952,4 @@ impl ProximityStats {
             reused_sensors: self.reused_sensors + more.reused_sensors,
         }
     }
-}
-
-/// An axis-aligned box in `{w}`.
-#[derive(Clone, Copy, Debug)]
-struct Aabb {
-    min: [f64; 3],
-    max: [f64; 3],
-}
-
-impl Default for Aabb {
-    fn default() -> Self {
-        Aabb::EMPTY
-    }
-}
-
-impl Aabb {
-    /// The box holding nothing.
-    const EMPTY: Aabb = Aabb {
-        min: [f64::INFINITY; 3],
-        max: [f64::NEG_INFINITY; 3],
-    };
-
-    /// Grows the box to hold the ball of `radius` about `p`.
-    fn add(&mut self, p: Vec3, radius: f64) {
-        let (lo, hi) = (&mut self.min, &mut self.max);
-        (lo[0], lo[1], lo[2]) = (
-            lo[0].min(p.x - radius),
-            lo[1].min(p.y - radius),
-            lo[2].min(p.z - radius),
-        );
-        (hi[0], hi[1], hi[2]) = (
-            hi[0].max(p.x + radius),
-            hi[1].max(p.y + radius),
-            hi[2].max(p.z + radius),
-        );
-    }
-
-    /// A box in another frame holding this one: its corners through
-    /// `to_from_this`.
-    fn in_frame(&self, to_from_this: &crate::spatial::Pose) -> Aabb {
-        let mut out = Aabb::EMPTY;
-        if self.min[0] > self.max[0] {
-            return out;
-        }
-        for k in 0..8 {
-            let pick = |axis: usize| {
-                if k >> axis & 1 == 0 {
-                    self.min[axis]
-                } else {
-                    self.max[axis]
-                }
-            };
-            out.add(
-                to_from_this.transform_point(Vec3::new(pick(0), pick(1), pick(2))),
-                0.0,
-            );
-        }
-        out
-    }
-
-    /// The squared distance from `p` to the box (0 inside).
-    fn distance_squared(&self, p: Vec3) -> f64 {
-        p.to_array()
-            .into_iter()
-            .enumerate()
-            .map(|(k, c)| (self.min[k] - c).max(c - self.max[k]).max(0.0).powi(2))
-            .sum()
-    }
-}
-
-/// A sphere holding the shape: centre and radius `[m]`.
-fn bounding_sphere(shape: &Shape) -> (Vec3, f64) {
-    match shape {
-        Shape::Capsule(c) => ((c.p0 + c.p1) * 0.5, 0.5 * (c.p1 - c.p0).norm() + c.radius),
-        Shape::Cuboid(b) => (b.frame_from_box.translation, b.half_extents.norm()),
-    }
-}
-
-/// The nearest hit of `shape` inside the cone of half-angle
-/// `atan(tan_half)` about `dir` from `origin` (the axis and two rings of 8
-/// rays, at the full and half angle), up to `range` `[m]`; the axis ray
-/// alone for `tan_half = 0`.
-fn cone_reading(origin: Vec3, dir: Vec3, tan_half: f64, shape: &Shape, range: f64) -> Option<f64> {
-    let axis = crate::geometry::ray_shape(origin, dir, shape, range);
-    if tan_half == 0.0 {
-        return axis;
-    }
-    // Two unit vectors normal to the axis.
-    let helper = if dir.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
-    let u = dir.cross(helper).try_normalize().unwrap_or(Vec3::Z);
-    let w = dir.cross(u);
-    let mut best = axis;
-    for k in 0..8 {
-        let (s, c) = (k as f64 * std::f64::consts::FRAC_PI_4).sin_cos();
-        for scale in [0.5, 1.0] {
-            let off = (u * c + w * s) * (tan_half * scale);
-            let Some(ray) = (dir + off).try_normalize() else {
-                continue;
-            };
-            if let Some(t) = crate::geometry::ray_shape(origin, ray, shape, range) {
-                best = Some(best.map_or(t, |b| b.min(t)));
-            }
-        }
-    }
-    best
-}
-
-/// True if `shape` comes inside the cone of half-angle `atan(tan_half)`
-/// about the axis from `origin` along `dir`, within `length` of the origin
-/// (widened by `margin`). The test uses the point of the axis segment
-/// nearest to the shape: the shape is in the cone if its gap to the axis is
-/// at most the cone's radius there.
-fn cone_reaches(
-    origin: Vec3,
-    dir: Vec3,
-    length: f64,
-    tan_half: f64,
-    margin: f64,
-    sphere: (Vec3, f64),
-    shape: &Shape,
-) -> bool {
-    let end = origin + dir * length;
-    // Cheap reject: the bounding sphere against the cone's enclosing capsule.
-    let rough = crate::geometry::segment_closest_points(origin, end, sphere.0, sphere.0);
-    if rough.distance > sphere.1 + length * tan_half + margin {
-        return false;
-    }
-    let axis = Capsule {
-        p0: origin,
-        p1: end,
-        radius: 0.0,
-    };
-    let d = crate::geometry::distance(&Shape::Capsule(axis), shape);
-    let along = (d.point_a - origin).dot(dir).clamp(0.0, length);
-    d.distance <= along * tan_half + margin
 }

@@ -5,7 +5,7 @@
 use crate::error::{Error, Result};
 use crate::geometry::{Capsule, Cuboid, Distance, Shape, distance};
 use crate::kinematics::{Configuration, FrameId, Model, Primitive};
-use crate::spatial::{Pose, Vec3};
+use crate::spatial::Vec3;
 
 /// One collision body: a shape given in the coordinates of `frame`.
 #[derive(Clone, Debug, PartialEq)]
@@ -175,102 +175,5 @@ impl RobotShapes {
             .filter(|(_, (b, _))| b.active)
             .map(|(i, (_, s))| (BodyId(i), distance(s, shape)))
             .min_by(|a, b| a.1.distance.total_cmp(&b.1.distance))
-    }
-}
-
-/// The point of `shape`'s surface nearest to `p` and the signed distance
-/// from it (negative inside) `[m]`.
-pub fn nearest_point(p: Vec3, shape: &Shape) -> (Vec3, f64) {
-    match shape {
-        Shape::Capsule(c) => {
-            let axis = c.p1 - c.p0;
-            let len2 = axis.norm_squared();
-            let t = if len2 > 0.0 {
-                ((p - c.p0).dot(axis) / len2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let on_axis = c.p0 + axis * t;
-            let out = (p - on_axis).try_normalize().unwrap_or(Vec3::Z);
-            (on_axis + out * c.radius, (p - on_axis).norm() - c.radius)
-        }
-        Shape::Cuboid(b) => nearest_on_box(p, b),
-    }
-}
-
-/// Closed-form nearest surface point of a box and the signed distance
-/// (negative inside): clamp into the box in its own frame; inside, push out
-/// through the nearest face.
-fn nearest_on_box(p: Vec3, b: &crate::geometry::Cuboid) -> (Vec3, f64) {
-    nearest_on_box_from(p, b, &b.frame_from_box.inverse())
-}
-
-/// [`nearest_point`] on a box whose inverse pose `box_from_frame` is known
-/// (one inverse for many points).
-#[inline]
-pub(crate) fn nearest_on_box_from(
-    p: Vec3,
-    b: &crate::geometry::Cuboid,
-    box_from_frame: &Pose,
-) -> (Vec3, f64) {
-    let local = box_from_frame.transform_point(p);
-    let h = b.half_extents;
-    let clamped = Vec3::new(
-        local.x.clamp(-h.x, h.x),
-        local.y.clamp(-h.y, h.y),
-        local.z.clamp(-h.z, h.z),
-    );
-    let outside = local - clamped;
-    if outside.norm_squared() > 0.0 {
-        return (b.frame_from_box.transform_point(clamped), outside.norm());
-    }
-    // Inside: the face with the smallest depth.
-    let depth = [h.x - local.x.abs(), h.y - local.y.abs(), h.z - local.z.abs()];
-    let axis = (0..3).min_by(|&i, &j| depth[i].total_cmp(&depth[j])).unwrap_or(0);
-    let mut on_face = local.to_array();
-    let half = h.to_array();
-    on_face[axis] = half[axis].copysign(on_face[axis]);
-    (
-        b.frame_from_box.transform_point(Vec3::from_array(on_face)),
-        -depth[axis],
-    )
-}
-
-/// Signed distance from a point to a shape (negative inside) `[m]`.
-pub fn point_distance(p: Vec3, shape: &Shape) -> f64 {
-    nearest_point(p, shape).1
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::geometry::{Cuboid, point_cuboid};
-    use crate::spatial::{Mat3, Pose};
-
-    #[test]
-    fn closed_form_box_distance_agrees_with_parry() {
-        let b = Cuboid::new(
-            Pose::new(Mat3::from_rpy(0.3, -0.2, 0.9), Vec3::new(0.1, -0.4, 0.7)),
-            Vec3::new(0.3, 0.2, 0.5),
-        )
-        .unwrap();
-        let mut seed = 7u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
-        for _ in 0..2000 {
-            let p = Vec3::new(next(), next() - 0.4, next() + 0.7);
-            let (q, d) = nearest_on_box(p, &b);
-            let reference = point_cuboid(p, &b);
-            assert!(
-                (d - reference.distance).abs() < 1e-9,
-                "{d} vs {}",
-                reference.distance
-            );
-            assert!((q - reference.point_b).norm() < 1e-9);
-        }
     }
 }

@@ -14,16 +14,26 @@
 //! cheaper than a generic query. Queries involving a box go through
 //! `parry3d-f64` ([`capsule_cuboid`], [`cuboid_cuboid`], [`point_cuboid`]).
 //! All shapes and results are in one common frame chosen by the caller.
-//! Closed-form ray casts against both shapes are in [`ray`].
+//! Closed-form ray casts against both shapes are in [`ray`]. A point's
+//! nearest point on a shape, a cone sensor's view of a shape and cheap
+//! bounds (an axis-aligned box, a bounding sphere) are closed-form too, for
+//! the constraints.
 
+mod bounds;
 mod boxes;
+mod cone;
 mod convert;
+pub(crate) mod points;
 pub mod ray;
 mod segment;
 
 pub use boxes::{capsule_cuboid, cuboid_cuboid, point_cuboid};
 pub use ray::{Target, ray_capsule, ray_cuboid, ray_shape};
 pub use segment::{SegmentClosest, capsule_capsule, segment_closest_points};
+
+pub(crate) use bounds::{Aabb, bounding_sphere};
+pub(crate) use cone::{cone_reaches, cone_reading};
+pub(crate) use points::{aligned_box_row, nearest_on_box_from, nearest_point, point_distance, unit};
 
 use crate::error::{Error, Result};
 use crate::spatial::{Pose, Vec3};

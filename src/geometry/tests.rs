@@ -522,3 +522,5 @@ fn closed_form_segment_box_distance_agrees_with_parry() {
     }
     assert!(apart > 1000, "only {apart} apart cases");
 }
+
+mod points;

@@ -1,0 +1,95 @@
+//! A point against one shape: the nearest surface point and the signed
+//! distance, in closed form (no `parry3d-f64` query), for the
+//! self-measurement filter and the obstacle dampers.
+
+use super::{Cuboid, Shape};
+use crate::spatial::{Pose, Vec3};
+
+/// The point of `shape`'s surface nearest to `p` and the signed distance
+/// from it (negative inside) `[m]`.
+pub fn nearest_point(p: Vec3, shape: &Shape) -> (Vec3, f64) {
+    match shape {
+        Shape::Capsule(c) => {
+            let axis = c.p1 - c.p0;
+            let len2 = axis.norm_squared();
+            let t = if len2 > 0.0 {
+                ((p - c.p0).dot(axis) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let on_axis = c.p0 + axis * t;
+            let out = (p - on_axis).try_normalize().unwrap_or(Vec3::Z);
+            (on_axis + out * c.radius, (p - on_axis).norm() - c.radius)
+        }
+        Shape::Cuboid(b) => nearest_on_box(p, b),
+    }
+}
+
+/// Closed-form nearest surface point of a box and the signed distance
+/// (negative inside): clamp into the box in its own frame; inside, push out
+/// through the nearest face.
+pub(crate) fn nearest_on_box(p: Vec3, b: &Cuboid) -> (Vec3, f64) {
+    nearest_on_box_from(p, b, &b.frame_from_box.inverse())
+}
+
+/// [`nearest_point`] on a box whose inverse pose `box_from_frame` is known
+/// (one inverse for many points).
+#[inline]
+pub(crate) fn nearest_on_box_from(p: Vec3, b: &Cuboid, box_from_frame: &Pose) -> (Vec3, f64) {
+    let local = box_from_frame.transform_point(p);
+    let h = b.half_extents;
+    let clamped = Vec3::new(
+        local.x.clamp(-h.x, h.x),
+        local.y.clamp(-h.y, h.y),
+        local.z.clamp(-h.z, h.z),
+    );
+    let outside = local - clamped;
+    if outside.norm_squared() > 0.0 {
+        return (b.frame_from_box.transform_point(clamped), outside.norm());
+    }
+    // Inside: the face with the smallest depth.
+    let depth = [h.x - local.x.abs(), h.y - local.y.abs(), h.z - local.z.abs()];
+    let axis = (0..3).min_by(|&i, &j| depth[i].total_cmp(&depth[j])).unwrap_or(0);
+    let mut on_face = local.to_array();
+    let half = h.to_array();
+    on_face[axis] = half[axis].copysign(on_face[axis]);
+    (
+        b.frame_from_box.transform_point(Vec3::from_array(on_face)),
+        -depth[axis],
+    )
+}
+
+/// Signed distance from a point to a shape (negative inside) `[m]`.
+pub fn point_distance(p: Vec3, shape: &Shape) -> f64 {
+    nearest_point(p, shape).1
+}
+
+/// The unit vector along axis `k`.
+pub(crate) fn unit(k: usize) -> Vec3 {
+    [Vec3::X, Vec3::Y, Vec3::Z][k]
+}
+
+/// For a point at `local` from the centre `centre` of a box fixed on a
+/// planar base with the base's axes and half extents `half` (all in the
+/// base's frame), outside the box: its distance to the box and the base
+/// columns `(n_u, n_w, n·(ẑ × p))` of the rate of the box's nearest point
+/// `p` along the unit vector `n` from the point to it, all in base axes;
+/// `None` inside.
+pub(crate) fn aligned_box_row(local: Vec3, centre: Vec3, half: Vec3) -> Option<(f64, [f64; 3])> {
+    let clamped = Vec3::new(
+        local.x.clamp(-half.x, half.x),
+        local.y.clamp(-half.y, half.y),
+        local.z.clamp(-half.z, half.z),
+    );
+    let back = clamped - local;
+    let gap = back.norm();
+    if gap <= 1e-9 {
+        return None;
+    }
+    let normal = back * (1.0 / gap);
+    let on_box = centre + clamped;
+    Some((
+        gap,
+        [normal.x, normal.y, on_box.x * normal.y - on_box.y * normal.x],
+    ))
+}
