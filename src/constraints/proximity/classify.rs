@@ -1,0 +1,169 @@
+//! Sorting the readings: faulty, nothing seen, a self-measurement (a hit on
+//! the robot's own bodies, except those transparent to the sensor), a hit
+//! on a known object, or an obstacle.
+
+use crate::geometry::{Aabb, cone_reaches, cone_reading, point_distance};
+use crate::kinematics::Configuration;
+use crate::spatial::Vec3;
+
+use super::super::shapes::BodyId;
+use super::{ProximityConstraint, ProximityStats, Seen, SensorFill};
+
+/// A body a sensor's readings may be self-measurements of.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Candidate {
+    /// Index into the robot's bodies.
+    body: usize,
+    frame: crate::kinematics::FrameId,
+    /// Its bounding sphere's centre in `{w}`, and the square of that
+    /// sphere's radius plus the sensor's self-margin.
+    centre: Vec3,
+    reach_squared: f64,
+}
+
+/// What a reading that saw something is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Reading {
+    /// A hit on the robot's own (inflated) bodies.
+    Own,
+    /// A hit on a known object this sensor ignores.
+    Known,
+    /// An obstacle: it gets rows.
+    Obstacle,
+}
+
+impl ProximityConstraint {
+    /// Selects into `known_here` the known objects sensor `s` ignores.
+    pub(super) fn select_known(&mut self, s: usize) {
+        self.known_here.clear();
+        self.known_here.extend(
+            self.known
+                .iter()
+                .enumerate()
+                .filter(|(_, k)| k.sensors.contains(&s))
+                .map(|(j, _)| j),
+        );
+    }
+
+    /// Collects into `seen` the sensor's beams that saw something, with
+    /// where they are, counting the faulty readings (NaN, negative or −∞)
+    /// and those that saw nothing; returns the box holding every point a
+    /// reading can come from (the cones out to their readings).
+    pub(super) fn find_seen(
+        &mut self,
+        config: &Configuration,
+        view: &SensorFill,
+        stats: &mut ProximityStats,
+    ) -> Aabb {
+        let mut reach = Aabb::EMPTY;
+        self.seen.clear();
+        for i in view.beams.clone() {
+            let d = self.readings.distances[i];
+            if d.is_nan() || d < 0.0 {
+                stats.invalid += 1;
+                continue;
+            }
+            if d >= self.ranges[i] {
+                stats.nothing_seen += 1;
+                continue;
+            }
+            let beam = &self.suite.beams[i];
+            let pose = config.world_pose(beam.frame);
+            let (origin, dir) = (
+                pose.transform_point(beam.origin),
+                pose.transform_vector(beam.direction),
+            );
+            let spread = d * view.cone;
+            reach.add(origin, spread);
+            reach.add(origin + dir * d, spread);
+            self.seen.push((i, origin, dir));
+        }
+        reach
+    }
+
+    /// Collects into `candidates` the bodies a reading of the sensor can be
+    /// a self-measurement of: active, visible to it (not transparent to its
+    /// kind), and near enough to `reach`, the box holding what it reads.
+    pub(super) fn find_candidates(&mut self, view: &SensorFill, reach: &Aabb) {
+        let (kind, margin) = (view.kind, view.self_margin);
+        let transparent = &self.transparent;
+        self.candidates.clear();
+        self.candidates.extend(
+            self.shapes
+                .bodies()
+                .iter()
+                .zip(&self.spheres)
+                .enumerate()
+                .filter(|(k, (b, (centre, radius)))| {
+                    b.active
+                        && !transparent.contains(&(kind, BodyId(*k)))
+                        && reach.distance_squared(*centre) <= (radius + margin).powi(2)
+                })
+                .map(|(k, (b, &(centre, radius)))| Candidate {
+                    body: k,
+                    frame: b.frame,
+                    centre,
+                    reach_squared: (radius + margin).powi(2),
+                }),
+        );
+    }
+
+    /// What the reading `seen` is.
+    pub(super) fn classify(&self, view: &SensorFill, seen: &Seen) -> Reading {
+        if self.is_own(view, seen) {
+            Reading::Own
+        } else if self.on_known(view, seen) {
+            Reading::Known
+        } else {
+            Reading::Obstacle
+        }
+    }
+
+    /// True if the reading is a self-measurement of one of the candidates
+    /// (never of a body on the beam's own frame).
+    fn is_own(&self, view: &SensorFill, seen: &Seen) -> bool {
+        let frame = self.suite.beams[seen.beam].frame;
+        self.candidates
+            .iter()
+            .any(|c| c.frame != frame && self.measures(view, seen, c))
+    }
+
+    /// True if the reading can be of the candidate's body: for a ray, the
+    /// hit is within the sensor's self-margin of the body; for a cone, the
+    /// body enters the cone no farther than the reading (the sensor reports
+    /// the nearest hit in its cone).
+    fn measures(&self, view: &SensorFill, seen: &Seen, c: &Candidate) -> bool {
+        let shape = &self.placed[c.body];
+        if view.cone == 0.0 {
+            (seen.hit - c.centre).norm_squared() <= c.reach_squared
+                && point_distance(seen.hit, shape) <= view.self_margin
+        } else {
+            // A body the sensor sits in (a neighbour link's capsule
+            // overlapping its own) it looks out through, as its rays do.
+            let sphere = self.spheres[c.body];
+            point_distance(seen.origin, shape) > 1e-9
+                && cone_reaches(
+                    seen.origin,
+                    seen.dir,
+                    seen.d,
+                    view.cone,
+                    view.self_margin,
+                    sphere,
+                    shape,
+                )
+        }
+    }
+
+    /// True if the reading is on a known object the sensor ignores: the
+    /// object alone is what the sensor would read at that range (see
+    /// [`KnownObject::whole_cone`](super::KnownObject::whole_cone)); a hit
+    /// near the object but in front of it is not on it.
+    fn on_known(&self, view: &SensorFill, seen: &Seen) -> bool {
+        self.known_here.iter().any(|&j| {
+            let k = &self.known[j];
+            let spread = if k.whole_cone { view.cone } else { 0.0 };
+            cone_reading(seen.origin, seen.dir, spread, &k.shape, seen.d + k.margin)
+                .is_some_and(|t| t >= seen.d - k.margin)
+        })
+    }
+}
