@@ -204,7 +204,6 @@ impl ProximityConstraint {
     /// nearest to it off it too, when that is not the sensor (a person
     /// beside a wrist seen by a forearm sensor touches the wrist long before
     /// the sensor). True if it pushed a row.
-    #[allow(clippy::too_many_arguments)]
     fn nearest_body_row(
         &mut self,
         config: &Configuration,

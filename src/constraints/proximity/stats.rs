@@ -1,5 +1,8 @@
 //! What a fill did with the readings, counted per reason.
 
+#[cfg(doc)]
+use super::ProximityConstraint;
+
 /// What the last fill did with the readings.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ProximityStats {
