@@ -6,7 +6,8 @@ use crate::kinematics::Configuration;
 
 use super::super::shapes::BodyId;
 use super::base_rows::BaseRow;
-use super::{ProximityConstraint, ProximityStats, SensorFill};
+use super::sensor::SensorFill;
+use super::{ProximityConstraint, ProximityStats};
 
 /// A sensor's rows as its last fresh fill made them, reused while they are
 /// what a fresh fill would make: the same generation of settings, the same

@@ -7,7 +7,8 @@ use crate::kinematics::Configuration;
 use crate::spatial::Vec3;
 
 use super::super::shapes::BodyId;
-use super::{ProximityConstraint, ProximityStats, Seen, SensorFill};
+use super::sensor::{Seen, SensorFill};
+use super::{ProximityConstraint, ProximityStats};
 
 /// A body a sensor's readings may be self-measurements of.
 #[derive(Clone, Copy, Debug)]

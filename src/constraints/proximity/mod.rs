@@ -1,16 +1,17 @@
 //! Obstacle avoidance from distance readings, eqs. (7)–(8).
-
 //!
-//! The parts of a fill: [`classify`] sorts each reading (faulty, nothing
-//! seen, a self-measurement, a known object, an obstacle); [`rows`] builds
-//! an obstacle's rows; [`base_rows`] keeps the rows on points fixed on the
-//! base and marks the redundant ones; [`cache`] reuses a sensor's rows while
-//! its scan does not change; [`stats`] counts what happened.
+//! A fill goes sensor by sensor ([`sensor`]); the parts: [`classify`] sorts
+//! each reading (faulty, nothing seen, a self-measurement, a known object,
+//! an obstacle); [`rows`] builds an obstacle's rows; [`base_rows`] keeps
+//! the rows on points fixed on the base and marks the redundant ones;
+//! [`cache`] reuses a sensor's rows while its scan does not change;
+//! [`stats`] counts what happened.
 
 mod base_rows;
 mod cache;
 mod classify;
 mod rows;
+mod sensor;
 mod stats;
 
 pub use stats::ProximityStats;
@@ -19,16 +20,15 @@ use crate::error::{Error, Result};
 use crate::geometry::{Shape, bounding_sphere};
 use crate::kinematics::Configuration;
 use crate::sensors::{Readings, SensorKind, SensorSuite};
-use crate::spatial::{Pose, Vec3};
+use crate::spatial::Vec3;
 use crate::stack::{Constraint, Rows};
 
 use super::shapes::{BodyId, RobotShapes};
 use super::tracking::{BeamFilter, SectorTrack, Tracking};
 use super::velocity_box::VelocityBox;
-use base_rows::{BaseRow, push_base_rows, push_marked};
+use base_rows::BaseRow;
 use cache::SensorCache;
-use classify::{Candidate, Reading};
-use rows::Housing;
+use classify::Candidate;
 
 /// Default obstacle damping `ε_r` `[1/s]` (the paper's value).
 pub const DEFAULT_PROXIMITY_GAIN: f64 = 2.0;
@@ -395,54 +395,6 @@ impl Constraint<Configuration> for ProximityConstraint {
     }
 }
 
-/// What the rows of one sensor's readings depend on in one fill, apart from
-/// the readings themselves.
-#[derive(Clone, Debug)]
-struct SensorFill {
-    /// The sensor (index into [`SensorSuite::sensors`]).
-    index: usize,
-    kind: SensorKind,
-    beams: std::ops::Range<usize>,
-    self_margin: f64,
-    noise_sigma: f64,
-    /// The tangent of the cone's half-angle (0 for a lidar beam).
-    cone: f64,
-    /// The body the sensor looks out from inside, if any.
-    housing: Option<Housing>,
-    /// The world's pose in the base's frame.
-    base_from_world: Pose,
-    /// Whether the base is planar.
-    planar: bool,
-    /// The base yaw `(sin ψ, cos ψ)`.
-    yaw_sc: (f64, f64),
-    /// The first of the base's columns, and the number of columns.
-    base: usize,
-    n: usize,
-}
-
-/// A reading that saw something: its beam, the beam's origin and direction
-/// in `{w}`, the distance read and the sensed point.
-#[derive(Clone, Copy, Debug)]
-struct Seen {
-    beam: usize,
-    origin: Vec3,
-    dir: Vec3,
-    d: f64,
-    hit: Vec3,
-}
-
-impl Seen {
-    fn new((beam, origin, dir): (usize, Vec3, Vec3), d: f64) -> Seen {
-        Seen {
-            beam,
-            origin,
-            dir,
-            d,
-            hit: origin + dir * d,
-        }
-    }
-}
-
 impl ProximityConstraint {
     /// Checks the beams' frames against `config`'s model, once per model
     /// (they do not change), so that the fill reads poses without checks.
@@ -454,78 +406,6 @@ impl ProximityConstraint {
             self.beams_checked_for = Some(config.model().id());
         }
         Ok(())
-    }
-
-    /// What sensor `s`'s rows depend on at `config`, its known objects
-    /// selected into `known_here`.
-    fn start_sensor(&mut self, config: &Configuration, s: usize, yaw_sc: (f64, f64), n: usize) -> SensorFill {
-        self.select_known(s);
-        let sensor = &self.suite.sensors[s];
-        SensorFill {
-            index: s,
-            kind: sensor.kind,
-            beams: sensor.beams.clone(),
-            self_margin: sensor.self_margin,
-            noise_sigma: sensor.noise_sigma,
-            cone: sensor.cone_half_angle.tan(),
-            housing: self.housing(config, sensor.kind),
-            base_from_world: config.world_from_base().inverse(),
-            planar: config.model().base().is_planar(),
-            yaw_sc,
-            base: config.base_columns().start,
-            n,
-        }
-    }
-
-    /// Sensor `s`'s rows into `out` (reused from the fill before where they
-    /// can be, see [`SensorCache`]), and its share of the statistics.
-    fn fill_sensor(
-        &mut self,
-        config: &Configuration,
-        s: usize,
-        yaw_sc: (f64, f64),
-        out: &mut Rows,
-    ) -> Result<ProximityStats> {
-        let view = self.start_sensor(config, s, yaw_sc, out.n());
-        let cacheable = self.cacheable(config, &view);
-        if cacheable && self.can_reuse(config, &view) {
-            let cache = &self.caches[s];
-            push_marked(&cache.rows, &cache.marks, view.base, yaw_sc, out);
-            return Ok(ProximityStats {
-                reused_sensors: 1,
-                ..cache.stats
-            });
-        }
-        let mut stats = ProximityStats {
-            min_margin: f64::INFINITY,
-            ..Default::default()
-        };
-        self.base_rows.clear();
-        self.base_marks.clear();
-        let reach = self.find_seen(config, &view, &mut stats);
-        if !self.seen.is_empty() {
-            self.find_candidates(&view, &reach);
-            for k in 0..self.seen.len() {
-                let seen = Seen::new(self.seen[k], self.readings.distances[self.seen[k].0]);
-                match self.classify(&view, &seen) {
-                    Reading::Own => stats.self_hits += 1,
-                    Reading::Known => stats.known_object += 1,
-                    Reading::Obstacle => self.obstacle_rows(config, &view, &seen, &mut stats, out)?,
-                }
-            }
-            stats.redundant += push_base_rows(
-                &self.base_rows,
-                &mut self.base_marks,
-                &self.speeds,
-                view.base,
-                yaw_sc,
-                out,
-            );
-        }
-        if cacheable {
-            self.store_cache(&view, &reach, &stats);
-        }
-        Ok(stats)
     }
 
     /// With tracking, every sector's track takes in the readings it was

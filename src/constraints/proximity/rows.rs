@@ -12,7 +12,8 @@ use crate::stack::Rows;
 
 use super::super::shapes::BodyId;
 use super::base_rows::{BaseRow, base_to_world};
-use super::{ProximityConstraint, ProximityStats, Seen, SensorFill};
+use super::sensor::{Seen, SensorFill};
+use super::{ProximityConstraint, ProximityStats};
 
 /// A robot body nearer than this to a sensed point than the sensor itself
 /// gets its own row `[m]`.
