@@ -5,10 +5,9 @@
 //! truth. Prints the summary (`--nocapture`).
 //!
 //! What it asserts: no ground-truth contact with anything, every run
-//! completes without a loop error, every command is finite, and the same
-//! seed replays exactly. (It does not assert success: with the campaign's
-//! lidar noise the place phase falls short of its tolerance, see
-//! `docs/README.md#known-limits`.)
+//! completes without a loop error, every command is finite, every run
+//! finishes the job, the failure causes add up, and the same seed replays
+//! exactly.
 
 use taskstack::scenarios::{CampaignOptions, campaign_people, run_campaign, run_one, summarise};
 
@@ -55,6 +54,20 @@ fn campaign_small_runs_complete_with_finite_commands() {
     assert_eq!(summary.collisions, contact.len());
     assert!(contact.is_empty(), "ground-truth contact in seeds {contact:?}");
     assert_eq!(summary.person_collisions, 0);
+    // The job gets done among these people: every run succeeds.
+    let failed: Vec<(u64, Option<String>)> = outcomes
+        .iter()
+        .filter(|r| !r.success)
+        .map(|r| (r.seed, r.failure_cause.clone()))
+        .collect();
+    assert!(failed.is_empty(), "failed runs: {failed:?}");
+    assert_eq!(summary.success_rate, 1.0);
+    assert_eq!(summary.failures_by_cause.get("person_in_the_way"), Some(&0));
+    assert_eq!(summary.failures_by_cause.values().sum::<usize>(), 0);
+    for r in &outcomes {
+        assert!(r.sim_time_s < 240.0, "seed {}: {} s", r.seed, r.sim_time_s);
+        assert!(r.waited_s >= 0.0 && r.waited_s < r.sim_time_s);
+    }
 }
 
 /// The same seed gives the same people and, without a deadline, the same
@@ -79,15 +92,20 @@ fn campaign_seed_replays_exactly() {
     assert_eq!(x.time_inside_safety_s, y.time_inside_safety_s);
 }
 
-/// Seed 19: a person whose walk ends against the container's side stands by
-/// the right wrist while the tool draws back before release. The wrist link
+/// Seed 19 with the people who stay where furniture stops them: a person
+/// whose walk ends against the container's side stands by the right wrist
+/// while the tool draws back before release. The wrist link
 /// (`yumi_link_6_r`, between the two sensor rings, carrying no sensor) must
 /// not touch them: the forearm ring sits near enough to the wrist for its
 /// sensors to see them (`docs/DESIGN.md#sensors`; the contact this guards
 /// against is in `docs/MEASUREMENTS.md#forearm-ring`).
 #[test]
 fn issue_seed_19_person_beside_the_wrist_link() {
-    let r = run_one(&options(), 19).unwrap();
+    let options = CampaignOptions {
+        walkers_stay: true,
+        ..options()
+    };
+    let r = run_one(&options, 19).unwrap();
     println!(
         "seed 19: failed phase {:?}, person clearance {:.4} m, first contact {:?}",
         r.failed_phase, r.min_person_clearance_m, r.first_person_contact
