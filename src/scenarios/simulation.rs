@@ -12,7 +12,7 @@ use crate::sim::{ObjectId, SensorNoise, SensorSim, World, ground_truth};
 use crate::spatial::Pose;
 
 use super::log::{CycleRecord, RunStats, ToolPoses};
-use super::replay::Replay;
+use super::replay::{Replay, Snapshot};
 
 /// Which arm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -456,7 +456,18 @@ impl Simulation {
             }
         }
         if let Some(mut replay) = self.replay.take() {
-            let recorded = replay.record(self, &readings, phase);
+            let snapshot = Snapshot {
+                time: self.t,
+                config: self.config(),
+                shapes: self.controller.shapes(),
+                sensors: self.controller.sensors(),
+                world: &self.world,
+                tools: [self.tool_world(Side::Left), self.tool_world(Side::Right)],
+                right_target: self.right_target(),
+                readings: &readings,
+                phase,
+            };
+            let recorded = replay.record(&snapshot);
             self.replay = Some(replay);
             recorded?;
         }
