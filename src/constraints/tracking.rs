@@ -497,7 +497,7 @@ mod tests {
             let rate = 0.1 * k as f64 - 0.3;
             t += 0.025;
             let predicted = model + rate * 0.025;
-            model = predicted + p.smoothing * (z - predicted);
+            model = predicted + p.reading_weight(0.05) * (z - predicted);
             let got = f.filter(&p, z, rate, 0.05, t);
             assert!((got - model).abs() < 1e-15, "reading {k}: {got} against {model}");
             // The same stamp again: held, whatever it reads.
@@ -509,6 +509,46 @@ mod tests {
             "after a pause"
         );
         assert_eq!(f.filter(&p, 0.9, 0.0, 0.05, t), 0.9, "stamped earlier");
+    }
+
+    /// A sensor noisier than `smoothed_sigma` gets the weight under which
+    /// the exponential average's noise is `smoothed_sigma`; a quieter one
+    /// keeps `smoothing`.
+    #[test]
+    fn reading_weight_brings_the_smoothed_noise_down_to_its_target() {
+        let p = Tracking::default();
+        assert_eq!(p.reading_weight(0.001), p.smoothing);
+        assert_eq!(p.reading_weight(0.0), p.smoothing);
+        let w = p.reading_weight(0.04);
+        assert!((w - 2.0 / 65.0).abs() < 1e-15, "{w}");
+        for sigma in [0.03, 0.04, 0.1, 1.0] {
+            let w = p.reading_weight(sigma);
+            assert!(w < p.smoothing);
+            // The stationary deviation of the average: σ √(w / (2 − w)).
+            let smoothed = sigma * (w / (2.0 - w)).sqrt();
+            assert!(
+                (smoothed - p.smoothed_sigma).abs() < 1e-15,
+                "σ {sigma}: {smoothed}"
+            );
+        }
+        // Measured: the spread of the average of white readings.
+        let mut rng = crate::rng::Rng::new(5);
+        let (sigma, mut g, mut sum2, mut n) = (0.04, 0.0, 0.0, 0);
+        for k in 0..200_000 {
+            let z = sigma * rng.gaussian();
+            g += w * (z - g);
+            if k > 1000 {
+                sum2 += g * g;
+                n += 1;
+            }
+        }
+        let measured = (sum2 / n as f64).sqrt();
+        assert!((measured - p.smoothed_sigma).abs() < 2e-4, "{measured}");
+        let bad = Tracking {
+            smoothed_sigma: 0.0,
+            ..p
+        };
+        assert!(bad.validate().is_err());
     }
 
     /// One reading off the prediction by more than the gate is smoothed

@@ -128,12 +128,21 @@ pub const IN_THE_WAY: f64 = 0.5;
 /// A lidar point this near a piece of furniture's footprint is taken for
 /// it (four of the campaign lidar's σ) `[m]`.
 const ON_FURNITURE: f64 = 0.16;
+/// How long someone must be in the way before an arm phase holds its
+/// tools still `[s]`: a person passing by does not stop the arms.
+pub const HOLD_AFTER: f64 = 0.5;
 /// Cycles between two looks for people in the way.
 const LOOK_EVERY: usize = 4;
 /// How far a base phase backs off before it tries again `[m]`.
 const BACK_OFF: f64 = 0.3;
 /// The longest a back-off may take `[s]`.
 const BACK_OFF_TIME: f64 = 10.0;
+
+/// The arm tasks' targets, set aside while the tools hold still.
+struct ArmTargets {
+    global: [Option<Pose>; 2],
+    local: [Option<Pose>; 2],
+}
 
 /// How one try of a phase ended.
 enum TryEnd {
@@ -198,13 +207,35 @@ impl Run<'_> {
         let mut clear_time = 0.0;
         let mut in_the_way = false;
         let mut cycle = 0;
+        // An arm phase holds its tools where they are once someone has been
+        // in the way for `HOLD_AFTER` (the targets it set aside come back
+        // when the way clears); a base phase drives on, held off by its
+        // dampers.
+        let mut held: Option<ArmTargets> = None;
+        let mut in_the_way_since = None;
         while clear_time < PHASE_TIMEOUT {
             if self.d.time() >= RUN_TIME - 1e-9 {
+                self.resume(held.take())?;
                 return Ok(TryEnd::OutOfTime);
             }
             self.cycle(phase, during)?;
             if cycle % LOOK_EVERY == 0 {
                 in_the_way = self.person_in_the_way()?;
+                let now = self.d.time();
+                let since = match in_the_way {
+                    true => *in_the_way_since.get_or_insert(now),
+                    false => {
+                        in_the_way_since = None;
+                        now
+                    }
+                };
+                if !base_phase {
+                    match (now - since >= HOLD_AFTER, held.is_some()) {
+                        (true, false) => held = Some(self.hold_tools()?),
+                        (false, true) => self.resume(held.take())?,
+                        _ => {}
+                    }
+                }
             }
             cycle += 1;
             if in_the_way {
@@ -214,6 +245,9 @@ impl Run<'_> {
             }
             // A phase that moves the base is judged on the base; one that
             // moves the arms on the arms (the base then only helps).
+            if held.is_some() {
+                continue;
+            }
             let (p, a) = self.d.target_errors(base_phase);
             if p < tol.0 && a < tol.1 {
                 return Ok(TryEnd::Reached { held_off: false });
@@ -230,7 +264,44 @@ impl Run<'_> {
                 return Ok(TryEnd::Reached { held_off: true });
             }
         }
+        self.resume(held.take())?;
         Ok(TryEnd::TimedOut)
+    }
+
+    /// Sets every active arm task's target to where its tool is now, and
+    /// returns the targets it replaced.
+    fn hold_tools(&mut self) -> Result<ArmTargets> {
+        let sides = [Side::Left, Side::Right];
+        let saved = ArmTargets {
+            global: sides.map(|s| self.d.global_target(s)),
+            local: sides.map(|s| self.d.local_target(s)),
+        };
+        for (i, side) in sides.into_iter().enumerate() {
+            if saved.global[i].is_some() {
+                self.d.global(side, self.d.tool_world(side))?;
+            }
+            if saved.local[i].is_some() {
+                self.d.local(side, self.d.tool_base(side))?;
+            }
+        }
+        Ok(saved)
+    }
+
+    /// Sets the arm targets set aside by [`hold_tools`](Self::hold_tools)
+    /// again.
+    fn resume(&mut self, saved: Option<ArmTargets>) -> Result<()> {
+        let Some(saved) = saved else {
+            return Ok(());
+        };
+        for (i, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+            if let Some(t) = saved.global[i] {
+                self.d.global(side, t)?;
+            }
+            if let Some(t) = saved.local[i] {
+                self.d.local(side, t)?;
+            }
+        }
+        Ok(())
     }
 
     /// One control cycle of `phase`, with the encounters that are due and
