@@ -294,3 +294,42 @@ fn a_single_ray_sensor_inside_a_body_looks_out_through_it() {
     let (stats, _) = r.stats(&suite, shapes, &one_reading(0.055));
     assert_eq!((stats.rows, stats.self_hits), (1, 0), "{stats:?}");
 }
+
+/// On the YuMi itself: the forearm sensors `f1_l` and `f1_r` sit inside the
+/// capsule of their arm's link 6, which overlaps the forearm's (their own
+/// link 5's) there, and which fills their cone from its first millimetre.
+/// Their readings of obstacles at any range are obstacles.
+#[test]
+fn the_yumis_forearm_sensors_inside_link_6_see_obstacles() {
+    let model = yumi_ridgeback::model().unwrap();
+    let suite = yumi_ridgeback::sensor_suite(&model).unwrap();
+    let (shapes, _) = yumi_ridgeback::robot_shapes(&model).unwrap();
+    let config = model.configure(&home_q(&model, [0.0; 3])).unwrap();
+    let speeds = robot().speeds;
+    let mut placed = Vec::new();
+    shapes.in_world(&config, &mut placed).unwrap();
+    for side in ["l", "r"] {
+        let sensor = suite.sensor(&format!("f1_{side}")).unwrap();
+        let beam = suite.sensors[sensor].beams.start;
+        let b = &suite.beams[beam];
+        let pose = config.world_from(b.frame).unwrap();
+        let origin = pose.transform_point(b.origin);
+        let link6 = shapes.find(&format!("yumi_link_6_{side}")).unwrap();
+        let depth = taskstack::constraints::point_distance(origin, &placed[link6.0]);
+        assert!(depth < -0.02, "f1_{side} is {depth} m from link 6");
+        for d in [0.05, 0.1, 0.2, 0.3, 0.45] {
+            let mut p = ProximityConstraint::new(suite.clone(), shapes.clone(), 2.0, speeds.clone()).unwrap();
+            let mut readings = Readings::empty(suite.beam_count());
+            readings.distances[beam] = d;
+            p.set_readings(&readings).unwrap();
+            let mut rows = Rows::new(model.dof());
+            p.fill(&config, &mut rows).unwrap();
+            let stats = p.stats();
+            assert_eq!(
+                (stats.rows, stats.self_hits, rows.len()),
+                (1, 0, 1),
+                "f1_{side} reading {d}: {stats:?}"
+            );
+        }
+    }
+}
