@@ -122,11 +122,15 @@ fn sensor_layout_has_sixteen_time_of_flight_sensors_and_two_lidars() {
         side.safety_distance
     );
     // Every time-of-flight sensor looks outward from its own capsule: the origin
-    // sits on the surface, so its own shape is right behind it.
+    // sits on the surface and the beam leaves along the outward normal, so 1 cm
+    // behind the sensor is 1 cm inside its capsule and 1 cm ahead 1 cm outside.
+    // Any other body 1 cm ahead is one the sensor sits inside and looks out
+    // through: link 6's capsule, which overlaps the forearm's at the f1 sensors.
     let (shapes, _) = robot_shapes(&model).unwrap();
     let config = model.configure(&home_q(&model, [0.0; 3])).unwrap();
     let mut placed = Vec::new();
     shapes.in_world(&config, &mut placed).unwrap();
+    let mut around = Vec::new();
     for s in suite
         .sensors
         .iter()
@@ -134,13 +138,39 @@ fn sensor_layout_has_sixteen_time_of_flight_sensors_and_two_lidars() {
     {
         let b = &suite.beams[s.beams.start];
         let pose = config.world_from(b.frame).unwrap();
-        let ahead = pose.transform_point(b.origin + b.direction * 0.01);
+        let at = |t: f64| pose.transform_point(b.origin + b.direction * t);
+        let mut own = 0;
         for (body, p) in shapes.bodies().iter().zip(&placed) {
-            let d = taskstack::constraints::point_distance(ahead, p);
-            if d <= 0.0 {
-                println!("{} inside {} by {d}", s.name, body.name);
+            let d = |t: f64| taskstack::constraints::point_distance(at(t), p);
+            if body.frame == b.frame {
+                // Bodies on the sensor's own frame are not seen by it; the
+                // one it sits on is the one whose surface holds its origin.
+                if d(0.0).abs() > 1e-9 {
+                    continue;
+                }
+                own += 1;
+                assert!(
+                    (d(-0.01) + 0.01).abs() < 1e-6 && (d(0.01) - 0.01).abs() < 1e-6,
+                    "{} does not look along {}'s outward normal: {} behind, {} ahead",
+                    s.name,
+                    body.name,
+                    d(-0.01),
+                    d(0.01)
+                );
+            } else if d(0.01) <= 0.0 {
+                assert!(
+                    d(0.0) < 0.0,
+                    "{} looks into {} ({} m 1 cm ahead) from outside it",
+                    s.name,
+                    body.name,
+                    d(0.01)
+                );
+                around.push(format!("{} in {}", s.name, body.name));
             }
         }
+        assert_eq!(own, 1, "{}: on the surface of one body of its own frame", s.name);
     }
+    around.sort();
+    assert_eq!(around, ["f1_l in yumi_link_6_l", "f1_r in yumi_link_6_r"]);
     let _ = distance;
 }
