@@ -587,11 +587,25 @@ mod tests {
 
     #[test]
     fn error_vector_is_short_way_round() {
-        let q = Quat::from_axis_angle(Vec3::Z, 0.1);
-        let e = q.error_vector();
-        let e_neg = Quat::new(-q.w, -q.x, -q.y, -q.z).error_vector();
-        assert_relative_eq!(e.z, e_neg.z, epsilon = 1e-15);
-        assert_relative_eq!(e.z, 0.1_f64.sin(), epsilon = 1e-12);
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let axis = Vec3::new(0.2, 0.9, -0.4).try_normalize().unwrap();
+        // Either side of a half turn, and on to a full one: a rotation by θ
+        // is one by θ − 2π, the shorter way past a half turn.
+        for theta in [0.1, 1.2, PI - 0.05, PI + 0.05, 2.0 * PI - 1.2, 2.0 * PI - 0.1] {
+            let short = if theta > PI { theta - 2.0 * PI } else { theta };
+            let size = if short.abs() <= FRAC_PI_2 {
+                short.abs().sin()
+            } else {
+                2.0 - short.abs().sin()
+            };
+            let q = Quat::from_axis_angle(axis, theta);
+            for q in [q, Quat::new(-q.w, -q.x, -q.y, -q.z)] {
+                let e = q.error_vector();
+                let along = e.dot(axis);
+                assert!((e - axis * along).norm() < 1e-12, "θ = {theta}: {e:?}");
+                assert_relative_eq!(along, short.signum() * size, epsilon = 1e-12);
+            }
+        }
     }
 
     #[test]
