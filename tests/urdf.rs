@@ -363,7 +363,7 @@ fn composed(joints: &[JointSpec], q: &[f64]) -> Pose {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn composing_joint_poses_gives_the_tip_pose(
