@@ -257,9 +257,12 @@ fn fault_frozen_sensor_keeps_its_held_reading() {
         .set_object_pose(near, box_ahead(origin, dir, 0.10).frame_from_box);
     d.world_mut().set_object_present(near, true);
     let mut rows = 0;
-    for _ in 0..steps {
+    for k in 0..steps {
         d.step(0).unwrap();
-        rows = rows.max(d.controller().stack().get(px).stats().rows);
+        let s = d.controller().stack().get(px).stats();
+        // Only what the empty world gives: the object adds no row.
+        assert_eq!(s.rows, baseline, "cycle {k}: {s:?}");
+        rows = rows.max(s.rows);
     }
     let r = d.sensing_mut().readings();
     println!(
@@ -267,6 +270,16 @@ fn fault_frozen_sensor_keeps_its_held_reading() {
         r.distances[beam], r.age[beam]
     );
     assert!(r.distances[beam].is_infinite());
+    // Thawed, the sensor reads the object within a period, and its row is
+    // there: the object was in its view all along.
+    d.sensing_mut().freeze(sensor, false).unwrap();
+    for _ in 0..settle {
+        d.step(0).unwrap();
+    }
+    let seen = d.sensing_mut().readings().distances[beam];
+    assert!((seen - 0.10).abs() < 0.02, "thawed, it reads {seen}");
+    let s = d.controller().stack().get(px).stats();
+    assert_eq!(s.rows, baseline + 1, "thawed: {s:?}");
 }
 
 /// Sensor noise (lidar σ 0.04 m, ToF σ 1 mm) and 1 % dropouts on the whole
