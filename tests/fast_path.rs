@@ -11,12 +11,14 @@
 //! levels, large multipliers) it reaches 1e-5. The random-stack test
 //! therefore allows, on top of 1e-6, the cascade's own measured sensitivity
 //! to δ (the change of its answer when δ is divided by 10), and checks that
-//! most cases agree within 1e-6 outright.
+//! most cases agree within 1e-6 outright. Every case is checked on its own:
+//! one whose cascade error cannot be estimated must agree within 1e-4, and
+//! one the cascade cannot finish must agree on the levels it did solve.
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use taskstack::rng::Rng;
-use taskstack::stack::{Method, Problem, ProblemLevel, Row, Solution, SolveOptions};
+use taskstack::stack::{LevelStatus, Method, Problem, ProblemLevel, Row, Solution, SolveOptions};
 
 /// The draws these cases need, on the crate's seeded generator.
 trait Draw {
@@ -252,6 +254,28 @@ fn the_fast_path_agrees_with_the_cascade_on_random_stacks() {
                 dump(&p)
             );
             if !reference.complete {
+                // The cascade stopped at some level; the levels above it are
+                // still the lexicographic optimum's, and so must the fast
+                // path's be (which finishes every random stack).
+                prop_assert!(
+                    fast.complete,
+                    "fast path incomplete: {:?} {}",
+                    fast.levels,
+                    dump(&p)
+                );
+                for (f, r) in fast.levels.iter().zip(&reference.levels) {
+                    if r.status != LevelStatus::Solved {
+                        break;
+                    }
+                    prop_assert!(
+                        close(f.slack_norm, r.slack_norm, 1e-5),
+                        "level `{}`: slack {} (active set) vs {} (cascade) {}",
+                        f.name,
+                        f.slack_norm,
+                        r.slack_norm,
+                        dump(&p)
+                    );
+                }
                 return Ok(());
             }
             compared.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -262,6 +286,10 @@ fn the_fast_path_agrees_with_the_cascade_on_random_stacks() {
             }
             let Some(own_error) = cascade_sensitivity(&p, &reference) else {
                 inconclusive.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                // Without an estimate of the cascade's own error, the
+                // largest it is known to reach on these stacks (1e-5) with
+                // room to spare.
+                assert_agree(&p, &fast, &reference, 1e-4).map_err(TestCaseError::fail)?;
                 return Ok(());
             };
             assert_agree(&p, &fast, &reference, 1e-6 + 2.0 * own_error).map_err(TestCaseError::fail)?;
