@@ -138,7 +138,7 @@ fn screened_rows_are_exactly_those_that_can_bind_and_solve_alike() {
     for case in 0..60 {
         // Every pair apart by more than its safety distance, so that q̇ = 0
         // meets the collision level and no row is pinned.
-        let (config, mut plain, all) = loop {
+        let (config, plain, all) = loop {
             let config = robot.random_config(&mut rng);
             let mut plain = robot.dampers();
             let all = fill(&mut plain, &config);
