@@ -278,12 +278,9 @@ fn a_cone_sensor_inside_a_body_looks_out_through_it() {
 /// sensor: "a body the sensor sits inside [is] not seen". A single-ray
 /// sensor (here a distance sensor without a cone, inside a housing reaching
 /// 5 cm ahead) takes a hit just outside that housing, within its
-/// self-margin, for the housing: the filter of single rays tests the hit
-/// point alone and makes no exception for the body around the sensor.
-/// A lidar housed in a body that is not declared transparent to lidars
-/// loses its nearest readings that way.
+/// self-margin, for an obstacle: a lidar housed in a body that is not
+/// declared transparent to lidars keeps its nearest readings.
 #[test]
-#[ignore = "the single-ray filter makes no exception for a body around the sensor"]
 fn a_single_ray_sensor_inside_a_body_looks_out_through_it() {
     let r = robot();
     let mut suite = cone_suite(&r);

@@ -132,15 +132,16 @@ impl ProximityConstraint {
     /// True if the reading can be of the candidate's body: for a ray, the
     /// hit is within the sensor's self-margin of the body; for a cone, the
     /// body enters the cone no farther than the reading (the sensor reports
-    /// the nearest hit in its cone).
+    /// the nearest hit in its cone). A body the sensor sits in (a
+    /// neighbour link's capsule overlapping its own, a housing) it looks
+    /// out through.
     fn measures(&self, view: &SensorFill, seen: &Seen, c: &Candidate) -> bool {
         let shape = &self.placed[c.body];
         if view.cone == 0.0 {
             (seen.hit - c.centre).norm_squared() <= c.reach_squared
                 && point_distance(seen.hit, shape) <= view.self_margin
+                && point_distance(seen.origin, shape) > 1e-9
         } else {
-            // A body the sensor sits in (a neighbour link's capsule
-            // overlapping its own) it looks out through, as its rays do.
             let sphere = self.spheres[c.body];
             point_distance(seen.origin, shape) > 1e-9
                 && cone_reaches(
