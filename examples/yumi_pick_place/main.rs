@@ -13,8 +13,9 @@
 //! (reproducible on a loaded machine) instead of cutting it at 8 ms.
 //! `--noise` runs the scene with the safety campaign's sensor noise and
 //! dropouts (`taskstack::scenarios::campaign_noise`), seeded with `--seed S`
-//! (default 1; `--seed` without `--noise` is an error), with the campaign's
-//! controller (obstacle tracking and the nearest-body rows). Exits 0 if the
+//! (default 1; `--seed` without `--noise` is an error), each beam's distance
+//! smoothed as in the campaign but nothing fed forward, and the
+//! nearest-body rows. Exits 0 if the
 //! run succeeded, 1 otherwise.
 
 #[path = "../common/figures.rs"]
@@ -59,10 +60,12 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
     match (noise, seed) {
         (false, Some(_)) => return Err("--seed seeds the sensor noise: it needs --noise".into()),
         (true, s) => {
-            // The campaign's controller: filtered distances, the
-            // moving-obstacle feed-forward and the nearest-body rows.
+            // Each beam's distance smoothed (the campaign's filter), nothing
+            // fed forward (the paper's dampers: a fed-forward approach of
+            // the scripted people makes the base retreat faster than the
+            // arms keep the relative pose), the nearest-body rows.
             options.noise = campaign_noise(s.unwrap_or(1));
-            options.params.tracking = Some(Tracking::default());
+            options.params.tracking = Some(Tracking::smoothing_only());
             options.params.nearest_body_rows = true;
         }
         (false, None) => {}

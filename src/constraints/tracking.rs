@@ -84,6 +84,16 @@ impl Default for Tracking {
 }
 
 impl Tracking {
+    /// Each beam's smoothed gap ([`smoothed_sigma`](Self::smoothed_sigma))
+    /// without the feed-forward: the defaults with `max_speed` 0, so the
+    /// dampers are the paper's, on filtered distances.
+    pub fn smoothing_only() -> Tracking {
+        Tracking {
+            max_speed: 0.0,
+            ..Tracking::default()
+        }
+    }
+
     /// Checks every field.
     ///
     /// # Errors

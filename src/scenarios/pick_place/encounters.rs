@@ -219,6 +219,16 @@ pub fn walk_on(
 /// The robot's outline seen from above, as discs whose convex hull it is:
 /// each active body's capsule end discs and box corners.
 pub(crate) fn robot_outline(d: &Simulation) -> Vec<([f64; 2], f64)> {
+    outline_of(d, false)
+}
+
+/// The outline of the bodies that move on the base (the arms and what
+/// they hold), as [`robot_outline`].
+pub(crate) fn arms_outline(d: &Simulation) -> Vec<([f64; 2], f64)> {
+    outline_of(d, true)
+}
+
+fn outline_of(d: &Simulation, arms_only: bool) -> Vec<([f64; 2], f64)> {
     let shapes = d.controller().shapes();
     let mut placed = Vec::new();
     if shapes.in_world(d.config(), &mut placed).is_err() {
@@ -226,7 +236,7 @@ pub(crate) fn robot_outline(d: &Simulation) -> Vec<([f64; 2], f64)> {
     }
     let mut discs = Vec::new();
     for (body, shape) in shapes.bodies().iter().zip(&placed) {
-        if !body.active {
+        if !body.active || (arms_only && !d.config().moves_on_base(body.frame).unwrap_or(true)) {
             continue;
         }
         match shape {

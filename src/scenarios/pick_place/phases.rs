@@ -8,7 +8,7 @@ use crate::spatial::Pose;
 
 use super::super::simulation::{Side, Simulation};
 use super::Run;
-use super::encounters::{outline_distance, robot_outline};
+use super::encounters::{arms_outline, outline_distance, robot_outline};
 use super::results::{PhaseResult, Stop};
 
 /// The phases of the job, in order.
@@ -128,8 +128,9 @@ pub const IN_THE_WAY: f64 = 0.5;
 /// A lidar point this near a piece of furniture's footprint is taken for
 /// it (four of the campaign lidar's σ) `[m]`.
 const ON_FURNITURE: f64 = 0.16;
-/// How long someone must be in the way before an arm phase holds its
-/// tools still `[s]`: a person passing by does not stop the arms.
+/// How long someone must be within [`IN_THE_WAY`] of the arms (and what
+/// they hold), seen from above, before an arm phase holds its tools still
+/// `[s]`: a person passing by does not stop the arms.
 pub const HOLD_AFTER: f64 = 0.5;
 /// Cycles between two looks for people in the way.
 const LOOK_EVERY: usize = 4;
@@ -208,8 +209,8 @@ impl Run<'_> {
         let mut in_the_way = false;
         let mut cycle = 0;
         // An arm phase holds its tools where they are once someone has been
-        // in the way for `HOLD_AFTER` (the targets it set aside come back
-        // when the way clears); a base phase drives on, held off by its
+        // near the arms for `HOLD_AFTER` (the targets it set aside come back
+        // when they leave); a base phase drives on, held off by its
         // dampers.
         let mut held: Option<ArmTargets> = None;
         let mut in_the_way_since = None;
@@ -220,9 +221,10 @@ impl Run<'_> {
             }
             self.cycle(phase, during)?;
             if cycle % LOOK_EVERY == 0 {
-                in_the_way = self.person_in_the_way()?;
+                let (way, arms) = self.person_in_the_way()?;
+                in_the_way = way;
                 let now = self.d.time();
-                let since = match in_the_way {
+                let since = match arms {
                     true => *in_the_way_since.get_or_insert(now),
                     false => {
                         in_the_way_since = None;
@@ -370,7 +372,7 @@ impl Run<'_> {
             }
             self.cycle(phase, during)?;
             if cycle % LOOK_EVERY == 0 {
-                in_the_way = self.person_in_the_way()?;
+                in_the_way = self.person_in_the_way()?.0;
             }
             cycle += 1;
             if in_the_way {
@@ -403,11 +405,13 @@ impl Run<'_> {
         [Side::Left, Side::Right].map(|s| self.d.tool_base(s))
     }
 
-    /// True if the lidars see something that is not furniture within
-    /// [`IN_THE_WAY`] of the robot's outline from above: a person in the
-    /// way, as the robot senses it.
-    pub(super) fn person_in_the_way(&self) -> Result<bool> {
+    /// Whether the lidars see something that is not furniture within
+    /// [`IN_THE_WAY`] of the robot's outline from above (a person in the
+    /// way, as the robot senses it), and within that of the arms' outline.
+    pub(super) fn person_in_the_way(&self) -> Result<(bool, bool)> {
         let outline = robot_outline(&self.d);
+        let arms = arms_outline(&self.d);
+        let mut way = false;
         let furniture = self.scene.furniture_footprints();
         let on_furniture = |p: [f64; 2]| {
             furniture.iter().any(|(lo, hi)| {
@@ -435,10 +439,13 @@ impl Run<'_> {
                 let hit = pose.transform_point(beam.origin + beam.direction * range);
                 let p = [hit.x, hit.y];
                 if !on_furniture(p) && outline_distance(&outline, p) < IN_THE_WAY {
-                    return Ok(true);
+                    way = true;
+                    if outline_distance(&arms, p) < IN_THE_WAY {
+                        return Ok((true, true));
+                    }
                 }
             }
         }
-        Ok(false)
+        Ok((way, false))
     }
 }
