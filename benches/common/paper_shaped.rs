@@ -1,6 +1,9 @@
-//! The paper-shaped synthetic stack, shared by the bench and the tests:
-//! n = 17; joint-limit box rows; m obstacle-like inequality rows that q̇ = 0
-//! satisfies for the most part; then 6, 12 and 3 equality rows.
+//! The paper-shaped synthetic stack, shared by the bench, the tests and the
+//! `solve_stack` example: n joints; joint-limit box rows; m obstacle-like
+//! inequality rows that q̇ = 0 satisfies for the most part; then 6, 12 and
+//! 3 equality rows.
+
+#![allow(dead_code)]
 
 use taskstack::rng::Rng;
 use taskstack::stack::{Problem, ProblemLevel, Row};
@@ -10,9 +13,17 @@ fn vector(rng: &mut Rng, n: usize, scale: f64) -> Vec<f64> {
     (0..n).map(|_| rng.range(-scale, scale)).collect()
 }
 
-/// The paper-shaped stack with `m` inequality rows, seeded.
+/// The paper-shaped stack with n = 17, `m` inequality rows and joint
+/// limits of 1–3 rad/s, seeded.
 pub fn paper_shaped(m: usize, seed: u64) -> Problem {
-    let n = 17;
+    shaped(17, m, seed, 1.0)
+}
+
+/// The paper-shaped stack over `n` variables with `m` inequality rows,
+/// seeded; each joint's limit is drawn in `[limit, 3·limit)`. The task rows
+/// ask for speeds of about 0.1 rad/s, so a `limit` well below that makes
+/// many of the box's bounds bind.
+pub fn shaped(n: usize, m: usize, seed: u64, limit: f64) -> Problem {
     let mut rng = Rng::new(seed);
     let unit = |j: usize| {
         (0..n)
@@ -21,7 +32,7 @@ pub fn paper_shaped(m: usize, seed: u64) -> Problem {
     };
     let limits = (0..n)
         .map(|j| {
-            let v = rng.range(1.0, 3.0);
+            let v = rng.range(limit, 3.0 * limit);
             Row::new(unit(j), -v, v)
         })
         .collect();
