@@ -168,7 +168,7 @@ impl Problem {
     }
 
     pub(crate) fn level_rows(&self, level: &ProblemLevel) -> Rows {
-        let mut rows = Rows::new(self.n);
+        let mut rows = Rows::with_capacity(self.n, level.rows.len());
         for row in &level.rows {
             let (lo, hi) = row.bounds();
             rows.push_with(lo, hi, |a| {
@@ -203,13 +203,15 @@ impl Problem {
                 &ones
             }
         };
-        Ok(solve_levels(
-            self.n,
-            weights,
-            &inputs,
-            options,
-            &mut Workspace::new(),
-        ))
+        // The solver's buffers are kept per thread from solve to solve; what
+        // they held never changes an answer (every solve starts cold).
+        thread_local! {
+            static WORKSPACE: std::cell::RefCell<Workspace> = std::cell::RefCell::new(Workspace::new());
+        }
+        Ok(WORKSPACE.with(|ws| match ws.try_borrow_mut() {
+            Ok(mut ws) => solve_levels(self.n, weights, &inputs, options, &mut ws),
+            Err(_) => solve_levels(self.n, weights, &inputs, options, &mut Workspace::new()),
+        }))
     }
 }
 

@@ -65,9 +65,9 @@ pub struct RowRef<'a> {
 }
 
 impl RowRef<'_> {
-    /// `a·x`.
+    /// `a·x`, summed as the solvers sum their products.
     pub fn dot(&self, x: &[f64]) -> f64 {
-        dot(self.a, x)
+        super::dense::dot(self.a, x)
     }
     /// The violation `max(lo − a·x, 0, a·x − hi)` at `x`.
     pub fn violation(&self, x: &[f64]) -> f64 {
@@ -84,15 +84,26 @@ pub(crate) fn violation(r: f64, lo: f64, hi: f64) -> f64 {
     (lo - r).max(r - hi).max(0.0)
 }
 
-pub(crate) fn dot(a: &[f64], x: &[f64]) -> f64 {
-    a.iter().zip(x).map(|(a, x)| a * x).sum()
-}
-
 impl Rows {
     /// An empty buffer for rows over `n` variables.
     pub fn new(n: usize) -> Self {
         Rows {
             n,
+            ..Default::default()
+        }
+    }
+
+    /// An empty buffer for rows over `n` variables with room for `rows`
+    /// rows.
+    pub(crate) fn with_capacity(n: usize, rows: usize) -> Self {
+        Rows {
+            n,
+            a: Vec::with_capacity(n * rows),
+            lo: Vec::with_capacity(rows),
+            hi: Vec::with_capacity(rows),
+            redundant: Vec::with_capacity(rows),
+            norm2: Vec::with_capacity(rows),
+            span: Vec::with_capacity(rows),
             ..Default::default()
         }
     }
