@@ -88,6 +88,10 @@ struct HardRow {
     hi: f64,
     /// `‖a‖²`.
     norm2: f64,
+    /// A bound: the row's only nonzero coefficient is `a[col]` (`col` is
+    /// `u32::MAX` for any other row), so its products are one multiply.
+    col: u32,
+    coef: f64,
     /// The row's value's distance to its nearer bound when last evaluated
     /// (`‖a‖` times the point's distance to the row's plane, 0 outside the
     /// bounds), and the path length in its chunk's columns
@@ -147,76 +151,133 @@ struct FixedLevel {
     with_redundant: bool,
 }
 
-/// Reusable buffers of the active-set solver. Once grown to a stack's size,
-/// a solve allocates nothing in it.
+/// Reusable buffers of the active-set solver, in parts by what they hold.
+/// Once grown to a stack's size, a solve allocates nothing in it.
 #[derive(Default)]
 pub struct Workspace {
     n: usize,
     x: Vec<f64>,
+    /// q̇ at the start of the level being solved, to go back to.
     x_saved: Vec<f64>,
+    pins: Pins,
+    hard: HardSet,
+    work: WorkingSet,
+    level: LevelRows,
+    step: Step,
+    /// The final step's rows `√wᵢ q̇ᵢ = 0`.
+    final_rows: Rows,
+}
+
+/// The pinned directions and the free directions they leave.
+#[derive(Default)]
+struct Pins {
     /// Householder QR of the pinned directions (unit rows, as the columns
-    /// of an `n × n_pinned` matrix, column-major), grown one reflector per
-    /// pin; its trailing `n − n_pinned` columns of `Q` span the free
+    /// of an `n × count` matrix, column-major), grown one reflector per
+    /// pin; its trailing `n − count` columns of `Q` span the free
     /// directions.
-    pinned: Vec<f64>,
-    tau_pinned: Vec<f64>,
-    n_pinned: usize,
-    /// The column ranges of the hard rows' chunks (a few distinct ones),
-    /// the path length of q̇'s part in each (an upper bound), and the
-    /// current step direction's norm in each.
-    spans: Vec<Range<usize>>,
-    span_moved: Vec<f64>,
-    span_step: Vec<f64>,
+    qr: Vec<f64>,
+    tau: Vec<f64>,
+    count: usize,
     /// Basis of the free directions, column-major `n × p`.
     z: Vec<f64>,
     p: usize,
     /// True while nothing is pinned (`Z = I`, projections are copies).
-    z_identity: bool,
-    hard: Vec<HardRow>,
+    identity: bool,
+}
+
+/// The earlier levels' rows kept as hard inequalities, and what screens
+/// them.
+#[derive(Default)]
+struct HardSet {
+    rows: Vec<HardRow>,
     chunks: Vec<HardChunk>,
+    /// The column ranges of the chunks (a few distinct ones), the path
+    /// length of q̇'s part in each (an upper bound), and the current step
+    /// direction's norm in each.
+    spans: Vec<Range<usize>>,
+    span_moved: Vec<f64>,
+    span_step: Vec<f64>,
     /// The chunks a step may reach, with the step length at which it may,
     /// sorted, for one ratio test.
-    chunk_order: Vec<(f64, usize)>,
+    order: Vec<(f64, usize)>,
     fixed: Vec<FixedLevel>,
     unheld: Vec<usize>,
-    work: Vec<Active>,
-    work_old: Vec<Active>,
-    /// Number of working rows held factored in `cwt`.
-    factored: usize,
+}
+
+/// The working set: hard rows held at a bound, their projections onto the
+/// free directions, and the QR factorisation of those.
+#[derive(Default)]
+struct WorkingSet {
+    rows: Vec<Active>,
+    /// The rows before new pins, while they are projected again.
+    old: Vec<Active>,
     /// Working rows projected onto `Z`, row-major `h × p`.
-    work_proj: Vec<f64>,
-    // The level being solved.
-    soft: Vec<usize>,
-    soft_alpha: Vec<f64>,
-    soft_norm2: Vec<f64>,
-    soft_beta: Vec<f64>,
+    proj: Vec<f64>,
+    /// Householder QR of the projections (as the columns of a `p × h`
+    /// matrix) and the number of rows held factored in it (`usize::MAX`:
+    /// none that can be kept).
+    qr: Vec<f64>,
+    tau: Vec<f64>,
+    norms: Vec<f64>,
+    factored: usize,
+    /// Counts the full factorisations: reflectors of another count are not
+    /// those a cached `Qᵀ u` has seen.
+    epoch: u64,
+}
+
+/// The rows of the level being solved (its soft rows) and what is cached
+/// about them.
+#[derive(Default)]
+struct LevelRows {
+    /// Index of each soft row in the level, its value `a·q̇`, `‖a‖²` and
+    /// rate `a·d` along the current step.
+    rows: Vec<usize>,
+    alpha: Vec<f64>,
+    norm2: Vec<f64>,
+    beta: Vec<f64>,
+    /// For a soft row with one nonzero coefficient (a bound, or a row of
+    /// the final step), that coefficient's column and value (`u32::MAX`
+    /// otherwise): its products are one multiply.
+    single: Vec<(u32, f64)>,
     /// Cached projections of soft rows (`p` each) and each row's offset in
     /// it (`usize::MAX` until needed).
-    soft_proj: Vec<f64>,
-    soft_slot: Vec<usize>,
+    proj: Vec<f64>,
+    slot: Vec<usize>,
+    /// Soft rows' projections with the working set's reflectors applied
+    /// (`Qᵀ u`, `p` each): each row's offset (`usize::MAX` until needed),
+    /// how many reflectors it has seen, and the factorisation they came
+    /// from ([`WorkingSet::epoch`]).
+    qt: Vec<f64>,
+    qt_slot: Vec<usize>,
+    qt_seen: Vec<usize>,
+    qt_epoch: Vec<u64>,
     /// `a·q̇` of every row of the level at its start.
     row_alpha: Vec<f64>,
-    /// Rows of the current least-squares problem: index into `soft` and
+    /// Rows of the current least-squares model: index into `rows` and
     /// target bound.
-    active: Vec<(usize, f64)>,
-    // Factorisations and vectors.
-    cwt: Vec<f64>,
-    tau_c: Vec<f64>,
-    norms_c: Vec<f64>,
+    model: Vec<(usize, f64)>,
+    /// The last level solved already held at its start (every row it
+    /// considered within [`SATISFIED_TOL`]).
+    held_at_start: bool,
+}
+
+/// Vectors and scratch of one iteration.
+#[derive(Default)]
+struct Step {
+    /// The least-squares matrix (column-major), its right-hand side and
+    /// solution.
     bmat: Vec<f64>,
     rhs: Vec<f64>,
     zsol: Vec<f64>,
+    /// The step in the free directions and in q̇.
     dy: Vec<f64>,
     dx: Vec<f64>,
     g: Vec<f64>,
     tmp: Vec<f64>,
-    gs: Vec<f64>,
     ls: LsScratch,
+    /// Breakpoints of the line search: step length and change of
+    /// curvature.
     events: Vec<(f64, f64)>,
-    final_rows: Rows,
-    /// The last level solved already held at its start (every row it
-    /// considered within [`SATISFIED_TOL`]).
-    held_at_start: bool,
 }
 
 impl Workspace {
@@ -229,27 +290,26 @@ impl Workspace {
         self.n = n;
         self.x.clear();
         self.x.resize(n, 0.0);
-        self.pinned.clear();
-        self.tau_pinned.clear();
-        self.n_pinned = 0;
-        self.z.clear();
-        self.p = n;
-        self.z_identity = true;
-        self.hard.clear();
-        self.chunks.clear();
-        self.fixed.clear();
-        self.unheld.clear();
-        self.work.clear();
-        self.work_proj.clear();
-        self.factored = 0;
-        self.spans.clear();
-        self.span_moved.clear();
-        self.tmp.resize(n, 0.0);
-        self.dx.resize(n, 0.0);
-        self.dy.resize(n, 0.0);
-        self.g.resize(n, 0.0);
-        self.zsol.resize(n, 0.0);
-        self.gs.resize(n, 0.0);
+        self.pins.qr.clear();
+        self.pins.tau.clear();
+        self.pins.count = 0;
+        self.pins.z.clear();
+        self.pins.p = n;
+        self.pins.identity = true;
+        self.hard.rows.clear();
+        self.hard.chunks.clear();
+        self.hard.fixed.clear();
+        self.hard.unheld.clear();
+        self.work.rows.clear();
+        self.work.proj.clear();
+        self.work.factored = 0;
+        self.hard.spans.clear();
+        self.hard.span_moved.clear();
+        self.step.tmp.resize(n, 0.0);
+        self.step.dx.resize(n, 0.0);
+        self.step.dy.resize(n, 0.0);
+        self.step.g.resize(n, 0.0);
+        self.step.zsol.resize(n, 0.0);
         if self.final_rows.n() != n {
             self.final_rows = Rows::new(n);
         }
@@ -270,8 +330,8 @@ impl Workspace {
                 .sum::<f64>()
                 .sqrt()
         };
-        for k in 0..self.spans.len() {
-            self.span_moved[k] += jump(self.spans[k].clone());
+        for k in 0..self.hard.spans.len() {
+            self.hard.span_moved[k] += jump(self.hard.spans[k].clone());
         }
         self.x.clone_from(&self.x_saved);
     }
@@ -289,17 +349,17 @@ impl Workspace {
 
     /// `dx ← Z dy`.
     fn lift(&mut self) {
-        let (n, p) = (self.n, self.p);
-        if self.z_identity {
-            self.dx[..n].copy_from_slice(&self.dy[..n]);
+        let (n, p) = (self.n, self.pins.p);
+        if self.pins.identity {
+            self.step.dx[..n].copy_from_slice(&self.step.dy[..n]);
             return;
         }
-        self.dx.iter_mut().for_each(|v| *v = 0.0);
+        self.step.dx.iter_mut().for_each(|v| *v = 0.0);
         for j in 0..p {
-            let c = self.dy[j];
+            let c = self.step.dy[j];
             if c != 0.0 {
-                let col = &self.z[j * n..(j + 1) * n];
-                self.dx.iter_mut().zip(col).for_each(|(d, z)| *d += c * z);
+                let col = &self.pins.z[j * n..(j + 1) * n];
+                self.step.dx.iter_mut().zip(col).for_each(|(d, z)| *d += c * z);
             }
         }
     }
@@ -308,25 +368,27 @@ impl Workspace {
     /// and returns its offset in `soft_proj`; `None` while `Z = I` (the row
     /// is its own projection).
     fn ensure_projection(&mut self, rows: &Rows, k: usize) -> Option<usize> {
-        if self.z_identity {
+        if self.pins.identity {
             return None;
         }
-        let p = self.p;
-        if self.soft_slot[k] == usize::MAX {
-            let start = self.soft_proj.len();
-            self.soft_proj.resize(start + p, 0.0);
-            let a = rows.row(self.soft[k]).a;
-            Self::project(
-                &self.z,
-                self.n,
-                p,
-                false,
-                a,
-                &mut self.soft_proj[start..start + p],
-            );
-            self.soft_slot[k] = start;
+        let p = self.pins.p;
+        if self.level.slot[k] == usize::MAX {
+            let start = self.level.proj.len();
+            self.level.proj.resize(start + p, 0.0);
+            let u = &mut self.level.proj[start..start + p];
+            match self.level.single[k] {
+                (j, c) if j != u32::MAX => {
+                    // `a Z` is `c` times row `j` of `Z`.
+                    let (j, n) = (j as usize, self.n);
+                    u.iter_mut()
+                        .enumerate()
+                        .for_each(|(col, u)| *u = c * self.pins.z[col * n + j]);
+                }
+                _ => Self::project(&self.pins.z, self.n, p, false, rows.row(self.level.rows[k]).a, u),
+            }
+            self.level.slot[k] = start;
         }
-        Some(self.soft_slot[k])
+        Some(self.level.slot[k])
     }
 
     /// Solves one level (its rows are soft, everything earlier is fixed),
@@ -339,23 +401,24 @@ impl Workspace {
         deadline: Option<Instant>,
     ) -> LevelEnd {
         let n = self.n;
-        self.soft.clear();
-        self.soft_alpha.clear();
-        self.soft_norm2.clear();
+        self.level.rows.clear();
+        self.level.alpha.clear();
+        self.level.norm2.clear();
+        self.level.single.clear();
         // Every row's value at the level's start (kept for `fix_level`
         // when the level does not move; NaN for a row left out).
         let at_zero = self.x.iter().all(|v| *v == 0.0);
-        self.row_alpha.clear();
+        self.level.row_alpha.clear();
         let mut satisfied = true;
         let skipped = |i: usize| !with_redundant && rows.is_redundant(i);
         for i in 0..rows.len() {
             let r = rows.row(i);
             if skipped(i) {
-                self.row_alpha.push(f64::NAN);
+                self.level.row_alpha.push(f64::NAN);
                 continue;
             }
             let alpha = if at_zero { 0.0 } else { rows.dot(i, &self.x) };
-            self.row_alpha.push(alpha);
+            self.level.row_alpha.push(alpha);
             if r.lo <= alpha && alpha <= r.hi {
                 continue;
             }
@@ -363,8 +426,8 @@ impl Workspace {
                 satisfied = false;
             }
         }
-        self.held_at_start = satisfied;
-        if satisfied || self.p == 0 {
+        self.level.held_at_start = satisfied;
+        if satisfied || self.pins.p == 0 {
             return LevelEnd::Solved { iterations: 0 };
         }
         for i in 0..rows.len() {
@@ -375,80 +438,89 @@ impl Workspace {
             {
                 continue;
             }
-            self.soft.push(i);
-            self.soft_alpha.push(self.row_alpha[i]);
-            self.soft_norm2.push(rows.norm_squared(i));
+            self.level.rows.push(i);
+            self.level.alpha.push(self.level.row_alpha[i]);
+            self.level.norm2.push(rows.norm_squared(i));
+            let span = rows.span(i);
+            self.level.single.push(
+                single_coefficient(&r.a[span.clone()])
+                    .map_or((u32::MAX, 0.0), |(j, c)| ((span.start + j) as u32, c)),
+            );
         }
-        if self.soft.is_empty() {
+        if self.level.rows.is_empty() {
             return LevelEnd::Solved { iterations: 0 };
         }
-        let m = self.soft.len();
-        let p = self.p;
-        self.soft_beta.clear();
-        self.soft_beta.resize(m, 0.0);
-        self.soft_proj.clear();
-        self.soft_slot.clear();
-        self.soft_slot.resize(m, usize::MAX);
+        let m = self.level.rows.len();
+        let p = self.pins.p;
+        self.level.beta.clear();
+        self.level.beta.resize(m, 0.0);
+        self.level.proj.clear();
+        self.level.slot.clear();
+        self.level.slot.resize(m, usize::MAX);
+        self.level.qt.clear();
+        self.level.qt_slot.clear();
+        self.level.qt_slot.resize(m, usize::MAX);
+        self.level.qt_seen.clear();
+        self.level.qt_seen.resize(m, 0);
+        self.level.qt_epoch.clear();
+        self.level.qt_epoch.resize(m, 0);
+        self.work.epoch += 1;
         let max_iterations = 100 + 5 * (n + m);
         for iteration in 1..=max_iterations {
             if out_of_time(deadline) {
                 return LevelEnd::Deadline;
             }
             // Rows in the least-squares model: equalities and violated rows.
-            self.active.clear();
+            self.level.model.clear();
             for k in 0..m {
-                let r = rows.row(self.soft[k]);
-                let alpha = self.soft_alpha[k];
+                let r = rows.row(self.level.rows[k]);
+                let alpha = self.level.alpha[k];
                 if r.lo == r.hi || alpha < r.lo {
-                    self.active.push((k, r.lo));
+                    self.level.model.push((k, r.lo));
                 } else if alpha > r.hi {
-                    self.active.push((k, r.hi));
+                    self.level.model.push((k, r.hi));
                 }
             }
-            if self.active.is_empty() {
+            if self.level.model.is_empty() {
                 return LevelEnd::Solved {
                     iterations: iteration as u32 - 1,
                 };
             }
-            let h = self.work.len();
+            let h = self.work.rows.len();
             self.factor_working_set();
             // Newton direction in the free directions of the working set.
             let r = p - h;
-            self.dy[..p].iter_mut().for_each(|v| *v = 0.0);
+            self.step.dy[..p].iter_mut().for_each(|v| *v = 0.0);
             if r > 0 {
-                let s = self.active.len();
-                self.bmat.resize(s * r, 0.0);
-                self.rhs.resize(s, 0.0);
+                let s = self.level.model.len();
+                self.step.bmat.resize(s * r, 0.0);
+                self.step.rhs.resize(s, 0.0);
                 let mut scale2 = 0.0;
                 for i in 0..s {
-                    let (k, target) = self.active[i];
-                    let alpha = self.soft_alpha[k];
-                    match self.ensure_projection(rows, k) {
-                        Some(o) => self.tmp[..p].copy_from_slice(&self.soft_proj[o..o + p]),
-                        None => self.tmp[..p].copy_from_slice(rows.row(self.soft[k]).a),
-                    }
-                    working_qr(&self.cwt, &self.tau_c, p).apply_qt(&mut self.tmp[..p], h);
+                    let (k, target) = self.level.model[i];
+                    let alpha = self.level.alpha[k];
+                    let o = self.ensure_working_qt(rows, k, h);
                     for j in 0..r {
-                        self.bmat[j * s + i] = self.tmp[h + j];
+                        self.step.bmat[j * s + i] = self.level.qt[o + h + j];
                     }
-                    self.rhs[i] = target - alpha;
-                    scale2 += self.soft_norm2[k];
+                    self.step.rhs[i] = target - alpha;
+                    scale2 += self.level.norm2[k];
                 }
                 min_norm_least_squares(
-                    &mut self.bmat,
+                    &mut self.step.bmat,
                     s,
                     r,
-                    &self.rhs,
-                    &mut self.zsol,
+                    &self.step.rhs,
+                    &mut self.step.zsol,
                     LS_RANK_TOL * scale2.sqrt(),
-                    &mut self.ls,
+                    &mut self.step.ls,
                 );
-                self.dy[h..p].copy_from_slice(&self.zsol[..r]);
-                working_qr(&self.cwt, &self.tau_c, p).apply_q(&mut self.dy[..p], h);
+                self.step.dy[h..p].copy_from_slice(&self.step.zsol[..r]);
+                working_qr(&self.work.qr, &self.work.tau, p).apply_q(&mut self.step.dy[..p], h);
             }
             self.lift();
             let xnorm = norm(&self.x);
-            let dnorm = norm(&self.dx);
+            let dnorm = norm(&self.step.dx);
             if !dnorm.is_finite() {
                 return LevelEnd::NotConverged;
             }
@@ -465,16 +537,19 @@ impl Workspace {
             // Exact line search on the piecewise quadratic.
             let mut slope = 0.0;
             let mut curv = 0.0;
-            self.events.clear();
+            self.step.events.clear();
             for k in 0..m {
-                let r = rows.row(self.soft[k]);
-                let mut beta = rows.dot(self.soft[k], &self.dx);
-                if beta.abs() <= BLOCK_TOL * self.soft_norm2[k].sqrt() * dnorm {
+                let r = rows.row(self.level.rows[k]);
+                let mut beta = match self.level.single[k] {
+                    (j, c) if j != u32::MAX => c * self.step.dx[j as usize],
+                    _ => rows.dot(self.level.rows[k], &self.step.dx),
+                };
+                if beta.abs() <= BLOCK_TOL * self.level.norm2[k].sqrt() * dnorm {
                     // Rounding noise of a row whose direction is pinned.
                     beta = 0.0;
                 }
-                self.soft_beta[k] = beta;
-                let alpha = self.soft_alpha[k];
+                self.level.beta[k] = beta;
+                let alpha = self.level.alpha[k];
                 let b2 = beta * beta;
                 if r.lo == r.hi {
                     slope += beta * (alpha - r.lo);
@@ -484,7 +559,7 @@ impl Workspace {
                 if beta == 0.0 {
                     continue;
                 }
-                let mut event = |t: f64, dc: f64| self.events.push((t.max(0.0), dc));
+                let mut event = |t: f64, dc: f64| self.step.events.push((t.max(0.0), dc));
                 if alpha < r.lo {
                     slope += beta * (alpha - r.lo);
                     curv += b2;
@@ -530,13 +605,13 @@ impl Workspace {
             // reached, so they are selected in growing chunks, not sorted.
             let cmp = |a: &(f64, f64), b: &(f64, f64)| a.0.total_cmp(&b.0);
             let (mut lo, mut chunk) = (0, 16);
-            'walk: while lo < self.events.len() {
-                let hi = self.events.len().min(lo + chunk);
-                if hi < self.events.len() {
-                    self.events[lo..].select_nth_unstable_by(hi - lo - 1, cmp);
+            'walk: while lo < self.step.events.len() {
+                let hi = self.step.events.len().min(lo + chunk);
+                if hi < self.step.events.len() {
+                    self.step.events[lo..].select_nth_unstable_by(hi - lo - 1, cmp);
                 }
-                self.events[lo..hi].sort_unstable_by(cmp);
-                for &(te, dc) in &self.events[lo..hi] {
+                self.step.events[lo..hi].sort_unstable_by(cmp);
+                for &(te, dc) in &self.step.events[lo..hi] {
                     if curv > 0.0 {
                         let root = t_cur - slope / curv;
                         if root <= te {
@@ -572,17 +647,17 @@ impl Workspace {
             let mut t = t_soft;
             let mut rate_best = 0.0;
             let mut block: Option<Active> = None;
-            self.span_step.clear();
-            for r in &self.spans {
-                self.span_step.push(norm(&self.dx[r.clone()]));
+            self.hard.span_step.clear();
+            for r in &self.hard.spans {
+                self.hard.span_step.push(norm(&self.step.dx[r.clone()]));
             }
             // Chunks in the order a step along d could first reach them:
             // once one is beyond the step, so are the rest.
-            let mut order = std::mem::take(&mut self.chunk_order);
+            let mut order = std::mem::take(&mut self.hard.order);
             order.clear();
-            for (c, k) in self.chunks.iter().enumerate() {
-                let gap = k.distance - (self.span_moved[k.span] - k.moved_at);
-                let speed = self.span_step[k.span];
+            for (c, k) in self.hard.chunks.iter().enumerate() {
+                let gap = k.distance - (self.hard.span_moved[k.span] - k.moved_at);
+                let speed = self.hard.span_step[k.span];
                 if speed > 0.0 && gap <= t * speed {
                     order.push((gap / speed, c));
                 }
@@ -592,16 +667,16 @@ impl Workspace {
                 if reached_at > t {
                     break;
                 }
-                let chunk = self.chunks[c];
+                let chunk = self.hard.chunks[c];
                 let (cols, speed, moved) = (
-                    self.spans[chunk.span].clone(),
-                    self.span_step[chunk.span],
-                    self.span_moved[chunk.span],
+                    self.hard.spans[chunk.span].clone(),
+                    self.hard.span_step[chunk.span],
+                    self.hard.span_moved[chunk.span],
                 );
-                let start = if c == 0 { 0 } else { self.chunks[c - 1].end };
+                let start = if c == 0 { 0 } else { self.hard.chunks[c - 1].end };
                 let mut nearest = f64::INFINITY;
                 for j in start..chunk.end {
-                    let h = &mut self.hard[j];
+                    let h = &mut self.hard.rows[j];
                     if h.in_work {
                         nearest = 0.0;
                         continue;
@@ -613,8 +688,13 @@ impl Workspace {
                         nearest = nearest.min(h.margin * chunk.inv_norm - since);
                         continue;
                     }
-                    let a = &h.a(earlier)[cols.clone()];
-                    let (alpha, beta) = (dot(a, &self.x[cols.clone()]), dot(a, &self.dx[cols.clone()]));
+                    let (alpha, beta) = if h.col != u32::MAX {
+                        let j = h.col as usize;
+                        (h.coef * self.x[j], h.coef * self.step.dx[j])
+                    } else {
+                        let a = &h.a(earlier)[cols.clone()];
+                        (dot(a, &self.x[cols.clone()]), dot(a, &self.step.dx[cols.clone()]))
+                    };
                     let (lo, hi, a_norm) = (h.lo, h.hi, h.norm2.sqrt());
                     h.margin = (alpha - lo).min(hi - alpha).max(0.0);
                     h.moved_at = moved;
@@ -636,19 +716,19 @@ impl Workspace {
                         block = Some(Active { row: j, upper });
                     }
                 }
-                self.chunks[c].distance = nearest;
-                self.chunks[c].moved_at = moved;
+                self.hard.chunks[c].distance = nearest;
+                self.hard.chunks[c].moved_at = moved;
             }
-            self.chunk_order = order;
+            self.hard.order = order;
             let blocked = block.is_some();
             // Take the step.
-            for (x, d) in self.x.iter_mut().zip(&self.dx) {
+            for (x, d) in self.x.iter_mut().zip(&self.step.dx) {
                 *x += t * d;
             }
             for k in 0..m {
-                self.soft_alpha[k] += t * self.soft_beta[k];
+                self.level.alpha[k] += t * self.level.beta[k];
             }
-            for (moved, step) in self.span_moved.iter_mut().zip(&self.span_step) {
+            for (moved, step) in self.hard.span_moved.iter_mut().zip(&self.hard.span_step) {
                 *moved += t * step;
             }
             if blocked {
@@ -669,51 +749,89 @@ impl Workspace {
         LevelEnd::NotConverged
     }
 
+    /// Makes sure the cache of soft row `k`'s `Qᵀ u` has seen the working
+    /// set's first `h` reflectors, applying only those it has not seen, and
+    /// returns its offset in `soft_qt`. The working set must be factored.
+    fn ensure_working_qt(&mut self, rows: &Rows, k: usize, h: usize) -> usize {
+        let p = self.pins.p;
+        if self.level.qt_slot[k] == usize::MAX {
+            let start = self.level.qt.len();
+            self.level.qt.resize(start + p, 0.0);
+            self.level.qt_slot[k] = start;
+            self.level.qt_epoch[k] = self.work.epoch.wrapping_sub(1);
+        }
+        let o = self.level.qt_slot[k];
+        if self.level.qt_epoch[k] != self.work.epoch || self.level.qt_seen[k] > h {
+            match self.ensure_projection(rows, k) {
+                Some(src) => self.level.qt[o..o + p].copy_from_slice(&self.level.proj[src..src + p]),
+                None => self.level.qt[o..o + p].copy_from_slice(rows.row(self.level.rows[k]).a),
+            }
+            self.level.qt_seen[k] = 0;
+            self.level.qt_epoch[k] = self.work.epoch;
+        }
+        let seen = self.level.qt_seen[k];
+        if seen < h {
+            working_qr(&self.work.qr, &self.work.tau, p)
+                .apply_qt_range(&mut self.level.qt[o..o + p], seen..h);
+            self.level.qt_seen[k] = h;
+        }
+        o
+    }
+
     /// Factors the working rows' projections; a row appended since the last
     /// call costs one reflector, anything else a full factorisation.
     fn factor_working_set(&mut self) {
-        let (p, h) = (self.p, self.work.len());
-        self.tau_c.resize(h.max(1), 0.0);
-        if self.factored != usize::MAX && self.factored + 1 == h {
+        let (p, h) = (self.pins.p, self.work.rows.len());
+        self.work.tau.resize(h.max(1), 0.0);
+        if self.work.factored != usize::MAX && self.work.factored + 1 == h {
             let j = h - 1;
-            self.cwt.truncate(j * p);
-            self.cwt.extend_from_slice(&self.work_proj[j * p..h * p]);
-            let (done, col) = self.cwt.split_at_mut(j * p);
-            let qc = working_qr(done, &self.tau_c[..j], p);
+            self.work.qr.truncate(j * p);
+            self.work.qr.extend_from_slice(&self.work.proj[j * p..h * p]);
+            let (done, col) = self.work.qr.split_at_mut(j * p);
+            let qc = working_qr(done, &self.work.tau[..j], p);
             qc.apply_qt(col, j);
-            self.tau_c[j] = householder(&mut col[j..]);
-        } else if self.factored != h {
-            self.cwt.clear();
-            self.cwt.extend_from_slice(&self.work_proj[..h * p]);
-            self.norms_c.resize(h.max(1), 0.0);
-            qr_in_place(&mut self.cwt, p, h, &mut self.tau_c, None, &mut self.norms_c, 0.0);
+            self.work.tau[j] = householder(&mut col[j..]);
+        } else if self.work.factored != h {
+            self.work.epoch += 1;
+            self.work.qr.clear();
+            self.work.qr.extend_from_slice(&self.work.proj[..h * p]);
+            self.work.norms.resize(h.max(1), 0.0);
+            qr_in_place(
+                &mut self.work.qr,
+                p,
+                h,
+                &mut self.work.tau,
+                None,
+                &mut self.work.norms,
+                0.0,
+            );
         }
-        self.factored = h;
+        self.work.factored = h;
     }
 
     fn add_to_working_set(&mut self, earlier: &[LevelInput<'_>], b: Active) {
-        let p = self.p;
-        let start = self.work_proj.len();
-        self.work_proj.resize(start + p, 0.0);
-        let a = self.hard[b.row].a(earlier);
+        let p = self.pins.p;
+        let start = self.work.proj.len();
+        self.work.proj.resize(start + p, 0.0);
+        let a = self.hard.rows[b.row].a(earlier);
         Self::project(
-            &self.z,
+            &self.pins.z,
             self.n,
             p,
-            self.z_identity,
+            self.pins.identity,
             a,
-            &mut self.work_proj[start..start + p],
+            &mut self.work.proj[start..start + p],
         );
-        self.hard[b.row].in_work = true;
-        self.work.push(b);
+        self.hard.rows[b.row].in_work = true;
+        self.work.rows.push(b);
     }
 
     fn remove_from_working_set(&mut self, i: usize) {
-        let p = self.p;
-        let b = self.work.remove(i);
-        self.hard[b.row].in_work = false;
-        self.factored = usize::MAX;
-        self.work_proj.drain(i * p..(i + 1) * p);
+        let p = self.pins.p;
+        let b = self.work.rows.remove(i);
+        self.hard.rows[b.row].in_work = false;
+        self.work.factored = usize::MAX;
+        self.work.proj.drain(i * p..(i + 1) * p);
     }
 
     /// At a stationary point of the working subspace: drops the working row
@@ -721,36 +839,39 @@ impl Workspace {
     /// `None` if every multiplier is nonnegative (the level is optimal).
     /// The working set must have been factored at this working set.
     fn check_multipliers(&mut self, rows: &Rows) -> Option<usize> {
-        let h = self.work.len();
+        let h = self.work.rows.len();
         if h == 0 {
             return None;
         }
-        let p = self.p;
+        let p = self.pins.p;
         // Gradient in the free directions: Σ uᵢ ρᵢ over the model rows.
-        self.g[..p].iter_mut().for_each(|v| *v = 0.0);
-        for i in 0..self.active.len() {
-            let (k, target) = self.active[i];
-            let rho = self.soft_alpha[k] - target;
+        self.step.g[..p].iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..self.level.model.len() {
+            let (k, target) = self.level.model[i];
+            let rho = self.level.alpha[k] - target;
             let u = match self.ensure_projection(rows, k) {
-                Some(o) => &self.soft_proj[o..o + p],
-                None => rows.row(self.soft[k]).a,
+                Some(o) => &self.level.proj[o..o + p],
+                None => rows.row(self.level.rows[k]).a,
             };
-            self.g[..p].iter_mut().zip(u).for_each(|(g, u)| *g += rho * u);
+            self.step.g[..p]
+                .iter_mut()
+                .zip(u)
+                .for_each(|(g, u)| *g += rho * u);
         }
-        let gnorm = norm(&self.g[..p]);
+        let gnorm = norm(&self.step.g[..p]);
         if gnorm == 0.0 {
             return None;
         }
-        self.tmp[..p].copy_from_slice(&self.g[..p]);
-        let qc = working_qr(&self.cwt, &self.tau_c, p);
-        qc.apply_qt(&mut self.tmp[..p], h);
-        qc.solve_r(&mut self.tmp[..h], h);
+        self.step.tmp[..p].copy_from_slice(&self.step.g[..p]);
+        let qc = working_qr(&self.work.qr, &self.work.tau, p);
+        qc.apply_qt(&mut self.step.tmp[..p], h);
+        qc.solve_r(&mut self.step.tmp[..h], h);
         let mut worst = None;
         let mut worst_value = -MULT_TOL * gnorm;
-        for (i, b) in self.work.iter().enumerate() {
-            let nu = self.tmp[i];
+        for (i, b) in self.work.rows.iter().enumerate() {
+            let nu = self.step.tmp[i];
             let lambda = if b.upper { -nu } else { nu };
-            let scaled = lambda * norm(&self.work_proj[i * p..(i + 1) * p]);
+            let scaled = lambda * norm(&self.work.proj[i * p..(i + 1) * p]);
             if scaled < worst_value {
                 worst_value = scaled;
                 worst = Some(i);
@@ -770,7 +891,7 @@ impl Workspace {
                 return false;
             }
             let r = if unmoved {
-                self.row_alpha[i]
+                self.level.row_alpha[i]
             } else {
                 rows.dot(i, &self.x)
             };
@@ -787,12 +908,12 @@ impl Workspace {
     fn fix_level(&mut self, levels: &[LevelInput<'_>], level: usize, unmoved: bool, with_redundant: bool) {
         let n = self.n;
         let rows = levels[level].rows;
-        let pinned_before = self.n_pinned;
+        let pinned_before = self.pins.count;
         let (lower, upper) = (rows.lower(), rows.upper());
-        let (first_chunk, first_unheld) = (self.chunks.len(), self.unheld.len());
+        let (first_chunk, first_unheld) = (self.hard.chunks.len(), self.hard.unheld.len());
         // Rows become hard in chunks; `cols` gathers the columns the rows
         // of the chunk being filled span.
-        let mut chunk_start = self.hard.len();
+        let mut chunk_start = self.hard.rows.len();
         let mut cols = n..0;
         for i in 0..rows.len() {
             let (lo, hi) = (lower[i], upper[i]);
@@ -801,126 +922,148 @@ impl Workspace {
             }
             let a_norm2 = rows.norm_squared(i);
             if a_norm2 == 0.0 {
-                self.unheld.push(i);
+                self.hard.unheld.push(i);
                 continue;
             }
             let r = if unmoved {
-                self.row_alpha[i]
+                self.level.row_alpha[i]
             } else {
                 rows.dot(i, &self.x)
             };
             if lo == hi || violation(r, lo, hi) > PINNED_TOL * (1.0 + r.abs()) {
-                self.unheld.push(i);
+                self.hard.unheld.push(i);
                 self.add_pin(rows.row(i).a, a_norm2.sqrt());
             } else {
                 let widened = r < lo || r > hi;
                 let (lo, hi) = (lo.min(r), hi.max(r));
-                self.hard.push(HardRow {
+                let span = rows.span(i);
+                let (col, coef) = single_coefficient(&rows.row(i).a[span.clone()])
+                    .map_or((u32::MAX, 0.0), |(j, c)| ((span.start + j) as u32, c));
+                self.hard.rows.push(HardRow {
                     level: level as u32,
                     row: i as u32,
                     lo,
                     hi,
                     norm2: a_norm2,
+                    col,
+                    coef,
                     margin: (r - lo).min(hi - r).max(0.0),
                     moved_at: 0.0,
                     in_work: false,
                     widened,
                 });
-                let span = rows.span(i);
                 cols = cols.start.min(span.start)..cols.end.max(span.end);
-                if self.hard.len() - chunk_start == CHUNK {
+                if self.hard.rows.len() - chunk_start == CHUNK {
                     self.close_chunk(chunk_start, cols);
-                    chunk_start = self.hard.len();
+                    chunk_start = self.hard.rows.len();
                     cols = n..0;
                 }
             }
         }
-        if self.hard.len() > chunk_start {
+        if self.hard.rows.len() > chunk_start {
             self.close_chunk(chunk_start, cols);
         }
-        self.fixed.push(FixedLevel {
+        self.hard.fixed.push(FixedLevel {
             level,
-            chunks: first_chunk..self.chunks.len(),
-            unheld: first_unheld..self.unheld.len(),
+            chunks: first_chunk..self.hard.chunks.len(),
+            unheld: first_unheld..self.hard.unheld.len(),
             with_redundant,
         });
-        if self.n_pinned == pinned_before {
+        if self.pins.count == pinned_before {
             return;
         }
         // New free directions: the complement of the pinned ones.
-        let k = self.n_pinned;
-        self.p = n - k;
-        self.z_identity = false;
+        let k = self.pins.count;
+        self.pins.p = n - k;
+        self.pins.identity = false;
         let qp = Qr {
-            a: &self.pinned,
+            a: &self.pins.qr,
             m: n,
-            tau: &self.tau_pinned,
+            tau: &self.pins.tau,
         };
-        self.z.clear();
-        self.z.resize(n * self.p, 0.0);
-        for j in 0..self.p {
-            let col = &mut self.z[j * n..(j + 1) * n];
+        self.pins.z.clear();
+        self.pins.z.resize(n * self.pins.p, 0.0);
+        for j in 0..self.pins.p {
+            let col = &mut self.pins.z[j * n..(j + 1) * n];
             col[k + j] = 1.0;
             qp.apply_q(col, k);
         }
-        // Re-project the working set; drop rows now dependent.
-        std::mem::swap(&mut self.work, &mut self.work_old);
-        self.work.clear();
-        self.factored = usize::MAX;
-        self.work_proj.clear();
-        for i in 0..self.work_old.len() {
-            let b = self.work_old[i];
-            self.hard[b.row].in_work = false;
-            if self.p == 0 {
+        // Re-project the working set and factor it again, one row at a
+        // time. A row is kept unless it depends on the rows kept before it,
+        // tested by subtracting their projections one by one, twice: those
+        // are not orthogonal, so the test is not exact (docs/README.md#known-limits
+        // says why it stays so).
+        std::mem::swap(&mut self.work.rows, &mut self.work.old);
+        self.work.rows.clear();
+        self.work.proj.clear();
+        self.work.qr.clear();
+        self.work.epoch += 1;
+        let p = self.pins.p;
+        self.work.tau.resize(self.work.old.len().min(p).max(1), 0.0);
+        for i in 0..self.work.old.len() {
+            let b = self.work.old[i];
+            self.hard.rows[b.row].in_work = false;
+            if p == 0 {
                 continue;
             }
-            let p = self.p;
-            let start = self.work_proj.len();
-            self.work_proj.resize(start + p, 0.0);
-            let a = self.hard[b.row].a(levels);
-            Self::project(&self.z, n, p, false, a, &mut self.work_proj[start..start + p]);
-            // Gram–Schmidt against the kept rows' directions.
-            self.gs[..p].copy_from_slice(&self.work_proj[start..start + p]);
-            let full = norm(&self.gs[..p]);
-            let kept = self.work.len();
+            let start = self.work.proj.len();
+            self.work.proj.resize(start + p, 0.0);
+            let a = self.hard.rows[b.row].a(levels);
+            Self::project(
+                &self.pins.z,
+                n,
+                p,
+                false,
+                a,
+                &mut self.work.proj[start..start + p],
+            );
+            let gs = &mut self.step.tmp[..p];
+            gs.copy_from_slice(&self.work.proj[start..start + p]);
+            let full = norm(gs);
+            let kept = self.work.rows.len();
             for _ in 0..2 {
                 for i in 0..kept {
-                    let e = &self.work_proj[i * p..(i + 1) * p];
+                    let e = &self.work.proj[i * p..(i + 1) * p];
                     let en = dot(e, e);
                     if en > 0.0 {
-                        let c = dot(e, &self.gs[..p]) / en;
-                        self.gs[..p].iter_mut().zip(e).for_each(|(g, e)| *g -= c * e);
+                        let c = dot(e, gs) / en;
+                        gs.iter_mut().zip(e).for_each(|(g, e)| *g -= c * e);
                     }
                 }
             }
-            let indep =
-                kept < p && norm(&self.gs[..p]) > WORK_RANK_TOL * self.hard[b.row].norm2.sqrt().max(full);
+            let indep = kept < p && norm(gs) > WORK_RANK_TOL * self.hard.rows[b.row].norm2.sqrt().max(full);
             if indep && full > 0.0 {
-                self.hard[b.row].in_work = true;
-                self.work.push(b);
+                // One more reflector in the kept rows' factorisation.
+                self.work.qr.extend_from_slice(&self.work.proj[start..start + p]);
+                let (done, col) = self.work.qr.split_at_mut(kept * p);
+                working_qr(done, &self.work.tau[..kept], p).apply_qt(col, kept);
+                self.work.tau[kept] = householder(&mut col[kept..]);
+                self.hard.rows[b.row].in_work = true;
+                self.work.rows.push(b);
             } else {
-                self.work_proj.truncate(start);
+                self.work.proj.truncate(start);
             }
         }
+        self.work.factored = self.work.rows.len();
     }
 
     /// Makes the hard rows from `start` on a chunk; outside `cols` their
     /// coefficients are zero.
     fn close_chunk(&mut self, start: usize, cols: Range<usize>) {
-        let span = match self.spans.iter().position(|r| *r == cols) {
+        let span = match self.hard.spans.iter().position(|r| *r == cols) {
             Some(k) => k,
             None => {
-                self.spans.push(cols);
-                self.span_moved.push(0.0);
-                self.spans.len() - 1
+                self.hard.spans.push(cols);
+                self.hard.span_moved.push(0.0);
+                self.hard.spans.len() - 1
             }
         };
-        let moved = self.span_moved[span];
-        let end = self.hard.len();
-        let rows = &mut self.hard[start..];
+        let moved = self.hard.span_moved[span];
+        let end = self.hard.rows.len();
+        let rows = &mut self.hard.rows[start..];
         rows.iter_mut().for_each(|h| h.moved_at = moved);
         let inv_norm = 1.0 / rows.iter().map(|h| h.norm2).fold(0.0, f64::max).sqrt();
-        self.chunks.push(HardChunk {
+        self.hard.chunks.push(HardChunk {
             end,
             span,
             inv_norm,
@@ -933,25 +1076,25 @@ impl Workspace {
     /// Adds the direction of `a` to the pinned ones if it is independent of
     /// them: one more Householder reflector in their QR.
     fn add_pin(&mut self, a: &[f64], a_norm: f64) {
-        let (n, k) = (self.n, self.n_pinned);
+        let (n, k) = (self.n, self.pins.count);
         if k >= n {
             return;
         }
-        self.pinned.truncate(k * n);
-        self.pinned.extend(a.iter().map(|v| v / a_norm));
-        let (done, col) = self.pinned.split_at_mut(k * n);
+        self.pins.qr.truncate(k * n);
+        self.pins.qr.extend(a.iter().map(|v| v / a_norm));
+        let (done, col) = self.pins.qr.split_at_mut(k * n);
         Qr {
             a: done,
             m: n,
-            tau: &self.tau_pinned,
+            tau: &self.pins.tau,
         }
         .apply_qt(col, k);
         // The part of the unit vector outside the pinned directions.
         if norm(&col[k..]) > RANK_TOL {
-            self.tau_pinned.push(householder(&mut col[k..]));
-            self.n_pinned += 1;
+            self.pins.tau.push(householder(&mut col[k..]));
+            self.pins.count += 1;
         } else {
-            self.pinned.truncate(k * n);
+            self.pins.qr.truncate(k * n);
         }
     }
 }
@@ -969,7 +1112,7 @@ impl Workspace {
             let v = violation(rows.dot(i, x), rows.lower()[i], rows.upper()[i]);
             v * v
         };
-        let mut fixed = self.fixed.iter().peekable();
+        let mut fixed = self.hard.fixed.iter().peekable();
         let mut top_met = true;
         for (l, (level, report)) in levels.iter().zip(reports.iter_mut()).enumerate() {
             let rows = level.rows;
@@ -983,24 +1126,24 @@ impl Workspace {
                 continue;
             };
             let mut sum = 0.0;
-            let mut start = self.chunks[..f.chunks.start].last().map_or(0, |c| c.end);
-            for chunk in &self.chunks[f.chunks.clone()] {
+            let mut start = self.hard.chunks[..f.chunks.start].last().map_or(0, |c| c.end);
+            for chunk in &self.hard.chunks[f.chunks.clone()] {
                 let range = start..chunk.end;
                 start = chunk.end;
                 // Rows that provably hold strictly: their distance exceeds
                 // the path since (in their columns).
-                let moved = self.span_moved[chunk.span];
+                let moved = self.hard.span_moved[chunk.span];
                 if !chunk.widened && chunk.distance > moved - chunk.moved_at {
                     continue;
                 }
-                for h in &self.hard[range] {
+                for h in &self.hard.rows[range] {
                     if !(h.widened || h.in_work) && h.holds_over(moved - h.moved_at) {
                         continue;
                     }
                     sum += violation2(rows, h.row as usize);
                 }
             }
-            for &i in &self.unheld[f.unheld.clone()] {
+            for &i in &self.hard.unheld[f.unheld.clone()] {
                 sum += violation2(rows, i);
             }
             if !f.with_redundant && rows.redundant_count() > 0 && (l == 0 || sum > 0.0 || !top_met) {
@@ -1014,6 +1157,21 @@ impl Workspace {
             report.slack_norm = sum.sqrt();
         }
     }
+}
+
+/// The index and value of the only nonzero entry of `a`, if it has exactly
+/// one (a bound on one variable). Stops at the second nonzero.
+fn single_coefficient(a: &[f64]) -> Option<(usize, f64)> {
+    let mut found = None;
+    for (j, &v) in a.iter().enumerate() {
+        if v != 0.0 {
+            if found.is_some() {
+                return None;
+            }
+            found = Some((j, v));
+        }
+    }
+    found
 }
 
 /// The QR factorisation of the working rows' projections (as the columns of
@@ -1046,7 +1204,7 @@ pub(crate) fn solve_levels(
             let mut before = 0;
             if let LevelEnd::Solved { iterations } = end
                 && level.rows.redundant_count() > 0
-                && !ws.held_at_start
+                && !ws.level.held_at_start
                 && ws.unmet(level.rows, iterations == 0)
             {
                 // The level cannot be met: its redundant rows count too. The
@@ -1060,7 +1218,7 @@ pub(crate) fn solve_levels(
                     report.status = LevelStatus::Solved;
                     report.iterations = before + iterations;
                     any_solve |= before + iterations > 0;
-                    if ws.p > 0 {
+                    if ws.pins.p > 0 {
                         ws.fix_level(levels, index, before + iterations == 0, with_redundant);
                     }
                     LevelFlow::Continue
@@ -1073,7 +1231,7 @@ pub(crate) fn solve_levels(
             }
         },
     )?;
-    if any_solve && ws.p > 0 {
+    if any_solve && ws.pins.p > 0 {
         if out_of_time(opts.deadline) {
             complete = false;
         } else {

@@ -72,12 +72,18 @@ pub(crate) struct Qr<'a> {
     pub tau: &'a [f64],
 }
 
+/// A downdated squared column norm below this fraction of its last exact
+/// value is computed again from the column (its relative error is then at
+/// most about `ε / NORM_RECOMPUTE`).
+const NORM_RECOMPUTE: f64 = 1e-6;
+
 /// Factorises the `m × c` column-major matrix `a` in place. With `perm`,
 /// columns are pivoted by largest remaining norm and the factorisation stops
 /// once every remaining column has norm `≤ tol` (absolute): the returned rank
 /// is then the number of kept columns and `perm[j]` the original index of
-/// column `j`. Without pivoting the rank is `min(m, c)`, reduced to the
-/// first `j` whose diagonal falls to `≤ tol`.
+/// column `j`; `col_norms` (length `2c`) is scratch for the norms. Without
+/// pivoting `col_norms` is not used, and the rank is `min(m, c)`, reduced
+/// to the first `j` whose diagonal falls to `≤ tol`.
 pub(crate) fn qr_in_place(
     a: &mut [f64],
     m: usize,
@@ -92,21 +98,36 @@ pub(crate) fn qr_in_place(
         for (j, v) in p.iter_mut().enumerate().take(c) {
             *v = j;
         }
-    }
-    for j in 0..c {
-        col_norms[j] = dot(&a[j * m..(j + 1) * m], &a[j * m..(j + 1) * m]);
+        // Squared norms below the current row, and each one's value when
+        // it was last computed from the column itself.
+        let (now, exact) = col_norms[..2 * c].split_at_mut(c);
+        for j in 0..c {
+            now[j] = dot(&a[j * m..(j + 1) * m], &a[j * m..(j + 1) * m]);
+            exact[j] = now[j];
+        }
     }
     let mut rank = steps;
     for j in 0..steps {
         if let Some(p) = perm.as_deref_mut() {
-            // Column of largest remaining norm (recomputed, not downdated:
-            // these matrices are tiny and exactness matters more).
+            // Column of largest remaining norm. The norms are downdated by
+            // the row just factored, and computed again from the column once
+            // they have fallen far below their last computed value (where
+            // the difference would have lost its accuracy).
+            let (now, exact) = col_norms[..2 * c].split_at_mut(c);
             let mut best = j;
             let mut best_norm = -1.0;
             for k in j..c {
-                let col = &a[k * m + j..(k + 1) * m];
-                let s = dot(col, col);
-                col_norms[k] = s;
+                let mut s = now[k];
+                if j > 0 {
+                    let r = a[k * m + j - 1];
+                    s -= r * r;
+                    if s <= NORM_RECOMPUTE * exact[k] {
+                        let col = &a[k * m + j..(k + 1) * m];
+                        s = dot(col, col);
+                        exact[k] = s;
+                    }
+                    now[k] = s;
+                }
                 if s > best_norm {
                     best_norm = s;
                     best = k;
@@ -121,7 +142,8 @@ pub(crate) fn qr_in_place(
                     a.swap(j * m + i, best * m + i);
                 }
                 p.swap(j, best);
-                col_norms.swap(j, best);
+                now.swap(j, best);
+                exact.swap(j, best);
             }
         }
         let (left, right) = a.split_at_mut((j + 1) * m);
@@ -143,8 +165,14 @@ pub(crate) fn qr_in_place(
 impl Qr<'_> {
     /// `y ← Qᵀ y` (length `m`), using the first `k` reflectors.
     pub fn apply_qt(&self, y: &mut [f64], k: usize) {
+        self.apply_qt_range(y, 0..k);
+    }
+    /// `y ← H_{to−1} ⋯ H_from y` (length `m`): the reflectors `from..to` of
+    /// `Qᵀ`, so that reflectors appended to a factorisation can be applied
+    /// to a vector that has seen the earlier ones.
+    pub fn apply_qt_range(&self, y: &mut [f64], reflectors: std::ops::Range<usize>) {
         let m = self.m;
-        for j in 0..k {
+        for j in reflectors {
             apply_reflector(&self.a[j * m + j + 1..(j + 1) * m], self.tau[j], &mut y[j..m]);
         }
     }
@@ -206,7 +234,7 @@ pub(crate) fn min_norm_least_squares(
     let steps = s.min(r);
     ws.tau.resize(steps.max(1), 0.0);
     ws.perm.resize(r, 0);
-    ws.norms.resize(r, 0.0);
+    ws.norms.resize(2 * r, 0.0);
     let rank = qr_in_place(b_mat, s, r, &mut ws.tau, Some(&mut ws.perm), &mut ws.norms, tol);
     if rank == 0 {
         return 0;
