@@ -1,0 +1,203 @@
+//! One level's solve: the iteration of `docs/DESIGN.md#active-set` and
+//! its Newton direction.
+
+use std::time::Instant;
+
+use super::super::dense::{min_norm_least_squares, norm};
+use super::super::levels::{LevelInput, SATISFIED_TOL, out_of_time};
+use super::super::rows::{Rows, violation};
+use super::hard::single_coefficient;
+use super::{LS_RANK_TOL, LevelEnd, STEP_TOL, Workspace, working_qr};
+
+impl Workspace {
+    /// Solves one level (its rows are soft, everything earlier is fixed),
+    /// without the rows marked redundant unless `with_redundant`.
+    pub(super) fn solve_level(
+        &mut self,
+        rows: &Rows,
+        earlier: &[LevelInput<'_>],
+        with_redundant: bool,
+        deadline: Option<Instant>,
+    ) -> LevelEnd {
+        let n = self.n;
+        self.level.rows.clear();
+        self.level.alpha.clear();
+        self.level.norm2.clear();
+        self.level.single.clear();
+        // Every row's value at the level's start (kept for `fix_level`
+        // when the level does not move; NaN for a row left out).
+        let at_zero = self.x.iter().all(|v| *v == 0.0);
+        self.level.row_alpha.clear();
+        let mut satisfied = true;
+        let skipped = |i: usize| !with_redundant && rows.is_redundant(i);
+        for i in 0..rows.len() {
+            let r = rows.row(i);
+            if skipped(i) {
+                self.level.row_alpha.push(f64::NAN);
+                continue;
+            }
+            let alpha = if at_zero { 0.0 } else { rows.dot(i, &self.x) };
+            self.level.row_alpha.push(alpha);
+            if r.lo <= alpha && alpha <= r.hi {
+                continue;
+            }
+            if violation(alpha, r.lo, r.hi) > SATISFIED_TOL * (1.0 + r.lo.abs().min(r.hi.abs())) {
+                satisfied = false;
+            }
+        }
+        self.level.held_at_start = satisfied;
+        if satisfied || self.pins.p == 0 {
+            return LevelEnd::Solved { iterations: 0 };
+        }
+        for i in 0..rows.len() {
+            let r = rows.row(i);
+            if skipped(i)
+                || (r.lo == f64::NEG_INFINITY && r.hi == f64::INFINITY)
+                || rows.norm_squared(i) == 0.0
+            {
+                continue;
+            }
+            self.level.rows.push(i);
+            self.level.alpha.push(self.level.row_alpha[i]);
+            self.level.norm2.push(rows.norm_squared(i));
+            let span = rows.span(i);
+            self.level.single.push(
+                single_coefficient(&r.a[span.clone()])
+                    .map_or((u32::MAX, 0.0), |(j, c)| ((span.start + j) as u32, c)),
+            );
+        }
+        if self.level.rows.is_empty() {
+            return LevelEnd::Solved { iterations: 0 };
+        }
+        let m = self.level.rows.len();
+        self.level.beta.clear();
+        self.level.beta.resize(m, 0.0);
+        self.level.proj.clear();
+        self.level.slot.clear();
+        self.level.slot.resize(m, usize::MAX);
+        self.level.qt.clear();
+        self.level.qt_slot.clear();
+        self.level.qt_slot.resize(m, usize::MAX);
+        self.level.qt_seen.clear();
+        self.level.qt_seen.resize(m, 0);
+        self.level.qt_epoch.clear();
+        self.level.qt_epoch.resize(m, 0);
+        self.work.epoch += 1;
+        let max_iterations = 100 + 5 * (n + m);
+        for iteration in 1..=max_iterations {
+            if out_of_time(deadline) {
+                return LevelEnd::Deadline;
+            }
+            // Rows in the least-squares model: equalities and violated rows.
+            self.level.model.clear();
+            for k in 0..m {
+                let r = rows.row(self.level.rows[k]);
+                let alpha = self.level.alpha[k];
+                if r.lo == r.hi || alpha < r.lo {
+                    self.level.model.push((k, r.lo));
+                } else if alpha > r.hi {
+                    self.level.model.push((k, r.hi));
+                }
+            }
+            if self.level.model.is_empty() {
+                return LevelEnd::Solved {
+                    iterations: iteration as u32 - 1,
+                };
+            }
+            let h = self.work.rows.len();
+            self.factor_working_set();
+            self.newton_direction(rows, h);
+            let xnorm = norm(&self.x);
+            let dnorm = norm(&self.step.dx);
+            if !dnorm.is_finite() {
+                return LevelEnd::NotConverged;
+            }
+            if dnorm <= STEP_TOL * (1.0 + xnorm) {
+                match self.check_multipliers(rows) {
+                    None => {
+                        return LevelEnd::Solved {
+                            iterations: iteration as u32,
+                        };
+                    }
+                    Some(_) => continue,
+                }
+            }
+            let Some((t_soft, crossed)) = self.line_search(rows, dnorm) else {
+                // No descent left along the Newton direction (rounding).
+                match self.check_multipliers(rows) {
+                    None => {
+                        return LevelEnd::Solved {
+                            iterations: iteration as u32,
+                        };
+                    }
+                    Some(_) => continue,
+                }
+            };
+            let (t, block) = self.ratio_test(earlier, t_soft, dnorm);
+            let blocked = block.is_some();
+            // Take the step.
+            for (x, d) in self.x.iter_mut().zip(&self.step.dx) {
+                *x += t * d;
+            }
+            for k in 0..m {
+                self.level.alpha[k] += t * self.level.beta[k];
+            }
+            for (moved, step) in self.hard.span_moved.iter_mut().zip(&self.hard.span_step) {
+                *moved += t * step;
+            }
+            if blocked {
+                let b = block.expect("a finite blocking step has a blocking row");
+                self.add_to_working_set(earlier, b);
+            } else if crossed == 0 {
+                // A full Newton step on an unchanged piece: stationary.
+                match self.check_multipliers(rows) {
+                    None => {
+                        return LevelEnd::Solved {
+                            iterations: iteration as u32,
+                        };
+                    }
+                    Some(_) => continue,
+                }
+            }
+        }
+        LevelEnd::NotConverged
+    }
+
+    /// The Newton direction of the level's model in the free directions of
+    /// the working set (its minimal-norm least-squares step; the working
+    /// set must be factored, with `h` rows), lifted to q̇ in `step.dx`.
+    fn newton_direction(&mut self, rows: &Rows, h: usize) {
+        let p = self.pins.p;
+        // Newton direction in the free directions of the working set.
+        let r = p - h;
+        self.step.dy[..p].iter_mut().for_each(|v| *v = 0.0);
+        if r > 0 {
+            let s = self.level.model.len();
+            self.step.bmat.resize(s * r, 0.0);
+            self.step.rhs.resize(s, 0.0);
+            let mut scale2 = 0.0;
+            for i in 0..s {
+                let (k, target) = self.level.model[i];
+                let alpha = self.level.alpha[k];
+                let o = self.ensure_working_qt(rows, k, h);
+                for j in 0..r {
+                    self.step.bmat[j * s + i] = self.level.qt[o + h + j];
+                }
+                self.step.rhs[i] = target - alpha;
+                scale2 += self.level.norm2[k];
+            }
+            min_norm_least_squares(
+                &mut self.step.bmat,
+                s,
+                r,
+                &self.step.rhs,
+                &mut self.step.zsol,
+                LS_RANK_TOL * scale2.sqrt(),
+                &mut self.step.ls,
+            );
+            self.step.dy[h..p].copy_from_slice(&self.step.zsol[..r]);
+            working_qr(&self.work.qr, &self.work.tau, p).apply_q(&mut self.step.dy[..p], h);
+        }
+        self.lift();
+    }
+}

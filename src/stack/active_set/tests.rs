@@ -1,0 +1,302 @@
+//! Unit tests of the active-set solver.
+
+use crate::stack::{Method, Problem, ProblemLevel, Row, Solution, SolveOptions};
+
+fn problem(n: usize, levels: Vec<Vec<Row>>) -> Problem {
+    Problem {
+        n,
+        weights: None,
+        levels: levels
+            .into_iter()
+            .enumerate()
+            .map(|(i, rows)| ProblemLevel {
+                name: format!("l{i}"),
+                rows,
+            })
+            .collect(),
+    }
+}
+
+fn solve(p: &Problem) -> Solution {
+    let s = p.solve(&SolveOptions::default()).unwrap();
+    assert!(s.complete, "{:?}", s.levels);
+    assert!(
+        s.levels.iter().all(|l| l.method == Method::ActiveSet),
+        "{:?}",
+        s.levels
+    );
+    s
+}
+
+fn assert_close(x: &[f64], want: &[f64]) {
+    for (a, b) in x.iter().zip(want) {
+        assert!((a - b).abs() < 1e-12, "{x:?} vs {want:?}");
+    }
+}
+
+#[test]
+fn a_box_above_a_task_wins_exactly() {
+    let p = problem(
+        2,
+        vec![
+            vec![Row::new(vec![1.0, 0.0], -1.0, 1.0)],
+            vec![Row::new(vec![1.0, 1.0], 3.0, 3.0)],
+        ],
+    );
+    let s = solve(&p);
+    assert_close(&s.qdot, &[1.0, 2.0]);
+    assert_eq!(s.levels[0].iterations, 0, "q̇ = 0 satisfies the box");
+}
+
+#[test]
+fn infeasible_equalities_in_one_level_meet_halfway_and_are_pinned() {
+    // x0 = 1 and x0 = 2 in one level → 1.5; below, x0 = 0 cannot move it,
+    // x1 = 1 is reached; the duplicate and the zero row change nothing.
+    let p = problem(
+        2,
+        vec![
+            vec![
+                Row::new(vec![1.0, 0.0], 1.0, 1.0),
+                Row::new(vec![1.0, 0.0], 2.0, 2.0),
+                Row::new(vec![1.0, 0.0], 2.0, 2.0),
+                Row::new(vec![0.0, 0.0], -1.0, 1.0),
+            ],
+            vec![
+                Row::new(vec![1.0, 0.0], 0.0, 0.0),
+                Row::new(vec![0.0, 1.0], 1.0, 1.0),
+            ],
+        ],
+    );
+    let s = solve(&p);
+    // Duplicates weigh twice: (1 + 2·2) / 3.
+    assert_close(&s.qdot, &[5.0 / 3.0, 1.0]);
+    assert!((s.levels[1].slack_norm - 5.0 / 3.0).abs() < 1e-12);
+}
+
+#[test]
+fn a_violated_inequality_is_pinned_at_its_optimal_residual() {
+    // Level 0: x0 ≥ 2 and x0 ≤ 1 conflict → x0 = 1.5 (both violated by
+    // 0.5). Level 1 wants x0 = 0: it may not move x0.
+    let p = problem(
+        2,
+        vec![
+            vec![
+                Row::new(vec![1.0, 0.0], 2.0, f64::INFINITY),
+                Row::new(vec![1.0, 0.0], f64::NEG_INFINITY, 1.0),
+            ],
+            vec![Row::new(vec![1.0, 1.0], 0.0, 0.0)],
+        ],
+    );
+    let s = solve(&p);
+    assert_close(&s.qdot, &[1.5, -1.5]);
+    assert!((s.levels[0].slack_norm - 0.5f64.sqrt()).abs() < 1e-12);
+}
+
+#[test]
+fn a_satisfied_inequality_binds_later_levels() {
+    // x0 + x1 ≤ 1 above x0 = 2, x1 = 2 (one level): the least-squares
+    // point on the half-plane is (0.5, 0.5) + ... = projection of (2, 2).
+    let p = problem(
+        2,
+        vec![
+            vec![Row::new(vec![1.0, 1.0], f64::NEG_INFINITY, 1.0)],
+            vec![
+                Row::new(vec![1.0, 0.0], 2.0, 2.0),
+                Row::new(vec![0.0, 1.0], 2.0, 2.0),
+            ],
+        ],
+    );
+    let s = solve(&p);
+    assert_close(&s.qdot, &[0.5, 0.5]);
+}
+
+#[test]
+fn the_final_step_takes_the_weighted_minimal_norm_point() {
+    // x0 + x1 = 2 with weights (1, 3): minimise x0² + 3 x1² → (1.5, 0.5).
+    let mut p = problem(2, vec![vec![Row::new(vec![1.0, 1.0], 2.0, 2.0)]]);
+    p.weights = Some(vec![1.0, 3.0]);
+    let s = solve(&p);
+    assert_close(&s.qdot, &[1.5, 0.5]);
+}
+
+#[test]
+fn once_every_direction_is_pinned_later_levels_are_only_evaluated() {
+    let p = problem(
+        2,
+        vec![
+            vec![
+                Row::new(vec![1.0, 0.0], 1.0, 1.0),
+                Row::new(vec![0.0, 1.0], -1.0, -1.0),
+            ],
+            vec![Row::new(vec![1.0, 1.0], 5.0, 5.0)],
+        ],
+    );
+    let s = solve(&p);
+    assert_close(&s.qdot, &[1.0, -1.0]);
+    assert_eq!(s.levels[1].iterations, 0);
+    assert!((s.levels[1].slack_norm - 5.0).abs() < 1e-12);
+}
+
+#[test]
+fn a_passed_deadline_reaches_no_level() {
+    let p = problem(1, vec![vec![Row::new(vec![1.0], 1.0, 1.0)]]);
+    let opts = SolveOptions::default().with_deadline(std::time::Instant::now());
+    let s = p.solve(&opts).unwrap();
+    assert!(!s.complete);
+    assert_eq!(s.levels[0].status, crate::stack::LevelStatus::NotReached);
+    assert_eq!(s.qdot, vec![0.0]);
+}
+
+/// A deadline that passes at any check of a solve — before a level,
+/// inside it after some of its steps, or inside the final step — leaves
+/// the answer of the levels completed before it, bit for bit: a level
+/// cut short is undone, never returned half-converged. The slacks are
+/// still those at the returned q̇, and the workspace solves the next
+/// problem as a fresh one.
+#[test]
+fn a_deadline_inside_a_level_returns_the_levels_completed_before_it() {
+    use super::super::levels::test_clock;
+    use crate::stack::LevelStatus;
+    let inf = f64::INFINITY;
+    let row = |a: [f64; 6], lo: f64, hi: f64| Row::new(a.to_vec(), lo, hi);
+    let unit = |i: usize| {
+        let mut a = [0.0; 6];
+        a[i] = 1.0;
+        a
+    };
+    // l0 holds at q̇ = 0 (no step). l1 walks into the box one face at a
+    // time, a step per face. l2 asks the impossible of what is left.
+    // l3 and l4 put q̇₄ + q̇₅ ≥ 2 on its bound at (1, 1), then move q̇₅ to
+    // 1.8; the final step then shortens q̇₄ until that row blocks it at
+    // 0.2, a step and a stop.
+    let p = problem(
+        6,
+        vec![
+            (0..4).map(|i| row(unit(i), -1.0, 1.0)).collect(),
+            vec![row([1.0, 2.0, 3.0, 4.0, 0.0, 0.0], 9.0, 9.0)],
+            vec![
+                row([1.0, -1.0, 0.0, 0.0, 0.0, 0.0], 1.0, 1.0),
+                row([0.0, 0.0, 1.0, 1.0, 0.0, 0.0], -inf, 0.5),
+            ],
+            vec![row([0.0, 0.0, 0.0, 0.0, 1.0, 1.0], 2.0, inf)],
+            vec![row(unit(5), 1.8, 1.8)],
+        ],
+    );
+    let rows: Vec<_> = p.levels.iter().map(|l| p.level_rows(l)).collect();
+    let names: Vec<std::sync::Arc<str>> = p.levels.iter().map(|l| l.name.as_str().into()).collect();
+    let inputs: Vec<_> = names
+        .iter()
+        .zip(&rows)
+        .map(|(name, rows)| super::LevelInput { name, rows })
+        .collect();
+    let w = [1.0; 6];
+    let mut ws = super::Workspace::new();
+    let far = std::time::Instant::now() + std::time::Duration::from_secs(3600);
+    let opts = SolveOptions::default().with_deadline(far);
+    let solve = |ws: &mut super::Workspace, at: Option<usize>| {
+        test_clock::expire_at(at);
+        let s = super::solve_levels(6, &w, &inputs, &opts, ws).expect("converges");
+        (s, test_clock::checks())
+    };
+    let (full, checks) = solve(&mut ws, None);
+    assert!(full.complete, "{:?}", full.levels);
+    assert!(
+        full.levels[1].iterations >= 3 && full.levels[2].iterations >= 2,
+        "the levels must take steps to be cut inside: {:?}",
+        full.levels
+    );
+    // By the number of levels solved: the answer when the deadline
+    // passed just before the next level (or the final step), at its
+    // first check; every later check up to the next level must give it.
+    let mut before: Vec<Option<Vec<f64>>> = vec![None; 6];
+    let mut inside = vec![0; 6];
+    for at in 0..checks {
+        let (s, _) = solve(&mut ws, Some(at));
+        assert!(!s.complete, "deadline at check {at}: {:?}", s.levels);
+        let solved = s
+            .levels
+            .iter()
+            .take_while(|l| l.status == LevelStatus::Solved)
+            .count();
+        assert!(
+            s.levels[solved..]
+                .iter()
+                .all(|l| l.status == LevelStatus::NotReached),
+            "deadline at check {at}: {:?}",
+            s.levels
+        );
+        for (l, r) in s.levels.iter().zip(&rows) {
+            assert!(
+                (l.slack_norm - r.violation_norm(&s.qdot)).abs() <= 1e-12,
+                "deadline at check {at}: {l:?} at {:?}",
+                s.qdot
+            );
+        }
+        match &before[solved] {
+            None => before[solved] = Some(s.qdot.clone()),
+            Some(x) => {
+                inside[solved] += 1;
+                assert_eq!(
+                    &s.qdot,
+                    x,
+                    "deadline at check {at}, inside {}: not the answer of the levels before it",
+                    names.get(solved).map_or("the final step", |n| n)
+                );
+            }
+        }
+    }
+    // Checks after a step: two or more inside l1, l2 and the final
+    // step.
+    assert!(
+        inside[1] >= 2 && inside[2] >= 2 && inside[5] >= 2,
+        "checks inside each level: {inside:?}"
+    );
+    // The answers before each cut, as known: l0 does not move q̇; l1
+    // ends on the faces q̇₂ = q̇₃ = 1 with q̇₀ + 2 q̇₁ = 2 at least norm;
+    // l4 leaves q̇₄ = 1, the final step 0.2.
+    let got = |k: usize| before[k].clone().unwrap();
+    assert_eq!(got(0), vec![0.0; 6]);
+    assert_eq!(got(1), vec![0.0; 6]);
+    assert_close(&got(2), &[0.4, 0.8, 1.0, 1.0, 0.0, 0.0]);
+    assert_close(&got(5)[4..], &[1.0, 1.8]);
+    assert_close(&full.qdot[4..], &[0.2, 1.8]);
+    // Cut short or not, the workspace solves the next problem cold.
+    let (again, _) = solve(&mut ws, None);
+    assert_eq!(again.qdot, full.qdot);
+}
+
+#[test]
+fn the_reference_path_reports_clarabel() {
+    let p = problem(1, vec![vec![Row::new(vec![1.0], 1.0, 1.0)]]);
+    let s = p
+        .solve(&SolveOptions::default().with_method(Method::Clarabel))
+        .unwrap();
+    assert_eq!(s.levels[0].method, Method::Clarabel);
+    assert!((s.qdot[0] - 1.0).abs() < 1e-6);
+}
+
+#[test]
+fn a_reused_workspace_gives_the_same_cold_answer() {
+    let p = problem(
+        3,
+        vec![
+            vec![Row::new(vec![1.0, 0.0, 0.0], -0.5, 0.5)],
+            vec![Row::new(vec![1.0, 1.0, 1.0], 2.0, f64::INFINITY)],
+            vec![Row::new(vec![1.0, -1.0, 0.0], 0.0, 0.0)],
+        ],
+    );
+    let rows: Vec<_> = p.levels.iter().map(|l| p.level_rows(l)).collect();
+    let names: Vec<std::sync::Arc<str>> = p.levels.iter().map(|l| l.name.as_str().into()).collect();
+    let inputs: Vec<_> = names
+        .iter()
+        .zip(&rows)
+        .map(|(name, rows)| super::super::levels::LevelInput { name, rows })
+        .collect();
+    let mut ws = super::Workspace::new();
+    let opts = SolveOptions::default();
+    let w = [1.0; 3];
+    let first = super::solve_levels(3, &w, &inputs, &opts, &mut ws).unwrap();
+    let second = super::solve_levels(3, &w, &inputs, &opts, &mut ws).unwrap();
+    assert_eq!(first.qdot, second.qdot);
+    assert_close(&first.qdot, &[0.5, 0.5, 1.0]);
+}

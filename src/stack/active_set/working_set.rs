@@ -1,0 +1,144 @@
+//! The working set: hard rows held at a bound, the QR factorisation of
+//! their projections, the model rows' `Qᵀ u` under it, and the multiplier
+//! test that drops a row.
+
+use super::super::dense::{householder, norm, qr_in_place};
+use super::super::levels::LevelInput;
+use super::super::rows::Rows;
+use super::hard::Active;
+use super::{MULT_TOL, Workspace, working_qr};
+
+impl Workspace {
+    /// Makes sure the cache of soft row `k`'s `Qᵀ u` has seen the working
+    /// set's first `h` reflectors, applying only those it has not seen, and
+    /// returns its offset in `soft_qt`. The working set must be factored.
+    pub(super) fn ensure_working_qt(&mut self, rows: &Rows, k: usize, h: usize) -> usize {
+        let p = self.pins.p;
+        if self.level.qt_slot[k] == usize::MAX {
+            let start = self.level.qt.len();
+            self.level.qt.resize(start + p, 0.0);
+            self.level.qt_slot[k] = start;
+            self.level.qt_epoch[k] = self.work.epoch.wrapping_sub(1);
+        }
+        let o = self.level.qt_slot[k];
+        if self.level.qt_epoch[k] != self.work.epoch || self.level.qt_seen[k] > h {
+            match self.ensure_projection(rows, k) {
+                Some(src) => self.level.qt[o..o + p].copy_from_slice(&self.level.proj[src..src + p]),
+                None => self.level.qt[o..o + p].copy_from_slice(rows.row(self.level.rows[k]).a),
+            }
+            self.level.qt_seen[k] = 0;
+            self.level.qt_epoch[k] = self.work.epoch;
+        }
+        let seen = self.level.qt_seen[k];
+        if seen < h {
+            working_qr(&self.work.qr, &self.work.tau, p)
+                .apply_qt_range(&mut self.level.qt[o..o + p], seen..h);
+            self.level.qt_seen[k] = h;
+        }
+        o
+    }
+
+    /// Factors the working rows' projections; a row appended since the last
+    /// call costs one reflector, anything else a full factorisation.
+    pub(super) fn factor_working_set(&mut self) {
+        let (p, h) = (self.pins.p, self.work.rows.len());
+        self.work.tau.resize(h.max(1), 0.0);
+        if self.work.factored != usize::MAX && self.work.factored + 1 == h {
+            let j = h - 1;
+            self.work.qr.truncate(j * p);
+            self.work.qr.extend_from_slice(&self.work.proj[j * p..h * p]);
+            let (done, col) = self.work.qr.split_at_mut(j * p);
+            let qc = working_qr(done, &self.work.tau[..j], p);
+            qc.apply_qt(col, j);
+            self.work.tau[j] = householder(&mut col[j..]);
+        } else if self.work.factored != h {
+            self.work.epoch += 1;
+            self.work.qr.clear();
+            self.work.qr.extend_from_slice(&self.work.proj[..h * p]);
+            self.work.norms.resize(h.max(1), 0.0);
+            qr_in_place(
+                &mut self.work.qr,
+                p,
+                h,
+                &mut self.work.tau,
+                None,
+                &mut self.work.norms,
+                0.0,
+            );
+        }
+        self.work.factored = h;
+    }
+
+    pub(super) fn add_to_working_set(&mut self, earlier: &[LevelInput<'_>], b: Active) {
+        let p = self.pins.p;
+        let start = self.work.proj.len();
+        self.work.proj.resize(start + p, 0.0);
+        let a = self.hard.rows[b.row].a(earlier);
+        Self::project(
+            &self.pins.z,
+            self.n,
+            p,
+            self.pins.identity,
+            a,
+            &mut self.work.proj[start..start + p],
+        );
+        self.hard.rows[b.row].in_work = true;
+        self.work.rows.push(b);
+    }
+
+    pub(super) fn remove_from_working_set(&mut self, i: usize) {
+        let p = self.pins.p;
+        let b = self.work.rows.remove(i);
+        self.hard.rows[b.row].in_work = false;
+        self.work.factored = usize::MAX;
+        self.work.proj.drain(i * p..(i + 1) * p);
+    }
+
+    /// At a stationary point of the working subspace: drops the working row
+    /// with the most negative multiplier and returns its index, or returns
+    /// `None` if every multiplier is nonnegative (the level is optimal).
+    /// The working set must have been factored at this working set.
+    pub(super) fn check_multipliers(&mut self, rows: &Rows) -> Option<usize> {
+        let h = self.work.rows.len();
+        if h == 0 {
+            return None;
+        }
+        let p = self.pins.p;
+        // Gradient in the free directions: Σ uᵢ ρᵢ over the model rows.
+        self.step.g[..p].iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..self.level.model.len() {
+            let (k, target) = self.level.model[i];
+            let rho = self.level.alpha[k] - target;
+            let u = match self.ensure_projection(rows, k) {
+                Some(o) => &self.level.proj[o..o + p],
+                None => rows.row(self.level.rows[k]).a,
+            };
+            self.step.g[..p]
+                .iter_mut()
+                .zip(u)
+                .for_each(|(g, u)| *g += rho * u);
+        }
+        let gnorm = norm(&self.step.g[..p]);
+        if gnorm == 0.0 {
+            return None;
+        }
+        self.step.tmp[..p].copy_from_slice(&self.step.g[..p]);
+        let qc = working_qr(&self.work.qr, &self.work.tau, p);
+        qc.apply_qt(&mut self.step.tmp[..p], h);
+        qc.solve_r(&mut self.step.tmp[..h], h);
+        let mut worst = None;
+        let mut worst_value = -MULT_TOL * gnorm;
+        for (i, b) in self.work.rows.iter().enumerate() {
+            let nu = self.step.tmp[i];
+            let lambda = if b.upper { -nu } else { nu };
+            let scaled = lambda * norm(&self.work.proj[i * p..(i + 1) * p]);
+            if scaled < worst_value {
+                worst_value = scaled;
+                worst = Some(i);
+            }
+        }
+        let worst = worst?;
+        self.remove_from_working_set(worst);
+        Some(worst)
+    }
+}
