@@ -7,8 +7,8 @@ use std::ops::Range;
 use super::super::dense::{Qr, dot, householder, norm};
 use super::super::levels::{LevelInput, PINNED_TOL};
 use super::super::rows::{Rows, violation};
-use super::hard::{CHUNK, FixedLevel, HardChunk, HardRow, single_coefficient};
-use super::{RANK_TOL, WORK_RANK_TOL, Workspace, working_qr};
+use super::hard::{CHUNK, FixedLevel, HardChunk, HardRow, NOT_YET, SHORT_SPAN};
+use super::{RANK_TOL, WORK_RANK_TOL, Workspace};
 
 impl Workspace {
     /// True if a row of the level not marked redundant is violated at q̇
@@ -72,8 +72,13 @@ impl Workspace {
                 let widened = r < lo || r > hi;
                 let (lo, hi) = (lo.min(r), hi.max(r));
                 let span = rows.span(i);
-                let (col, coef) = single_coefficient(&rows.row(i).a[span.clone()])
-                    .map_or((u32::MAX, 0.0), |(j, c)| ((span.start + j) as u32, c));
+                // Whether it is a bound is found when the ratio test first
+                // evaluates it; a row of a few columns is not worth it.
+                let col = if span.len() > SHORT_SPAN {
+                    NOT_YET
+                } else {
+                    u32::MAX
+                };
                 self.hard.rows.push(HardRow {
                     level: level as u32,
                     row: i as u32,
@@ -81,7 +86,7 @@ impl Workspace {
                     hi,
                     norm2: a_norm2,
                     col,
-                    coef,
+                    coef: 0.0,
                     margin: (r - lo).min(hi - r).max(0.0),
                     moved_at: 0.0,
                     in_work: false,
@@ -123,18 +128,15 @@ impl Workspace {
             col[k + j] = 1.0;
             qp.apply_q(col, k);
         }
-        // Re-project the working set and factor it again, one row at a
-        // time. A row is kept unless it depends on the rows kept before it,
-        // tested by subtracting their projections one by one, twice: those
-        // are not orthogonal, so the test is not exact (docs/README.md#known-limits
-        // says why it stays so).
+        // Re-project the working set. A row is kept unless it depends on
+        // the rows kept before it, tested by subtracting their projections
+        // one by one, twice: those are not orthogonal, so the test is not
+        // exact (docs/README.md#known-limits says why it stays so).
         std::mem::swap(&mut self.work.rows, &mut self.work.old);
         self.work.rows.clear();
         self.work.proj.clear();
-        self.work.qr.clear();
         self.work.epoch += 1;
         let p = self.pins.p;
-        self.work.tau.resize(self.work.old.len().min(p).max(1), 0.0);
         for i in 0..self.work.old.len() {
             let b = self.work.old[i];
             self.hard.rows[b.row].in_work = false;
@@ -168,18 +170,14 @@ impl Workspace {
             }
             let indep = kept < p && norm(gs) > WORK_RANK_TOL * self.hard.rows[b.row].norm2.sqrt().max(full);
             if indep && full > 0.0 {
-                // One more reflector in the kept rows' factorisation.
-                self.work.qr.extend_from_slice(&self.work.proj[start..start + p]);
-                let (done, col) = self.work.qr.split_at_mut(kept * p);
-                working_qr(done, &self.work.tau[..kept], p).apply_qt(col, kept);
-                self.work.tau[kept] = householder(&mut col[kept..]);
                 self.hard.rows[b.row].in_work = true;
                 self.work.rows.push(b);
             } else {
                 self.work.proj.truncate(start);
             }
         }
-        self.work.factored = self.work.rows.len();
+        // Factored when a level below first needs it.
+        self.work.factored = usize::MAX;
     }
 
     /// Makes the hard rows from `start` on a chunk; outside `cols` their

@@ -26,7 +26,8 @@ pub(super) struct HardRow {
     /// `‖a‖²`.
     pub(super) norm2: f64,
     /// A bound: the row's only nonzero coefficient is `a[col]` (`col` is
-    /// `u32::MAX` for any other row), so its products are one multiply.
+    /// `u32::MAX` for any other row, [`NOT_YET`] until the row is first
+    /// evaluated), so its products are one multiply.
     pub(super) col: u32,
     pub(super) coef: f64,
     /// The row's value's distance to its nearer bound when last evaluated
@@ -90,6 +91,13 @@ pub(super) struct FixedLevel {
 
 /// The index and value of the only nonzero entry of `a`, if it has exactly
 /// one (a bound on one variable). Stops at the second nonzero.
+/// [`HardRow::col`] of a row not yet looked at.
+pub(super) const NOT_YET: u32 = u32::MAX - 1;
+
+/// Rows spanning this many columns or fewer are not looked at for a single
+/// coefficient: their products are short anyway.
+pub(super) const SHORT_SPAN: usize = 4;
+
 pub(super) fn single_coefficient(a: &[f64]) -> Option<(usize, f64)> {
     let mut found = None;
     for (j, &v) in a.iter().enumerate() {

@@ -6,7 +6,7 @@ use std::time::Instant;
 use super::super::dense::{min_norm_least_squares, norm};
 use super::super::levels::{LevelInput, SATISFIED_TOL, out_of_time};
 use super::super::rows::{Rows, violation};
-use super::hard::single_coefficient;
+use super::hard::{SHORT_SPAN, single_coefficient};
 use super::{LS_RANK_TOL, LevelEnd, STEP_TOL, Workspace, working_qr};
 
 impl Workspace {
@@ -61,10 +61,12 @@ impl Workspace {
             self.level.alpha.push(self.level.row_alpha[i]);
             self.level.norm2.push(rows.norm_squared(i));
             let span = rows.span(i);
-            self.level.single.push(
+            self.level.single.push(if span.len() > SHORT_SPAN {
                 single_coefficient(&r.a[span.clone()])
-                    .map_or((u32::MAX, 0.0), |(j, c)| ((span.start + j) as u32, c)),
-            );
+                    .map_or((u32::MAX, 0.0), |(j, c)| ((span.start + j) as u32, c))
+            } else {
+                (u32::MAX, 0.0)
+            });
         }
         if self.level.rows.is_empty() {
             return LevelEnd::Solved { iterations: 0 };

@@ -4,7 +4,7 @@
 use super::super::dense::{dot, norm};
 use super::super::levels::LevelInput;
 use super::super::rows::Rows;
-use super::hard::Active;
+use super::hard::{Active, NOT_YET, single_coefficient};
 use super::{BLOCK_TOL, SLOPE_TOL, Workspace};
 
 impl Workspace {
@@ -172,6 +172,10 @@ impl Workspace {
                 if h.holds_over(t * speed + since) {
                     nearest = nearest.min(h.margin * chunk.inv_norm - since);
                     continue;
+                }
+                if h.col == NOT_YET {
+                    (h.col, h.coef) = single_coefficient(&h.a(earlier)[cols.clone()])
+                        .map_or((u32::MAX, 0.0), |(j, c)| ((cols.start + j) as u32, c));
                 }
                 let (alpha, beta) = if h.col != u32::MAX {
                     let j = h.col as usize;
