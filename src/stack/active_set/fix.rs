@@ -7,7 +7,7 @@ use std::ops::Range;
 use super::super::dense::{Qr, dot, householder, norm};
 use super::super::levels::{LevelInput, PINNED_TOL};
 use super::super::rows::{Rows, violation};
-use super::hard::{CHUNK, FixedLevel, HardChunk, HardRow, NOT_YET, SHORT_SPAN};
+use super::hard::{CHUNK, FixedLevel, HardChunk, HardRow};
 use super::{RANK_TOL, WORK_RANK_TOL, Workspace};
 
 impl Workspace {
@@ -72,21 +72,12 @@ impl Workspace {
                 let widened = r < lo || r > hi;
                 let (lo, hi) = (lo.min(r), hi.max(r));
                 let span = rows.span(i);
-                // Whether it is a bound is found when the ratio test first
-                // evaluates it; a row of a few columns is not worth it.
-                let col = if span.len() > SHORT_SPAN {
-                    NOT_YET
-                } else {
-                    u32::MAX
-                };
                 self.hard.rows.push(HardRow {
                     level: level as u32,
                     row: i as u32,
                     lo,
                     hi,
                     norm2: a_norm2,
-                    col,
-                    coef: 0.0,
                     margin: (r - lo).min(hi - r).max(0.0),
                     moved_at: 0.0,
                     in_work: false,

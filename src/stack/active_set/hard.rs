@@ -25,11 +25,6 @@ pub(super) struct HardRow {
     pub(super) hi: f64,
     /// `‖a‖²`.
     pub(super) norm2: f64,
-    /// A bound: the row's only nonzero coefficient is `a[col]` (`col` is
-    /// `u32::MAX` for any other row, [`NOT_YET`] until the row is first
-    /// evaluated), so its products are one multiply.
-    pub(super) col: u32,
-    pub(super) coef: f64,
     /// The row's value's distance to its nearer bound when last evaluated
     /// (`‖a‖` times the point's distance to the row's plane, 0 outside the
     /// bounds), and the path length in its chunk's columns
@@ -87,26 +82,4 @@ pub(super) struct FixedLevel {
     pub(super) chunks: Range<usize>,
     pub(super) unheld: Range<usize>,
     pub(super) with_redundant: bool,
-}
-
-/// The index and value of the only nonzero entry of `a`, if it has exactly
-/// one (a bound on one variable). Stops at the second nonzero.
-/// [`HardRow::col`] of a row not yet looked at.
-pub(super) const NOT_YET: u32 = u32::MAX - 1;
-
-/// Rows spanning this many columns or fewer are not looked at for a single
-/// coefficient: their products are short anyway.
-pub(super) const SHORT_SPAN: usize = 4;
-
-pub(super) fn single_coefficient(a: &[f64]) -> Option<(usize, f64)> {
-    let mut found = None;
-    for (j, &v) in a.iter().enumerate() {
-        if v != 0.0 {
-            if found.is_some() {
-                return None;
-            }
-            found = Some((j, v));
-        }
-    }
-    found
 }

@@ -6,7 +6,6 @@ use std::time::Instant;
 use super::super::dense::{min_norm_least_squares, norm};
 use super::super::levels::{LevelInput, SATISFIED_TOL, out_of_time};
 use super::super::rows::{Rows, violation};
-use super::hard::{SHORT_SPAN, single_coefficient};
 use super::{LS_RANK_TOL, LevelEnd, STEP_TOL, Workspace, working_qr};
 
 impl Workspace {
@@ -23,7 +22,6 @@ impl Workspace {
         self.level.rows.clear();
         self.level.alpha.clear();
         self.level.norm2.clear();
-        self.level.single.clear();
         // Every row's value at the level's start (kept for `fix_level`
         // when the level does not move; NaN for a row left out).
         let at_zero = self.x.iter().all(|v| *v == 0.0);
@@ -60,13 +58,6 @@ impl Workspace {
             self.level.rows.push(i);
             self.level.alpha.push(self.level.row_alpha[i]);
             self.level.norm2.push(rows.norm_squared(i));
-            let span = rows.span(i);
-            self.level.single.push(if span.len() > SHORT_SPAN {
-                single_coefficient(&r.a[span.clone()])
-                    .map_or((u32::MAX, 0.0), |(j, c)| ((span.start + j) as u32, c))
-            } else {
-                (u32::MAX, 0.0)
-            });
         }
         if self.level.rows.is_empty() {
             return LevelEnd::Solved { iterations: 0 };

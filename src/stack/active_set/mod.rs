@@ -172,10 +172,6 @@ struct LevelRows {
     alpha: Vec<f64>,
     norm2: Vec<f64>,
     beta: Vec<f64>,
-    /// For a soft row with one nonzero coefficient (a bound, or a row of
-    /// the final step), that coefficient's column and value (`u32::MAX`
-    /// otherwise): its products are one multiply.
-    single: Vec<(u32, f64)>,
     /// Cached projections of soft rows (`p` each) and each row's offset in
     /// it (`usize::MAX` until needed).
     proj: Vec<f64>,
@@ -313,16 +309,7 @@ impl Workspace {
             let start = self.level.proj.len();
             self.level.proj.resize(start + p, 0.0);
             let u = &mut self.level.proj[start..start + p];
-            match self.level.single[k] {
-                (j, c) if j != u32::MAX => {
-                    // `a Z` is `c` times row `j` of `Z`.
-                    let (j, n) = (j as usize, self.n);
-                    u.iter_mut()
-                        .enumerate()
-                        .for_each(|(col, u)| *u = c * self.pins.z[col * n + j]);
-                }
-                _ => Self::project(&self.pins.z, self.n, p, false, rows.row(self.level.rows[k]).a, u),
-            }
+            Self::project(&self.pins.z, self.n, p, false, rows.row(self.level.rows[k]).a, u);
             self.level.slot[k] = start;
         }
         Some(self.level.slot[k])

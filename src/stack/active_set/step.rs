@@ -4,7 +4,7 @@
 use super::super::dense::{dot, norm};
 use super::super::levels::LevelInput;
 use super::super::rows::Rows;
-use super::hard::{Active, NOT_YET, single_coefficient};
+use super::hard::Active;
 use super::{BLOCK_TOL, SLOPE_TOL, Workspace};
 
 impl Workspace {
@@ -21,10 +21,7 @@ impl Workspace {
         self.step.events.clear();
         for k in 0..m {
             let r = rows.row(self.level.rows[k]);
-            let mut beta = match self.level.single[k] {
-                (j, c) if j != u32::MAX => c * self.step.dx[j as usize],
-                _ => rows.dot(self.level.rows[k], &self.step.dx),
-            };
+            let mut beta = rows.dot(self.level.rows[k], &self.step.dx);
             if beta.abs() <= BLOCK_TOL * self.level.norm2[k].sqrt() * dnorm {
                 // Rounding noise of a row whose direction is pinned.
                 beta = 0.0;
@@ -173,17 +170,8 @@ impl Workspace {
                     nearest = nearest.min(h.margin * chunk.inv_norm - since);
                     continue;
                 }
-                if h.col == NOT_YET {
-                    (h.col, h.coef) = single_coefficient(&h.a(earlier)[cols.clone()])
-                        .map_or((u32::MAX, 0.0), |(j, c)| ((cols.start + j) as u32, c));
-                }
-                let (alpha, beta) = if h.col != u32::MAX {
-                    let j = h.col as usize;
-                    (h.coef * self.x[j], h.coef * self.step.dx[j])
-                } else {
-                    let a = &h.a(earlier)[cols.clone()];
-                    (dot(a, &self.x[cols.clone()]), dot(a, &self.step.dx[cols.clone()]))
-                };
+                let a = &h.a(earlier)[cols.clone()];
+                let (alpha, beta) = (dot(a, &self.x[cols.clone()]), dot(a, &self.step.dx[cols.clone()]));
                 let (lo, hi, a_norm) = (h.lo, h.hi, h.norm2.sqrt());
                 h.margin = (alpha - lo).min(hi - alpha).max(0.0);
                 h.moved_at = moved;
