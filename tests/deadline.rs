@@ -11,7 +11,7 @@
 
 use std::time::{Duration, Instant};
 
-use taskstack::stack::{LevelStatus, Method, Problem, ProblemLevel, Row, Solution, SolveOptions};
+use taskstack::stack::{LevelStatus, Method, Problem, ProblemLevel, ProblemRow, Solution, SolveOptions};
 
 const N: usize = 80;
 
@@ -34,11 +34,11 @@ fn problem() -> (Problem, Vec<f64>) {
         levels: vec![
             ProblemLevel {
                 name: "box".into(),
-                rows: (0..N).map(|i| Row::new(unit(i), -1.0, 1.0)).collect(),
+                rows: (0..N).map(|i| ProblemRow::new(unit(i), -1.0, 1.0)).collect(),
             },
             ProblemLevel {
                 name: "sum".into(),
-                rows: vec![Row::new(c, b, b)],
+                rows: vec![ProblemRow::new(c, b, b)],
             },
         ],
     };

@@ -18,7 +18,7 @@
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use taskstack::rng::Rng;
-use taskstack::stack::{LevelStatus, Method, Problem, ProblemLevel, Row, Solution, SolveOptions};
+use taskstack::stack::{LevelStatus, Method, Problem, ProblemLevel, ProblemRow, Solution, SolveOptions};
 
 /// The draws these cases need, on the crate's seeded generator.
 trait Draw {
@@ -54,7 +54,7 @@ fn random_problem(seed: u64) -> Problem {
             let v = rng.range(0.3, 3.0);
             let mut e = vec![0.0; n];
             e[j] = 1.0;
-            Row::new(e, -v, v)
+            ProblemRow::new(e, -v, v)
         })
         .collect();
     levels.push(ProblemLevel {
@@ -62,7 +62,7 @@ fn random_problem(seed: u64) -> Problem {
         rows: limits,
     });
     for l in 1..n_levels {
-        let mut rows: Vec<Row> = Vec::new();
+        let mut rows: Vec<ProblemRow> = Vec::new();
         let count = 1 + rng.below(if n == 17 { 8 } else { n + 2 });
         for _ in 0..count {
             let kind = rng.below(10);
@@ -80,15 +80,15 @@ fn random_problem(seed: u64) -> Problem {
                 // Equality.
                 0..=2 => {
                     let b = rng.range(-1.0, 1.0);
-                    Row::new(a, b, b)
+                    ProblemRow::new(a, b, b)
                 }
                 // One-sided inequality, often violated at 0 (binding).
                 3 | 4 => {
                     let b = rng.range(-0.5, 1.0);
                     if rng.chance(0.5) {
-                        Row::new(a, b, f64::INFINITY)
+                        ProblemRow::new(a, b, f64::INFINITY)
                     } else {
-                        Row::new(a, f64::NEG_INFINITY, -b)
+                        ProblemRow::new(a, f64::NEG_INFINITY, -b)
                     }
                 }
                 // Two-sided inequality (sometimes narrow, sometimes off 0).
@@ -99,7 +99,7 @@ fn random_problem(seed: u64) -> Problem {
                     } else {
                         rng.range(0.1, 1.5)
                     };
-                    Row::new(a, c - w, c + w)
+                    ProblemRow::new(a, c - w, c + w)
                 }
                 // A box row on one joint.
                 7 => {
@@ -107,14 +107,14 @@ fn random_problem(seed: u64) -> Problem {
                     let v = rng.range(0.05, 1.0);
                     let mut e = vec![0.0; n];
                     e[j] = 1.0;
-                    Row::new(e, -v, v)
+                    ProblemRow::new(e, -v, v)
                 }
                 // A duplicate of an earlier row of this level (or a zero row).
                 8 => {
                     if let Some(r) = rows.last().cloned() {
                         r
                     } else {
-                        Row::new(vec![0.0; n], -1.0, 1.0)
+                        ProblemRow::new(vec![0.0; n], -1.0, 1.0)
                     }
                 }
                 // A zero row, satisfiable or not; or an equality contradicting
@@ -122,12 +122,12 @@ fn random_problem(seed: u64) -> Problem {
                 _ => {
                     if rng.chance(0.5) {
                         let lo = rng.range(-0.5, 0.5);
-                        Row::new(vec![0.0; n], lo, lo.max(0.0) + 0.1)
+                        ProblemRow::new(vec![0.0; n], lo, lo.max(0.0) + 0.1)
                     } else if let Some(r) = rows.last().cloned() {
                         let b = rng.range(-1.0, 1.0);
-                        Row::new(r.a, b, b)
+                        ProblemRow::new(r.a, b, b)
                     } else {
-                        Row::new(a, 0.3, 0.3)
+                        ProblemRow::new(a, 0.3, 0.3)
                     }
                 }
             };

@@ -14,7 +14,7 @@
 //! about `2 · K / 4` of them while the limit for n = 2 variables and m = 2
 //! rows is 120.
 
-use taskstack::stack::{LevelStatus, Method, Problem, ProblemLevel, Row, Solution, SolveOptions};
+use taskstack::stack::{LevelStatus, Method, Problem, ProblemLevel, ProblemRow, Solution, SolveOptions};
 
 /// Weight of the leftward pull (as a row scale) and how far left it pulls.
 const EPS: f64 = 0.01;
@@ -30,7 +30,7 @@ fn polygon_problem(facets: usize) -> Problem {
     let rows = (0..facets)
         .map(|k| {
             let (s, c) = facet_angle(k, facets).sin_cos();
-            Row::new(vec![c, s], f64::NEG_INFINITY, 1.0)
+            ProblemRow::new(vec![c, s], f64::NEG_INFINITY, 1.0)
         })
         .collect();
     Problem {
@@ -44,8 +44,8 @@ fn polygon_problem(facets: usize) -> Problem {
             ProblemLevel {
                 name: "pull".into(),
                 rows: vec![
-                    Row::new(vec![0.0, 1.0], UP, UP),
-                    Row::new(vec![EPS, 0.0], -EPS * FAR_LEFT, -EPS * FAR_LEFT),
+                    ProblemRow::new(vec![0.0, 1.0], UP, UP),
+                    ProblemRow::new(vec![EPS, 0.0], -EPS * FAR_LEFT, -EPS * FAR_LEFT),
                 ],
             },
         ],

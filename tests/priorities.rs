@@ -11,7 +11,7 @@ use std::time::Instant;
 use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
-use taskstack::stack::{LevelStatus, Method, Problem, ProblemLevel, Row, Solution, SolveOptions};
+use taskstack::stack::{LevelStatus, Method, Problem, ProblemLevel, ProblemRow, Solution, SolveOptions};
 
 const INF: f64 = f64::INFINITY;
 
@@ -407,23 +407,23 @@ fn config(cases: u32) -> Config {
     }
 }
 
-fn bounds(r: &Row) -> (f64, f64) {
+fn bounds(r: &ProblemRow) -> (f64, f64) {
     (r.lo.unwrap_or(-INF), r.hi.unwrap_or(INF))
 }
 
-fn row_violation(r: &Row, x: &[f64]) -> f64 {
+fn row_violation(r: &ProblemRow, x: &[f64]) -> f64 {
     let (lo, hi) = bounds(r);
     brute::violation(brute::dot(&r.a, x), lo, hi)
 }
 
-fn violation_norm(rows: &[Row], x: &[f64]) -> f64 {
+fn violation_norm(rows: &[ProblemRow], x: &[f64]) -> f64 {
     rows.iter()
         .map(|r| row_violation(r, x).powi(2))
         .sum::<f64>()
         .sqrt()
 }
 
-fn problem(n: usize, levels: Vec<Vec<Row>>) -> Problem {
+fn problem(n: usize, levels: Vec<Vec<ProblemRow>>) -> Problem {
     Problem {
         n,
         weights: None,
@@ -438,12 +438,12 @@ fn problem(n: usize, levels: Vec<Vec<Row>>) -> Problem {
     }
 }
 
-fn eq(a: &[f64], b: f64) -> Row {
-    Row::new(a.to_vec(), b, b)
+fn eq(a: &[f64], b: f64) -> ProblemRow {
+    ProblemRow::new(a.to_vec(), b, b)
 }
 
-fn ineq(a: &[f64], lo: f64, hi: f64) -> Row {
-    Row::new(a.to_vec(), lo, hi)
+fn ineq(a: &[f64], lo: f64, hi: f64) -> ProblemRow {
+    ProblemRow::new(a.to_vec(), lo, hi)
 }
 
 /// Solves with the default options; every level must have been solved by
@@ -543,7 +543,7 @@ fn coefficients(n: usize) -> impl Strategy<Value = Vec<f64>> {
 }
 
 /// A row of one of the kinds: equality, `≥`, `≤`, two-sided, both open.
-fn random_row(n: usize) -> impl Strategy<Value = Row> {
+fn random_row(n: usize) -> impl Strategy<Value = ProblemRow> {
     (
         coefficients(n),
         0..20u8,
@@ -551,23 +551,23 @@ fn random_row(n: usize) -> impl Strategy<Value = Row> {
         prop_oneof![2 => 0.0..2.0f64, 1 => (0..=2).prop_map(f64::from)],
     )
         .prop_map(|(a, kind, b, width)| match kind {
-            0..=6 => Row::new(a, b, b),
-            7..=10 => Row::new(a, b, INF),
-            11..=14 => Row::new(a, -INF, b),
-            15..=18 => Row::new(a, b, b + width),
-            _ => Row::new(a, -INF, INF),
+            0..=6 => ProblemRow::new(a, b, b),
+            7..=10 => ProblemRow::new(a, b, INF),
+            11..=14 => ProblemRow::new(a, -INF, b),
+            15..=18 => ProblemRow::new(a, b, b + width),
+            _ => ProblemRow::new(a, -INF, INF),
         })
 }
 
 /// A level of up to `max_rows` random rows, sometimes with a duplicated
 /// row (same coefficients, same or other bounds) and an all-zero row.
-fn random_level(n: usize, max_rows: usize) -> impl Strategy<Value = Vec<Row>> {
+fn random_level(n: usize, max_rows: usize) -> impl Strategy<Value = Vec<ProblemRow>> {
     (vec(random_row(n), 0..=max_rows), 0..8u8, 0..8u8, random_row(n)).prop_map(
         move |(mut rows, dup, zero, extra)| {
             if !rows.is_empty() && rows.len() < max_rows {
                 match dup {
                     0 => rows.push(rows[0].clone()),
-                    1 => rows.push(Row {
+                    1 => rows.push(ProblemRow {
                         a: rows[0].a.clone(),
                         ..extra.clone()
                     }),
@@ -575,7 +575,7 @@ fn random_level(n: usize, max_rows: usize) -> impl Strategy<Value = Vec<Row>> {
                 }
             }
             if zero == 0 && rows.len() < max_rows {
-                rows.push(Row {
+                rows.push(ProblemRow {
                     a: vec![0.0; n],
                     ..extra
                 });
@@ -624,10 +624,10 @@ fn feasible_top_problem() -> impl Strategy<Value = Problem> {
             for (a, kind, m1, m2) in top {
                 let r = brute::dot(&a, &x0);
                 rows.push(match kind {
-                    0 => Row::new(a, r, r),
-                    1 => Row::new(a, r - m1, INF),
-                    2 => Row::new(a, -INF, r + m1),
-                    _ => Row::new(a, r - m1, r + m2),
+                    0 => ProblemRow::new(a, r, r),
+                    1 => ProblemRow::new(a, r - m1, INF),
+                    2 => ProblemRow::new(a, -INF, r + m1),
+                    _ => ProblemRow::new(a, r - m1, r + m2),
                 });
             }
             let mut levels = vec![rows];

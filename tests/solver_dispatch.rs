@@ -8,7 +8,7 @@
 use std::time::Instant;
 
 use taskstack::stack::{
-    LevelStatus, Method, Problem, ProblemLevel, Row, Rows, Solution, SolveOptions, Stack,
+    LevelStatus, Method, Problem, ProblemLevel, ProblemRow, Rows, Solution, SolveOptions, Stack,
 };
 
 /// The box `|q̇ᵢ| ≤ 1` over `Σ cᵢ q̇ᵢ = b`, `cᵢ = i + 1`, with `b` chosen so
@@ -29,11 +29,11 @@ fn box_over_sum(n: usize) -> (Problem, Vec<f64>) {
         levels: vec![
             ProblemLevel {
                 name: "box".into(),
-                rows: (0..n).map(|i| Row::new(unit(i), -1.0, 1.0)).collect(),
+                rows: (0..n).map(|i| ProblemRow::new(unit(i), -1.0, 1.0)).collect(),
             },
             ProblemLevel {
                 name: "sum".into(),
-                rows: vec![Row::new(c, b, b)],
+                rows: vec![ProblemRow::new(c, b, b)],
             },
         ],
     };
@@ -114,11 +114,11 @@ fn a_number_turning_non_finite_falls_back_to_the_cascade() {
         levels: vec![
             ProblemLevel {
                 name: "near".into(),
-                rows: vec![Row::new(vec![0.0, 1.0], -1.0, 1.0)],
+                rows: vec![ProblemRow::new(vec![0.0, 1.0], -1.0, 1.0)],
             },
             ProblemLevel {
                 name: "huge".into(),
-                rows: vec![Row::new(vec![1.0, 0.0], 1e200, 1e200)],
+                rows: vec![ProblemRow::new(vec![1.0, 0.0], 1e200, 1e200)],
             },
         ],
     };

@@ -2,7 +2,7 @@
 //! level, strict priority between levels, and a dumped problem replays to
 //! the same answer.
 
-use taskstack::stack::{Method, Problem, ProblemLevel, Row, Rows, SolveOptions, Stack};
+use taskstack::stack::{Method, Problem, ProblemLevel, ProblemRow, Rows, SolveOptions, Stack};
 
 fn solve(p: &Problem, method: Method) -> taskstack::stack::Solution {
     p.solve(&SolveOptions::default().with_method(method)).unwrap()
@@ -17,8 +17,8 @@ fn a_weighted_level_settles_at_the_weighted_mean() {
         levels: vec![ProblemLevel {
             name: "task".into(),
             rows: vec![
-                Row::new(vec![1.0], 1.0, 1.0),
-                Row::new(vec![1.0], 3.0, 3.0).with_weight(3.0),
+                ProblemRow::new(vec![1.0], 1.0, 1.0),
+                ProblemRow::new(vec![1.0], 3.0, 3.0).with_weight(3.0),
             ],
         }],
     };
@@ -44,13 +44,13 @@ fn a_weight_does_not_cross_priorities() {
         levels: vec![
             ProblemLevel {
                 name: "limit".into(),
-                rows: vec![Row::new(vec![1.0, 0.0], f64::NEG_INFINITY, 0.5)],
+                rows: vec![ProblemRow::new(vec![1.0, 0.0], f64::NEG_INFINITY, 0.5)],
             },
             ProblemLevel {
                 name: "task".into(),
                 rows: vec![
-                    Row::new(vec![1.0, 0.0], 2.0, 2.0).with_weight(100.0),
-                    Row::new(vec![-1.0, 1.0], 1.0, 1.0).with_weight(0.01),
+                    ProblemRow::new(vec![1.0, 0.0], 2.0, 2.0).with_weight(100.0),
+                    ProblemRow::new(vec![-1.0, 1.0], 1.0, 1.0).with_weight(0.01),
                 ],
             },
         ],
@@ -75,9 +75,9 @@ fn weights_trade_rows_of_a_level_against_each_other_as_brute_force_says() {
             levels: vec![ProblemLevel {
                 name: "ls".into(),
                 rows: vec![
-                    Row::new(a1.to_vec(), b1, b1).with_weight(w1),
-                    Row::new(a2.to_vec(), b2, b2).with_weight(w2),
-                    Row::new(a3.to_vec(), b3, b3).with_weight(w3),
+                    ProblemRow::new(a1.to_vec(), b1, b1).with_weight(w1),
+                    ProblemRow::new(a2.to_vec(), b2, b2).with_weight(w2),
+                    ProblemRow::new(a3.to_vec(), b3, b3).with_weight(w3),
                 ],
             }],
         };

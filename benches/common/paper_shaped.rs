@@ -6,7 +6,7 @@
 #![allow(dead_code)]
 
 use taskstack::rng::Rng;
-use taskstack::stack::{Problem, ProblemLevel, Row};
+use taskstack::stack::{Problem, ProblemLevel, ProblemRow};
 
 /// A vector of `n` draws in `[-scale, scale)`.
 fn vector(rng: &mut Rng, n: usize, scale: f64) -> Vec<f64> {
@@ -33,7 +33,7 @@ pub fn shaped(n: usize, m: usize, seed: u64, limit: f64) -> Problem {
     let limits = (0..n)
         .map(|j| {
             let v = rng.range(limit, 3.0 * limit);
-            Row::new(unit(j), -v, v)
+            ProblemRow::new(unit(j), -v, v)
         })
         .collect();
     // Obstacle-like dampers n·J·q̇ ≥ −ε(d − d_s): mostly far (slack at 0),
@@ -46,14 +46,14 @@ pub fn shaped(n: usize, m: usize, seed: u64, limit: f64) -> Problem {
             } else {
                 rng.range(0.05, 2.0)
             };
-            Row::new(a, -margin, f64::INFINITY)
+            ProblemRow::new(a, -margin, f64::INFINITY)
         })
         .collect();
-    let mut equalities = |rows: usize| -> Vec<Row> {
+    let mut equalities = |rows: usize| -> Vec<ProblemRow> {
         (0..rows)
             .map(|_| {
                 let b = rng.range(-0.5, 0.5);
-                Row::new(vector(&mut rng, n, 1.0), b, b)
+                ProblemRow::new(vector(&mut rng, n, 1.0), b, b)
             })
             .collect()
     };

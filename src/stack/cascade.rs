@@ -33,7 +33,7 @@ use clarabel::solver::{
 };
 
 use super::levels::{LevelFlow, LevelInput, PINNED_TOL, SATISFIED_TOL, out_of_time, solve_in_order};
-use super::rows::{RowRef, Rows, violation};
+use super::rows::{RowView, Rows, violation};
 use super::solution::{LevelStatus, Method, Solution, SolveOptions};
 
 /// Clarabel's tolerances (duality gap, feasibility), tried in turn until one
@@ -156,7 +156,7 @@ fn fix_level(rows: &Rows, qdot: &[f64], delta: f64, fixed: &mut Fixed, pinned: &
 
 /// A row that can change with q̇: not all-zero, and not open on both sides.
 /// The violation of any other row is a constant, so it enters no QP.
-fn has_effect(row: &RowRef<'_>) -> bool {
+fn has_effect(row: &RowView<'_>) -> bool {
     (row.lo > f64::NEG_INFINITY || row.hi < f64::INFINITY) && row.a.iter().any(|v| *v != 0.0)
 }
 

@@ -28,7 +28,7 @@ mod solution;
 #[allow(clippy::module_inception)]
 mod stack;
 
-pub use problem::{Problem, ProblemLevel, Row};
-pub use rows::{RowRef, Rows};
+pub use problem::{Problem, ProblemLevel, ProblemRow};
+pub use rows::{RowView, Rows};
 pub use solution::{LevelName, LevelReport, LevelStatus, Method, Solution, SolveOptions};
 pub use stack::{Constraint, Handle, LevelId, Stack, Task, TaskRows};

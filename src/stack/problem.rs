@@ -44,7 +44,7 @@ pub struct ProblemLevel {
     /// Name used in reports and errors.
     pub name: String,
     /// The rows `lo ≤ a·q̇ ≤ hi`.
-    pub rows: Vec<Row>,
+    pub rows: Vec<ProblemRow>,
 }
 
 /// One row `lo ≤ a·q̇ ≤ hi`; an open side is `None` (`null` in JSON). A
@@ -52,7 +52,7 @@ pub struct ProblemLevel {
 /// `Σ weight·v²` over its rows (the row is scaled by `√weight`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Row {
+pub struct ProblemRow {
     /// Coefficients, length `n`.
     pub a: Vec<f64>,
     /// Lower bound; `None` for `−∞`.
@@ -64,10 +64,10 @@ pub struct Row {
     pub weight: Option<f64>,
 }
 
-impl Row {
+impl ProblemRow {
     /// A row from bounds that use `±∞` for open sides.
     pub fn new(a: Vec<f64>, lo: f64, hi: f64) -> Self {
-        Row {
+        ProblemRow {
             a,
             lo: (lo != f64::NEG_INFINITY).then_some(lo),
             hi: (hi != f64::INFINITY).then_some(hi),

@@ -55,7 +55,7 @@ impl RowNote {
 
 /// One row of a [`Rows`] buffer, borrowed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RowRef<'a> {
+pub struct RowView<'a> {
     /// Coefficients, length `n`.
     pub a: &'a [f64],
     /// Lower bound (`−∞` for an open side).
@@ -64,7 +64,7 @@ pub struct RowRef<'a> {
     pub hi: f64,
 }
 
-impl RowRef<'_> {
+impl RowView<'_> {
     /// `a·x`, summed as the solvers sum their products.
     pub fn dot(&self, x: &[f64]) -> f64 {
         super::dense::dot(self.a, x)
@@ -309,8 +309,8 @@ impl Rows {
     ///
     /// # Panics
     /// If `i >= len()`.
-    pub fn row(&self, i: usize) -> RowRef<'_> {
-        RowRef {
+    pub fn row(&self, i: usize) -> RowView<'_> {
+        RowView {
             a: &self.a[i * self.n..(i + 1) * self.n],
             lo: self.lo[i],
             hi: self.hi[i],
@@ -318,7 +318,7 @@ impl Rows {
     }
 
     /// Iterates over the rows.
-    pub fn iter(&self) -> impl ExactSizeIterator<Item = RowRef<'_>> + '_ {
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = RowView<'_>> + '_ {
         (0..self.len()).map(|i| self.row(i))
     }
 
@@ -422,7 +422,7 @@ impl Rows {
 }
 
 /// What is wrong with a row, if anything.
-fn row_problem(r: &RowRef<'_>) -> Option<String> {
+fn row_problem(r: &RowView<'_>) -> Option<String> {
     if row_is_sound(r) {
         return None;
     }
@@ -445,7 +445,7 @@ fn row_problem(r: &RowRef<'_>) -> Option<String> {
 }
 
 /// The common case of [`row_problem`].
-fn row_is_sound(r: &RowRef<'_>) -> bool {
+fn row_is_sound(r: &RowView<'_>) -> bool {
     all_finite(r.a) && r.lo <= r.hi && r.lo < f64::INFINITY && r.hi > f64::NEG_INFINITY
 }
 

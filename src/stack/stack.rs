@@ -7,7 +7,7 @@ use std::sync::Arc;
 use super::active_set::Workspace;
 use super::dispatch::solve_levels;
 use super::levels::LevelInput;
-use super::problem::{Problem, ProblemLevel, Row, validate_weights};
+use super::problem::{Problem, ProblemLevel, ProblemRow, validate_weights};
 use super::rows::Rows;
 use super::solution::{Solution, SolveOptions};
 use crate::error::{Error, Result};
@@ -482,7 +482,7 @@ impl<C: 'static> Stack<C> {
                     rows: l
                         .rows
                         .iter()
-                        .map(|r| Row::new(r.a.to_vec(), r.lo, r.hi))
+                        .map(|r| ProblemRow::new(r.a.to_vec(), r.lo, r.hi))
                         .collect(),
                 })
                 .collect(),

@@ -1,8 +1,8 @@
 //! Unit tests of the active-set solver.
 
-use crate::stack::{Method, Problem, ProblemLevel, Row, Solution, SolveOptions};
+use crate::stack::{Method, Problem, ProblemLevel, ProblemRow, Solution, SolveOptions};
 
-fn problem(n: usize, levels: Vec<Vec<Row>>) -> Problem {
+fn problem(n: usize, levels: Vec<Vec<ProblemRow>>) -> Problem {
     Problem {
         n,
         weights: None,
@@ -39,8 +39,8 @@ fn a_box_above_a_task_wins_exactly() {
     let p = problem(
         2,
         vec![
-            vec![Row::new(vec![1.0, 0.0], -1.0, 1.0)],
-            vec![Row::new(vec![1.0, 1.0], 3.0, 3.0)],
+            vec![ProblemRow::new(vec![1.0, 0.0], -1.0, 1.0)],
+            vec![ProblemRow::new(vec![1.0, 1.0], 3.0, 3.0)],
         ],
     );
     let s = solve(&p);
@@ -56,14 +56,14 @@ fn infeasible_equalities_in_one_level_meet_halfway_and_are_pinned() {
         2,
         vec![
             vec![
-                Row::new(vec![1.0, 0.0], 1.0, 1.0),
-                Row::new(vec![1.0, 0.0], 2.0, 2.0),
-                Row::new(vec![1.0, 0.0], 2.0, 2.0),
-                Row::new(vec![0.0, 0.0], -1.0, 1.0),
+                ProblemRow::new(vec![1.0, 0.0], 1.0, 1.0),
+                ProblemRow::new(vec![1.0, 0.0], 2.0, 2.0),
+                ProblemRow::new(vec![1.0, 0.0], 2.0, 2.0),
+                ProblemRow::new(vec![0.0, 0.0], -1.0, 1.0),
             ],
             vec![
-                Row::new(vec![1.0, 0.0], 0.0, 0.0),
-                Row::new(vec![0.0, 1.0], 1.0, 1.0),
+                ProblemRow::new(vec![1.0, 0.0], 0.0, 0.0),
+                ProblemRow::new(vec![0.0, 1.0], 1.0, 1.0),
             ],
         ],
     );
@@ -81,10 +81,10 @@ fn a_violated_inequality_is_pinned_at_its_optimal_residual() {
         2,
         vec![
             vec![
-                Row::new(vec![1.0, 0.0], 2.0, f64::INFINITY),
-                Row::new(vec![1.0, 0.0], f64::NEG_INFINITY, 1.0),
+                ProblemRow::new(vec![1.0, 0.0], 2.0, f64::INFINITY),
+                ProblemRow::new(vec![1.0, 0.0], f64::NEG_INFINITY, 1.0),
             ],
-            vec![Row::new(vec![1.0, 1.0], 0.0, 0.0)],
+            vec![ProblemRow::new(vec![1.0, 1.0], 0.0, 0.0)],
         ],
     );
     let s = solve(&p);
@@ -99,10 +99,10 @@ fn a_satisfied_inequality_binds_later_levels() {
     let p = problem(
         2,
         vec![
-            vec![Row::new(vec![1.0, 1.0], f64::NEG_INFINITY, 1.0)],
+            vec![ProblemRow::new(vec![1.0, 1.0], f64::NEG_INFINITY, 1.0)],
             vec![
-                Row::new(vec![1.0, 0.0], 2.0, 2.0),
-                Row::new(vec![0.0, 1.0], 2.0, 2.0),
+                ProblemRow::new(vec![1.0, 0.0], 2.0, 2.0),
+                ProblemRow::new(vec![0.0, 1.0], 2.0, 2.0),
             ],
         ],
     );
@@ -113,7 +113,7 @@ fn a_satisfied_inequality_binds_later_levels() {
 #[test]
 fn the_final_step_takes_the_weighted_minimal_norm_point() {
     // x0 + x1 = 2 with weights (1, 3): minimise x0² + 3 x1² → (1.5, 0.5).
-    let mut p = problem(2, vec![vec![Row::new(vec![1.0, 1.0], 2.0, 2.0)]]);
+    let mut p = problem(2, vec![vec![ProblemRow::new(vec![1.0, 1.0], 2.0, 2.0)]]);
     p.weights = Some(vec![1.0, 3.0]);
     let s = solve(&p);
     assert_close(&s.qdot, &[1.5, 0.5]);
@@ -125,10 +125,10 @@ fn once_every_direction_is_pinned_later_levels_are_only_evaluated() {
         2,
         vec![
             vec![
-                Row::new(vec![1.0, 0.0], 1.0, 1.0),
-                Row::new(vec![0.0, 1.0], -1.0, -1.0),
+                ProblemRow::new(vec![1.0, 0.0], 1.0, 1.0),
+                ProblemRow::new(vec![0.0, 1.0], -1.0, -1.0),
             ],
-            vec![Row::new(vec![1.0, 1.0], 5.0, 5.0)],
+            vec![ProblemRow::new(vec![1.0, 1.0], 5.0, 5.0)],
         ],
     );
     let s = solve(&p);
@@ -139,7 +139,7 @@ fn once_every_direction_is_pinned_later_levels_are_only_evaluated() {
 
 #[test]
 fn a_passed_deadline_reaches_no_level() {
-    let p = problem(1, vec![vec![Row::new(vec![1.0], 1.0, 1.0)]]);
+    let p = problem(1, vec![vec![ProblemRow::new(vec![1.0], 1.0, 1.0)]]);
     let opts = SolveOptions::default().with_deadline(std::time::Instant::now());
     let s = p.solve(&opts).unwrap();
     assert!(!s.complete);
@@ -158,7 +158,7 @@ fn a_deadline_inside_a_level_returns_the_levels_completed_before_it() {
     use super::super::levels::test_clock;
     use crate::stack::LevelStatus;
     let inf = f64::INFINITY;
-    let row = |a: [f64; 6], lo: f64, hi: f64| Row::new(a.to_vec(), lo, hi);
+    let row = |a: [f64; 6], lo: f64, hi: f64| ProblemRow::new(a.to_vec(), lo, hi);
     let unit = |i: usize| {
         let mut a = [0.0; 6];
         a[i] = 1.0;
@@ -267,7 +267,7 @@ fn a_deadline_inside_a_level_returns_the_levels_completed_before_it() {
 
 #[test]
 fn the_reference_path_reports_clarabel() {
-    let p = problem(1, vec![vec![Row::new(vec![1.0], 1.0, 1.0)]]);
+    let p = problem(1, vec![vec![ProblemRow::new(vec![1.0], 1.0, 1.0)]]);
     let s = p
         .solve(&SolveOptions::default().with_method(Method::Clarabel))
         .unwrap();
@@ -280,9 +280,9 @@ fn a_reused_workspace_gives_the_same_cold_answer() {
     let p = problem(
         3,
         vec![
-            vec![Row::new(vec![1.0, 0.0, 0.0], -0.5, 0.5)],
-            vec![Row::new(vec![1.0, 1.0, 1.0], 2.0, f64::INFINITY)],
-            vec![Row::new(vec![1.0, -1.0, 0.0], 0.0, 0.0)],
+            vec![ProblemRow::new(vec![1.0, 0.0, 0.0], -0.5, 0.5)],
+            vec![ProblemRow::new(vec![1.0, 1.0, 1.0], 2.0, f64::INFINITY)],
+            vec![ProblemRow::new(vec![1.0, -1.0, 0.0], 0.0, 0.0)],
         ],
     );
     let rows: Vec<_> = p.levels.iter().map(|l| p.level_rows(l)).collect();
