@@ -228,7 +228,15 @@ impl ProximityConstraint {
             return Ok(false);
         };
         let safety = self.suite.beams[seen.beam].safety_distance;
-        let normal = (on_body - seen.hit).try_normalize().unwrap_or(-seen.dir);
+        // The direction in which the body's point must move to open the
+        // gap: toward the sensed point from outside the body, away from it
+        // when the point lies inside (a sensor looking out through the body
+        // it sits in reads a point in it).
+        let normal = match body_gap < -1e-9 {
+            true => (seen.hit - on_body).try_normalize(),
+            false => (on_body - seen.hit).try_normalize(),
+        }
+        .unwrap_or(-seen.dir);
         self.body_row.resize(view.n, 0.0);
         config.rate_world(body_frame, on_body, normal, &mut self.body_row)?;
         let body_bound = -self.gain * (body_gap - safety) + approach;
