@@ -176,7 +176,7 @@ impl Encounter {
     }
 }
 
-/// Where a person standing at `from` walks on to: [`WALK_ON`] (6 m) away
+/// Where a person standing at `from` walks on to: 6 m away
 /// from the robot's outline (discs, as for [`Encounter::waypoints`]), or
 /// turned from that by 45°, 90°, 135° or 180°, the first way that is free
 /// of `boxes` (inflated by the person's radius) for at least a metre and
