@@ -561,6 +561,16 @@ mod tests {
         assert!(bad.validate().is_err());
     }
 
+    /// Smoothing only: the defaults but for the feed-forward's cap, 0.
+    #[test]
+    fn smoothing_only_feeds_nothing_forward() {
+        let t = Tracking::smoothing_only();
+        assert_eq!(t.max_speed, 0.0);
+        assert!(t.validate().is_ok());
+        let d = Tracking::default();
+        assert_eq!(Tracking { max_speed: d.max_speed, ..t }, d);
+    }
+
     /// One reading off the prediction by more than the gate is smoothed
     /// like any other; two in a row replace the gap.
     #[test]
