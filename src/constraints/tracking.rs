@@ -568,7 +568,13 @@ mod tests {
         assert_eq!(t.max_speed, 0.0);
         assert!(t.validate().is_ok());
         let d = Tracking::default();
-        assert_eq!(Tracking { max_speed: d.max_speed, ..t }, d);
+        assert_eq!(
+            Tracking {
+                max_speed: d.max_speed,
+                ..t
+            },
+            d
+        );
     }
 
     /// One reading off the prediction by more than the gate is smoothed
