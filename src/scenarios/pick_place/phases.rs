@@ -273,12 +273,8 @@ impl Run<'_> {
     /// Sets every active arm task's target to where its tool is now, and
     /// returns the targets it replaced.
     fn hold_tools(&mut self) -> Result<ArmTargets> {
-        let sides = [Side::Left, Side::Right];
-        let saved = ArmTargets {
-            global: sides.map(|s| self.d.global_target(s)),
-            local: sides.map(|s| self.d.local_target(s)),
-        };
-        for (i, side) in sides.into_iter().enumerate() {
+        let saved = self.arm_targets();
+        for (i, side) in [Side::Left, Side::Right].into_iter().enumerate() {
             if saved.global[i].is_some() {
                 self.d.global(side, self.d.tool_world(side))?;
             }
@@ -287,6 +283,15 @@ impl Run<'_> {
             }
         }
         Ok(saved)
+    }
+
+    /// The active arm tasks' targets.
+    fn arm_targets(&self) -> ArmTargets {
+        let sides = [Side::Left, Side::Right];
+        ArmTargets {
+            global: sides.map(|s| self.d.global_target(s)),
+            local: sides.map(|s| self.d.local_target(s)),
+        }
     }
 
     /// Sets the arm targets set aside by [`hold_tools`](Self::hold_tools)
@@ -337,8 +342,7 @@ impl Run<'_> {
         waited: &mut f64,
     ) -> Result<bool> {
         let sides = [Side::Left, Side::Right];
-        let globals = sides.map(|s| self.d.global_target(s));
-        let locals = sides.map(|s| self.d.local_target(s));
+        let saved = self.arm_targets();
         let base = self.d.base_target();
         if phase.moves_base() {
             if let Some(goal) = base {
@@ -354,10 +358,10 @@ impl Run<'_> {
             }
         } else if !matches!(phase, Phase::Grasp | Phase::Open) {
             for (i, side) in sides.into_iter().enumerate() {
-                if globals[i].is_some() {
+                if saved.global[i].is_some() {
                     self.d.global(side, start_world[i])?;
                 }
-                if locals[i].is_some() {
+                if saved.local[i].is_some() {
                     self.d.local(side, start_base[i])?;
                 }
             }
@@ -383,14 +387,7 @@ impl Run<'_> {
                 break;
             }
         }
-        for (i, side) in sides.into_iter().enumerate() {
-            if let Some(t) = globals[i] {
-                self.d.global(side, t)?;
-            }
-            if let Some(t) = locals[i] {
-                self.d.local(side, t)?;
-            }
-        }
+        self.resume(Some(saved))?;
         if let Some(goal) = base {
             self.d.base(goal)?;
         }
