@@ -2,7 +2,7 @@
 //! YuMi-on-Ridgeback, with two people walking by.
 //!
 //! ```text
-//! cargo run --release --example yumi_pick_place -- [--out DIR] [--no-deadline] [--noise [--seed S]]
+//! cargo run --release --example yumi_pick_place -- [--out DIR] [--no-deadline] [--cold] [--noise [--seed S]]
 //! ```
 //!
 //! Prints one line per phase and the summary; writes `log.csv`,
@@ -11,6 +11,9 @@
 //! 3-D) and `map.svg` (its top view) into `DIR` (default
 //! `target/yumi_pick_place/`). `--no-deadline` lets every solve finish
 //! (reproducible on a loaded machine) instead of cutting it at 8 ms.
+//! `--cold` solves every cycle without the warm start (each level from
+//! nothing instead of the working set it ended the last cycle with), to
+//! time the two side by side.
 //! `--noise` runs the scene with the safety campaign's sensor noise and
 //! dropouts (`taskstack::scenarios::campaign_noise`), seeded with `--seed S`
 //! (default 1; `--seed` without `--noise` is an error), each beam's distance
@@ -41,6 +44,7 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
         match a.as_str() {
             "--out" => out = PathBuf::from(args.next().ok_or("--out needs a directory")?),
             "--no-deadline" => options.params.deadline = None,
+            "--cold" => options.params.warm_start = false,
             "--noise" => noise = true,
             "--seed" => {
                 let s = args.next().ok_or("--seed needs a number")?;
@@ -51,7 +55,7 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
             }
             other => {
                 return Err(format!(
-                    "unknown argument `{other}` (try --out DIR, --no-deadline, --noise, --seed S)"
+                    "unknown argument `{other}` (try --out DIR, --no-deadline, --cold, --noise, --seed S)"
                 )
                 .into());
             }

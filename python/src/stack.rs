@@ -634,6 +634,13 @@ impl LevelReport {
         self.inner.iterations
     }
 
+    /// How the level used the last solve's working set: ``"cold"``,
+    /// ``"held"``, ``"adjusted"`` or ``"rejected"``.
+    #[getter]
+    fn warm_start(&self) -> String {
+        json_word(&self.inner.warm_start)
+    }
+
     /// Wall time spent on the level [µs].
     #[getter]
     fn time_us(&self) -> f64 {

@@ -128,6 +128,9 @@ class LevelReport:
     def time_us(self) -> float: ...
     @property
     def method(self) -> Literal["active_set", "clarabel"]: ...
+    @property
+    def warm_start(self) -> Literal["cold", "held", "adjusted", "rejected"]:
+        """How the level used the last solve's working set."""
 
 class Solution:
     """The answer of ``Stack.solve``."""

@@ -27,6 +27,7 @@ def run(st, model, q, steps, check=None):
         cfg = model.configuration(q)
         sol = st.solve(cfg)
         assert sol.all_solved
+        assert {l.warm_start for l in sol.levels} <= {"cold", "held", "adjusted", "rejected"}
         q = model.integrate(q, sol.qdot, DT)
         if check is not None:
             check(q)

@@ -9,7 +9,7 @@ use crate::robots::yumi_ridgeback::CycleReport;
 use crate::sensors::{Readings, SensorKind, SensorSuite};
 use crate::sim::GroundTruth;
 use crate::spatial::{Pose, Vec3};
-use crate::stack::LevelStatus;
+use crate::stack::{LevelStatus, WarmStart};
 
 /// The tool poses a [`CycleRecord`] logs, as the simulation hands them
 /// over after a cycle.
@@ -60,6 +60,10 @@ pub struct CycleRecord {
     pub min_margin: f64,
     /// The fastest obstacle approach fed forward into a row `[m/s]`.
     pub max_approach: f64,
+    /// Levels that tried the last cycle's working set ([`WarmStart`]).
+    pub warm_tried: usize,
+    /// Levels whose guess held.
+    pub warm_held: usize,
 }
 
 fn pose7(p: Pose) -> [f64; 7] {
@@ -109,6 +113,18 @@ impl CycleRecord {
             clearance: truth.nearest.map_or(f64::INFINITY, |c| c.distance),
             min_margin: report.proximity.min_margin,
             max_approach: report.proximity.max_approach,
+            warm_tried: report
+                .solution
+                .levels
+                .iter()
+                .filter(|l| l.warm_start.tried())
+                .count(),
+            warm_held: report
+                .solution
+                .levels
+                .iter()
+                .filter(|l| l.warm_start == WarmStart::Held)
+                .count(),
         }
     }
 }
@@ -118,7 +134,8 @@ impl CycleRecord {
 /// the minimum lidar reading, rows per level, the obstacle rows marked
 /// redundant, cycle time and its solve part, iterations, sensors reused,
 /// clearance, the
-/// smallest obstacle-row margin and the fastest approach fed forward.
+/// smallest obstacle-row margin, the fastest approach fed forward, and the
+/// levels that tried a warm start and those whose guess held.
 ///
 /// # Errors
 /// I/O errors.
@@ -156,6 +173,8 @@ pub fn write_csv(
             "clearance",
             "min_margin",
             "max_approach",
+            "warm_tried",
+            "warm_held",
         ]
         .map(String::from),
     );
@@ -177,6 +196,8 @@ pub fn write_csv(
         cols.push(format!("{:.4}", r.clearance));
         cols.push(format!("{:.4}", r.min_margin));
         cols.push(format!("{:.3}", r.max_approach));
+        cols.push(r.warm_tried.to_string());
+        cols.push(r.warm_held.to_string());
         writeln!(out, "{}", cols.join(","))?;
     }
     Ok(())
@@ -220,6 +241,8 @@ pub struct RunStats {
     /// The last time a person was within [`PERSON_NEAR`] of the robot
     /// (ground truth) `[s]`.
     pub last_person_near_s: Option<f64>,
+    /// How the active set's levels used the warm start, over the run.
+    pub warm_start: WarmStartStats,
 }
 
 /// A person whose surface is within this distance of the robot's surface
@@ -285,6 +308,9 @@ impl RunStats {
             self.joint_limit_violations += 1;
         }
         self.invalid_readings += report.proximity.invalid;
+        for level in &report.solution.levels {
+            self.warm_start.count(level.warm_start);
+        }
         if report.stale_sensors > 0 {
             self.stale_cycles += 1;
         }
@@ -321,7 +347,37 @@ impl RunStats {
             max_us,
             over_budget_cycles: self.over_budget_cycles,
             failed_cycles: self.failed_cycles,
+            warm_start: self.warm_start.clone(),
         }
+    }
+}
+
+/// How often the active set's levels started from the last cycle's working
+/// set ([`WarmStart`]), counted over level solves.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct WarmStartStats {
+    /// Level solves that tried a guess.
+    pub tried: usize,
+    /// Those whose guess held: the level ended on the guessed working set.
+    pub held: usize,
+    /// Those whose guess was a valid start but the level ended elsewhere.
+    pub adjusted: usize,
+    /// Those whose guess was rejected (solved cold).
+    pub rejected: usize,
+    /// `held / tried` (0 when nothing was tried).
+    pub hit_rate: f64,
+}
+
+impl WarmStartStats {
+    fn count(&mut self, outcome: WarmStart) {
+        match outcome {
+            WarmStart::Cold => return,
+            WarmStart::Held => self.held += 1,
+            WarmStart::Adjusted => self.adjusted += 1,
+            WarmStart::Rejected => self.rejected += 1,
+        }
+        self.tried += 1;
+        self.hit_rate = self.held as f64 / self.tried as f64;
     }
 }
 
@@ -355,4 +411,6 @@ pub struct SolverSummary {
     pub over_budget_cycles: usize,
     /// Cycles with a level failed or not reached.
     pub failed_cycles: usize,
+    /// How the active set's levels used the warm start.
+    pub warm_start: WarmStartStats,
 }

@@ -30,5 +30,5 @@ mod stack;
 
 pub use problem::{Problem, ProblemLevel, ProblemRow};
 pub use rows::{RowView, Rows};
-pub use solution::{LevelName, LevelReport, LevelStatus, Method, Solution, SolveOptions};
+pub use solution::{LevelName, LevelReport, LevelStatus, Method, Solution, SolveOptions, WarmStart};
 pub use stack::{Constraint, Handle, LevelId, Stack, Task, TaskRows};

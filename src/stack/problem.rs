@@ -184,6 +184,7 @@ impl Problem {
     }
 
     /// Solves the problem: the answer of `docs/DESIGN.md#lexicographic`.
+    /// Every solve starts cold: [`SolveOptions::warm_start`] is not used.
     ///
     /// # Errors
     /// As [`Problem::validate`].
@@ -204,7 +205,11 @@ impl Problem {
             }
         };
         // The solver's buffers are kept per thread from solve to solve; what
-        // they held never changes an answer (every solve starts cold).
+        // they held never changes an answer: every solve starts cold.
+        let options = &SolveOptions {
+            warm_start: false,
+            ..options.clone()
+        };
         thread_local! {
             static WORKSPACE: std::cell::RefCell<Workspace> = std::cell::RefCell::new(Workspace::new());
         }

@@ -23,6 +23,42 @@ pub struct SolveOptions {
     pub max_iterations: u32,
     /// Which solver solves the levels. Default: [`Method::ActiveSet`].
     pub method: Method,
+    /// The active-set solver of a [`Stack`](crate::stack::Stack) starts
+    /// each level from the working set that level ended with in the last
+    /// solve, once that guess is checked ([`WarmStart`]); the answer is the
+    /// same either way, up to rounding. [`Problem::solve`](crate::stack::Problem::solve)
+    /// always starts cold. Default: `true`.
+    pub warm_start: bool,
+}
+
+/// How a level of the active-set solver used the warm start
+/// ([`SolveOptions::warm_start`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WarmStart {
+    /// Solved without a guess: none was kept (the first solve, a level not
+    /// solved last time, a change in an earlier level's row count, warm
+    /// start off), or the level needed no iteration.
+    #[default]
+    Cold,
+    /// The guess held: its rows were independent, the point on their bounds
+    /// satisfied every earlier row, and the level's optimum lies on exactly
+    /// those rows.
+    Held,
+    /// The guess was a valid start, but the level ended on another working
+    /// set.
+    Adjusted,
+    /// The guess named rows this solve does not have, or they were
+    /// dependent, or the point on their bounds broke an earlier row: the
+    /// level was solved cold.
+    Rejected,
+}
+
+impl WarmStart {
+    /// True if a guess was tried.
+    pub fn tried(self) -> bool {
+        self != WarmStart::Cold
+    }
 }
 
 /// The solver behind a solve, or behind one level of it.
@@ -48,6 +84,7 @@ impl Default for SolveOptions {
             delta: 1e-7,
             max_iterations: 200,
             method: Method::ActiveSet,
+            warm_start: true,
         }
     }
 }
@@ -118,6 +155,9 @@ pub struct LevelReport {
     /// The solver that handled this level.
     #[serde(default)]
     pub method: Method,
+    /// How the level used the last solve's working set.
+    #[serde(default)]
+    pub warm_start: WarmStart,
 }
 
 /// A level's name in a report: shared with the stack, so that reporting it
@@ -181,6 +221,7 @@ impl LevelReport {
             iterations: 0,
             time_us: 0.0,
             method,
+            warm_start: WarmStart::Cold,
         }
     }
 }

@@ -74,6 +74,9 @@ pub struct ControllerParams {
     /// cascade [`Method::Clarabel`] (for comparison; tens of milliseconds a
     /// cycle).
     pub method: Method,
+    /// Start each level of the active set from the working set it ended
+    /// the last cycle with ([`SolveOptions::warm_start`]). Default true.
+    pub warm_start: bool,
 }
 
 impl Default for ControllerParams {
@@ -93,6 +96,7 @@ impl Default for ControllerParams {
             tracking: None,
             nearest_body_rows: false,
             method: Method::ActiveSet,
+            warm_start: true,
         }
     }
 }
@@ -369,6 +373,7 @@ impl Controller {
         let t0 = Instant::now();
         let mut options = SolveOptions {
             method: self.params.method,
+            warm_start: self.params.warm_start,
             ..SolveOptions::default()
         };
         if let Some(budget) = self.params.deadline {

@@ -6,18 +6,24 @@ use std::time::Instant;
 use super::super::dense::{min_norm_least_squares, norm};
 use super::super::levels::{LevelInput, SATISFIED_TOL, out_of_time};
 use super::super::rows::{Rows, violation};
+use super::super::solution::WarmStart;
 use super::{LS_RANK_TOL, LevelEnd, STEP_TOL, Workspace, working_qr};
 
 impl Workspace {
     /// Solves one level (its rows are soft, everything earlier is fixed),
-    /// without the rows marked redundant unless `with_redundant`.
+    /// without the rows marked redundant unless `with_redundant`; with
+    /// `guess`, the level of that index tries the last solve's working set
+    /// first (`warm.rs`). [`Guesses::outcome`](super::warm::Guesses) tells
+    /// how it went.
     pub(super) fn solve_level(
         &mut self,
         rows: &Rows,
         earlier: &[LevelInput<'_>],
         with_redundant: bool,
+        guess: Option<usize>,
         deadline: Option<Instant>,
     ) -> LevelEnd {
+        self.guesses.outcome = WarmStart::Cold;
         let n = self.n;
         self.level.rows.clear();
         self.level.alpha.clear();
@@ -76,7 +82,29 @@ impl Workspace {
         self.level.qt_epoch.clear();
         self.level.qt_epoch.resize(m, 0);
         self.work.epoch += 1;
-        let max_iterations = 100 + 5 * (n + m);
+        // A guess that holds is one step: the move onto its bounds.
+        let moved = guess.is_some_and(|index| self.try_guess(index, rows, earlier));
+        match self.iterate(rows, earlier, n + m, deadline) {
+            LevelEnd::Solved { iterations } => {
+                self.settle_guess();
+                LevelEnd::Solved {
+                    iterations: iterations + u32::from(moved),
+                }
+            }
+            end => end,
+        }
+    }
+
+    /// The iteration of a level set up by [`Workspace::solve_level`].
+    fn iterate(
+        &mut self,
+        rows: &Rows,
+        earlier: &[LevelInput<'_>],
+        size: usize,
+        deadline: Option<Instant>,
+    ) -> LevelEnd {
+        let m = self.level.rows.len();
+        let max_iterations = 100 + 5 * size;
         for iteration in 1..=max_iterations {
             if out_of_time(deadline) {
                 return LevelEnd::Deadline;

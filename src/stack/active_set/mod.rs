@@ -51,6 +51,7 @@ mod report;
 mod step;
 #[cfg(test)]
 mod tests;
+mod warm;
 mod working_set;
 
 use hard::{Active, FixedLevel, HardChunk, HardRow};
@@ -103,6 +104,8 @@ pub struct Workspace {
     step: Step,
     /// The final step's rows `√wᵢ q̇ᵢ = 0`.
     final_rows: Rows,
+    /// The last solve's working sets, as guesses for the next.
+    guesses: warm::Guesses,
 }
 
 /// The pinned directions and the free directions they leave.
@@ -333,6 +336,10 @@ pub(crate) fn solve_levels(
 ) -> Option<Solution> {
     let start = Instant::now();
     ws.reset(n, weights);
+    if !opts.warm_start {
+        ws.guesses.clear();
+    }
+    ws.guesses.begin(levels);
     let mut any_solve = false;
     let (mut reports, mut complete) = solve_in_order(
         levels,
@@ -341,7 +348,9 @@ pub(crate) fn solve_levels(
         |index, level, report| {
             ws.x_saved.clone_from(&ws.x);
             let earlier = &levels[..index];
-            let mut end = ws.solve_level(level.rows, earlier, false, opts.deadline);
+            let guess = opts.warm_start.then_some(index);
+            let mut end = ws.solve_level(level.rows, earlier, false, guess, opts.deadline);
+            report.warm_start = ws.guesses.outcome;
             let mut with_redundant = false;
             let mut before = 0;
             if let LevelEnd::Solved { iterations } = end
@@ -353,13 +362,14 @@ pub(crate) fn solve_levels(
                 // solve goes on from where it stopped.
                 with_redundant = true;
                 before = iterations;
-                end = ws.solve_level(level.rows, earlier, true, opts.deadline);
+                end = ws.solve_level(level.rows, earlier, true, None, opts.deadline);
             }
             match end {
                 LevelEnd::Solved { iterations } => {
                     report.status = LevelStatus::Solved;
                     report.iterations = before + iterations;
                     any_solve |= before + iterations > 0;
+                    ws.record_guess(index, before + iterations);
                     if ws.pins.p > 0 {
                         ws.fix_level(levels, index, before + iterations == 0, with_redundant);
                     }
@@ -367,6 +377,7 @@ pub(crate) fn solve_levels(
                 }
                 LevelEnd::Deadline => {
                     ws.restore();
+                    ws.guesses.drop_level(index);
                     LevelFlow::Stop
                 }
                 LevelEnd::NotConverged => LevelFlow::Abort,
@@ -379,10 +390,11 @@ pub(crate) fn solve_levels(
         } else {
             ws.x_saved.clone_from(&ws.x);
             let final_rows = std::mem::take(&mut ws.final_rows);
-            let end = ws.solve_level(&final_rows, levels, true, opts.deadline);
+            let guess = opts.warm_start.then_some(levels.len());
+            let end = ws.solve_level(&final_rows, levels, true, guess, opts.deadline);
             ws.final_rows = final_rows;
             match end {
-                LevelEnd::Solved { .. } => {}
+                LevelEnd::Solved { iterations } => ws.record_guess(levels.len(), iterations),
                 LevelEnd::Deadline => {
                     ws.restore();
                     complete = false;
