@@ -192,7 +192,12 @@ fn a_deadline_inside_a_level_returns_the_levels_completed_before_it() {
     let w = [1.0; 6];
     let mut ws = super::Workspace::new();
     let far = std::time::Instant::now() + std::time::Duration::from_secs(3600);
-    let opts = SolveOptions::default().with_deadline(far);
+    // Cold solves: each repeats the last from nothing, so the cuts can be
+    // compared bit for bit.
+    let opts = SolveOptions {
+        warm_start: false,
+        ..SolveOptions::default().with_deadline(far)
+    };
     let solve = |ws: &mut super::Workspace, at: Option<usize>| {
         test_clock::expire_at(at);
         let s = super::solve_levels(6, &w, &inputs, &opts, ws).expect("converges");
@@ -293,10 +298,16 @@ fn a_reused_workspace_gives_the_same_cold_answer() {
         .map(|(name, rows)| super::super::levels::LevelInput { name, rows })
         .collect();
     let mut ws = super::Workspace::new();
-    let opts = SolveOptions::default();
+    let cold = SolveOptions {
+        warm_start: false,
+        ..SolveOptions::default()
+    };
     let w = [1.0; 3];
-    let first = super::solve_levels(3, &w, &inputs, &opts, &mut ws).unwrap();
-    let second = super::solve_levels(3, &w, &inputs, &opts, &mut ws).unwrap();
+    let first = super::solve_levels(3, &w, &inputs, &cold, &mut ws).unwrap();
+    let second = super::solve_levels(3, &w, &inputs, &cold, &mut ws).unwrap();
     assert_eq!(first.qdot, second.qdot);
     assert_close(&first.qdot, &[0.5, 0.5, 1.0]);
+    // Warm, the same answer up to rounding.
+    let warm = super::solve_levels(3, &w, &inputs, &SolveOptions::default(), &mut ws).unwrap();
+    assert_close(&warm.qdot, &[0.5, 0.5, 1.0]);
 }
