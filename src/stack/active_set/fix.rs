@@ -4,7 +4,7 @@
 
 use std::ops::Range;
 
-use super::super::dense::{Qr, dot, householder, norm};
+use super::super::dense::{Qr, householder, norm};
 use super::super::levels::{LevelInput, PINNED_TOL};
 use super::super::rows::{Rows, violation};
 use super::hard::{CHUNK, FixedLevel, HardChunk, HardRow};
@@ -120,18 +120,22 @@ impl Workspace {
             qp.apply_q(col, k);
         }
         // Re-project the working set. A row is kept unless it depends on
-        // the rows kept before it, tested by subtracting their projections
-        // one by one, twice: those are not orthogonal, so the test is not
-        // exact (docs/README.md#known-limits says why it stays so).
+        // the rows kept before it: the part of its projection outside
+        // theirs — what the kept rows' Householder reflectors leave below
+        // their count — is exactly its distance to their span. The kept
+        // rows' reflectors are the working set's QR, factored as it goes.
         std::mem::swap(&mut self.work.rows, &mut self.work.old);
         self.work.rows.clear();
         self.work.proj.clear();
+        self.work.qr.clear();
+        self.work.tau.clear();
         self.work.epoch += 1;
         let p = self.pins.p;
         for i in 0..self.work.old.len() {
             let b = self.work.old[i];
             self.hard.rows[b.row].in_work = false;
-            if p == 0 {
+            let kept = self.work.rows.len();
+            if p == 0 || kept == p {
                 continue;
             }
             let start = self.work.proj.len();
@@ -145,30 +149,26 @@ impl Workspace {
                 a,
                 &mut self.work.proj[start..start + p],
             );
-            let gs = &mut self.step.tmp[..p];
-            gs.copy_from_slice(&self.work.proj[start..start + p]);
-            let full = norm(gs);
-            let kept = self.work.rows.len();
-            for _ in 0..2 {
-                for i in 0..kept {
-                    let e = &self.work.proj[i * p..(i + 1) * p];
-                    let en = dot(e, e);
-                    if en > 0.0 {
-                        let c = dot(e, gs) / en;
-                        gs.iter_mut().zip(e).for_each(|(g, e)| *g -= c * e);
-                    }
-                }
+            let full = norm(&self.work.proj[start..start + p]);
+            self.work.qr.extend_from_slice(&self.work.proj[start..start + p]);
+            let (done, col) = self.work.qr.split_at_mut(kept * p);
+            Qr {
+                a: done,
+                m: p,
+                tau: &self.work.tau,
             }
-            let indep = kept < p && norm(gs) > WORK_RANK_TOL * self.hard.rows[b.row].norm2.sqrt().max(full);
-            if indep && full > 0.0 {
+            .apply_qt(col, kept);
+            let outside = norm(&col[kept..]);
+            if full > 0.0 && outside > WORK_RANK_TOL * self.hard.rows[b.row].norm2.sqrt().max(full) {
+                self.work.tau.push(householder(&mut col[kept..]));
                 self.hard.rows[b.row].in_work = true;
                 self.work.rows.push(b);
             } else {
                 self.work.proj.truncate(start);
+                self.work.qr.truncate(kept * p);
             }
         }
-        // Factored when a level below first needs it.
-        self.work.factored = usize::MAX;
+        self.work.factored = self.work.rows.len();
     }
 
     /// Makes the hard rows from `start` on a chunk; outside `cols` their

@@ -311,3 +311,57 @@ fn a_reused_workspace_gives_the_same_cold_answer() {
     let warm = super::solve_levels(3, &w, &inputs, &SolveOptions::default(), &mut ws).unwrap();
     assert_close(&warm.qdot, &[0.5, 0.5, 1.0]);
 }
+
+/// After a new pin the working set keeps a row only if its projection onto
+/// the new free directions lies outside the kept rows' span — exactly. The
+/// three rows below are independent in q̇, but pinning q̇₃ leaves their
+/// projections `(1, 0, 0)`, `(1, ε, 0)` and `(0, 1, 0)`: the third is
+/// `((1, ε, 0) − (1, 0, 0)) / ε`. Subtracting the kept rows' projections
+/// one at a time (they are far from orthogonal) leaves it almost whole.
+#[test]
+fn a_working_row_that_a_pin_makes_dependent_leaves_the_working_set() {
+    use super::hard::Active;
+    let eps = 1e-3;
+    let mut hard = crate::stack::Rows::new(4);
+    for a in [[1.0, 0.0, 0.0, 0.0], [1.0, eps, 0.0, 0.0], [0.0, 1.0, 0.0, 1.0]] {
+        hard.push(&a, f64::NEG_INFINITY, 0.0).unwrap();
+    }
+    let mut pin = crate::stack::Rows::new(4);
+    pin.push_equality(&[0.0, 0.0, 0.0, 1.0], 0.0).unwrap();
+    let names: Vec<std::sync::Arc<str>> = vec!["hard".into(), "pin".into()];
+    let inputs = [
+        super::LevelInput {
+            name: &names[0],
+            rows: &hard,
+        },
+        super::LevelInput {
+            name: &names[1],
+            rows: &pin,
+        },
+    ];
+    let mut ws = super::Workspace::new();
+    ws.reset(4, &[1.0; 4]);
+    ws.fix_level(&inputs, 0, false, false);
+    assert_eq!(ws.hard.rows.len(), 3);
+    // All three on their bound at q̇ = 0, held.
+    for row in 0..3 {
+        ws.add_to_working_set(&inputs, Active { row, upper: true });
+    }
+    ws.fix_level(&inputs, 1, false, false);
+    assert_eq!(ws.pins.p, 3);
+    let kept: Vec<usize> = ws.work.rows.iter().map(|b| b.row).collect();
+    assert_eq!(kept, vec![0, 1], "the dependent third row must leave");
+    assert_eq!(ws.work.factored, 2);
+    // The factorisation kept with them is theirs: R's diagonal is the
+    // distance of each to the ones before it.
+    let qr = super::working_qr(&ws.work.qr, &ws.work.tau, 3);
+    assert!((qr.r(0, 0).abs() - 1.0).abs() < 1e-12);
+    assert!((qr.r(1, 1).abs() - eps).abs() < 1e-12);
+    assert!(
+        ws.hard
+            .rows
+            .iter()
+            .zip([true, true, false])
+            .all(|(h, w)| h.in_work == w)
+    );
+}
