@@ -326,6 +326,12 @@ fn finite_difference_proximity_rows_predict_the_distance_to_the_sensed_point() {
             );
             let row = rows.row(0);
             assert!((row.lo + 2.0 * (d - b.safety_distance)).abs() < 1e-15 && row.hi == f64::INFINITY);
+            // The one row's margin is the fill's smallest, on its beam.
+            assert!(
+                (stats.min_margin - (d - b.safety_distance)).abs() < 1e-15 && stats.min_margin_beam == beam,
+                "sample {sample}, beam {}: {stats:?}",
+                b.name
+            );
             // The fixed world point hit at q.
             let (o, v) = r.beam_in_world(&config, beam);
             let p_hit = o + v * d;

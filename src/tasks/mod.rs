@@ -93,3 +93,25 @@ impl PoseReference {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::orientation_error;
+    use crate::spatial::{Quat, Vec3};
+
+    /// `desired = R(u, θ) · actual` gives `e_o = sin θ · u` (world axes),
+    /// whatever `actual` is: the error is the rotation from the actual
+    /// orientation to the desired one, not a difference of quaternions.
+    #[test]
+    fn the_orientation_error_is_the_rotation_from_actual_to_desired() {
+        let actual = Quat::from_axis_angle(Vec3::new(0.3, -0.8, 0.5).try_normalize().unwrap(), 1.1);
+        for (axis, angle) in [(Vec3::new(0.0, 0.0, 1.0), 0.4), (Vec3::new(1.0, 2.0, -2.0), -0.7)] {
+            let u = axis.try_normalize().unwrap();
+            let desired = Quat::from_axis_angle(u, angle) * actual;
+            let e = orientation_error(desired, actual);
+            let want = u * angle.sin();
+            assert!((e - want).norm() < 1e-12, "{e:?} vs {want:?}");
+        }
+        assert!(orientation_error(actual, actual).norm() < 1e-15);
+    }
+}
