@@ -202,3 +202,44 @@ fn problem_solve_is_cold_even_when_asked_to_warm_start() {
         second.levels.iter().map(|l| l.iterations).collect::<Vec<_>>()
     );
 }
+
+/// The same rows again: a level that took steps last time tries its last
+/// working set, and mostly finds it optimal at once (the move onto it, one
+/// step, a few more where rows meet degenerately at the optimum). Where
+/// more rows meet at the optimum than it has free directions, the point a
+/// level starts from may sit on the bound of a row outside that set, and
+/// the move onto the guess cross it by a rounding error: the row joins the
+/// working set, or the guess is rejected.
+#[test]
+fn the_same_rows_again_are_solved_on_the_guessed_working_sets() {
+    let (mut held, mut tried, mut warm, mut cold) = (0, 0, 0, 0);
+    for (n, m, seed) in [(17, 10, 3), (17, 50, 4), (35, 100, 5), (12, 30, 6), (17, 200, 7)] {
+        let p = paper_shaped::shaped(n, m, seed, 0.05);
+        let mut stack = stack_for(&p);
+        let first = stack.solve(&p, &SolveOptions::default()).unwrap();
+        let again = stack.solve(&p, &SolveOptions::default()).unwrap();
+        assert_same(&again, &first, &format!("n {n}, m {m}, seed {seed}"));
+        for (f, a) in first.levels.iter().zip(&again.levels) {
+            assert_eq!(f.warm_start, WarmStart::Cold);
+            let what = format!(
+                "n {n}, m {m}, seed {seed}, level {}: {} iterations cold",
+                f.name, f.iterations
+            );
+            if f.iterations < 2 {
+                assert_eq!(a.warm_start, WarmStart::Cold, "{what}");
+                continue;
+            }
+            assert!(a.warm_start.tried(), "{what}: not tried");
+            tried += 1;
+            if a.warm_start == WarmStart::Held {
+                held += 1;
+                assert!(a.iterations <= f.iterations, "{what}: {} warm", a.iterations);
+                warm += a.iterations;
+                cold += f.iterations;
+            }
+        }
+    }
+    println!("{held} of {tried} held; {warm} iterations warm where held, {cold} cold");
+    assert!(tried >= 10 && 3 * held >= 2 * tried, "{held} of {tried} held");
+    assert!(3 * warm <= cold, "{warm} iterations warm, {cold} cold");
+}
