@@ -168,6 +168,10 @@ mod tests {
         assert_eq!(j.as_mat()[(4, 1)], 5.0);
         let (v, w) = j.apply(&[0.0, 2.0, 7.0]);
         assert_eq!((v.y, w.z), (4.0, 12.0));
+        // Written through `row_mut`, read through the other views.
+        j.row_mut(3).copy_from_slice(&[7.0, 8.0, 9.0]);
+        assert_eq!((j.get(3, 0), j.get(3, 2), j.angular(1).x), (7.0, 9.0, 8.0));
+        assert_eq!(j.row(4), &[0.0, 5.0, 0.0]);
         j.fill_zero();
         assert!(j.as_slice().iter().all(|&x| x == 0.0));
         assert_eq!(j.cols(), 3);
