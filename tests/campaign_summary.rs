@@ -56,6 +56,9 @@ fn outcome(seed: u64, success: bool, cause: Option<&str>) -> RunOutcome {
         joint_limit_violations: 0,
         solver_failures: 0,
         over_budget_cycles: 0,
+        cycle_median_us: 40.0,
+        cycle_p99_us: 90.0,
+        warm_start: Default::default(),
         invalid_readings: 0,
         people: Vec::new(),
         paths: Vec::new(),
@@ -194,4 +197,29 @@ fn phases_are_named_in_order() {
             .iter()
             .all(|p| p.tolerance().0 >= Phase::Grasp.tolerance().0)
     );
+}
+
+#[test]
+fn cycle_times_and_warm_starts_are_summed_over_the_runs() {
+    use taskstack::scenarios::WarmStartStats;
+    let runs: Vec<RunOutcome> = (0..5)
+        .map(|k| {
+            let mut r = outcome(k, true, None);
+            r.cycle_median_us = [50.0, 30.0, 70.0, 40.0, 60.0][k as usize];
+            r.cycle_p99_us = [120.0, 95.0, 180.0, 101.0, 99.0][k as usize];
+            r.warm_start = WarmStartStats {
+                tried: 10 * (k as usize + 1),
+                held: 5 * (k as usize + 1),
+                adjusted: 3,
+                rejected: 2 * (k as usize + 1) - 1,
+                hit_rate: 0.5,
+            };
+            r
+        })
+        .collect();
+    let summary = summarise(&CampaignOptions::default(), &runs);
+    assert_eq!((summary.cycle_median_us, summary.cycle_max_p99_us), (50.0, 180.0));
+    let w = &summary.warm_start;
+    assert_eq!((w.tried, w.held, w.adjusted, w.rejected), (150, 75, 15, 25));
+    assert_eq!(w.hit_rate, 0.5);
 }

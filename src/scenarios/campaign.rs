@@ -62,6 +62,7 @@ use crate::error::{Error, Result};
 use crate::robots::yumi_ridgeback::ControllerParams;
 use crate::sim::{Rng, SensorNoise};
 
+use super::log::WarmStartStats;
 use super::pick_place::{
     Encounter, PHASES, PickPlaceOptions, PickPlaceResult, PickPlaceScene, RobotSide, Stop, run_pick_place,
 };
@@ -227,6 +228,12 @@ pub struct RunOutcome {
     pub solver_failures: usize,
     /// Cycles over the control period.
     pub over_budget_cycles: usize,
+    /// The controller's median cycle time `[µs]`.
+    pub cycle_median_us: f64,
+    /// Its 99th percentile `[µs]`.
+    pub cycle_p99_us: f64,
+    /// How the active set's levels used the warm start.
+    pub warm_start: WarmStartStats,
     /// Readings rejected as faulty.
     pub invalid_readings: usize,
     /// The people, in the order they appear.
@@ -295,6 +302,9 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
         joint_limit_violations: 0,
         solver_failures: 0,
         over_budget_cycles: 0,
+        cycle_median_us: f64::NAN,
+        cycle_p99_us: f64::NAN,
+        warm_start: WarmStartStats::default(),
         invalid_readings: 0,
         people,
         paths: Vec::new(),
@@ -326,6 +336,8 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
             out.joint_limit_violations = s.joint_limit_violations;
             out.solver_failures = s.failed_cycles;
             out.over_budget_cycles = s.over_budget_cycles;
+            (out.cycle_median_us, out.cycle_p99_us, _) = s.timing_us();
+            out.warm_start = s.warm_start.clone();
             out.invalid_readings = s.invalid_readings;
             out.skipped_people = r.encounter_paths.iter().filter(|p| p.is_none()).count();
             out.paths = r.encounter_paths.clone();
@@ -515,6 +527,12 @@ pub struct CampaignSummary {
     pub solver_failures: usize,
     /// Cycles over the control period, all runs.
     pub over_budget_cycles: usize,
+    /// The median of the runs' median cycle times `[µs]`.
+    pub cycle_median_us: f64,
+    /// The largest of the runs' 99th percentiles `[µs]`.
+    pub cycle_max_p99_us: f64,
+    /// How the active set's levels used the warm start, all runs.
+    pub warm_start: WarmStartStats,
     /// Readings rejected as faulty, all runs.
     pub invalid_readings: usize,
     /// How many runs failed at each phase (timed out there).
@@ -593,6 +611,23 @@ pub fn summarise(options: &CampaignOptions, outcomes: &[RunOutcome]) -> Campaign
         joint_limit_violations: outcomes.iter().map(|r| r.joint_limit_violations).sum(),
         solver_failures: outcomes.iter().map(|r| r.solver_failures).sum(),
         over_budget_cycles: outcomes.iter().map(|r| r.over_budget_cycles).sum(),
+        cycle_median_us: {
+            let mut m: Vec<f64> = outcomes
+                .iter()
+                .map(|r| r.cycle_median_us)
+                .filter(|v| v.is_finite())
+                .collect();
+            m.sort_by(f64::total_cmp);
+            m.get(m.len() / 2).copied().unwrap_or(f64::NAN)
+        },
+        cycle_max_p99_us: outcomes
+            .iter()
+            .map(|r| r.cycle_p99_us)
+            .filter(|v| v.is_finite())
+            .fold(f64::NAN, f64::max),
+        warm_start: outcomes
+            .iter()
+            .fold(WarmStartStats::default(), |a, r| a.merged(&r.warm_start)),
         invalid_readings: outcomes.iter().map(|r| r.invalid_readings).sum(),
         failures_by_phase,
         held_off_runs: outcomes.iter().filter(|r| r.held_off_phases > 0).count(),

@@ -369,6 +369,22 @@ pub struct WarmStartStats {
 }
 
 impl WarmStartStats {
+    /// These counts and `other`'s together.
+    pub fn merged(&self, other: &WarmStartStats) -> WarmStartStats {
+        let tried = self.tried + other.tried;
+        WarmStartStats {
+            tried,
+            held: self.held + other.held,
+            adjusted: self.adjusted + other.adjusted,
+            rejected: self.rejected + other.rejected,
+            hit_rate: if tried == 0 {
+                0.0
+            } else {
+                (self.held + other.held) as f64 / tried as f64
+            },
+        }
+    }
+
     fn count(&mut self, outcome: WarmStart) {
         match outcome {
             WarmStart::Cold => return,

@@ -16,7 +16,7 @@ pub use campaign::{
     TotalMax, WorstSeed, campaign_noise, campaign_people, run_campaign, run_one, success_rate_ci95,
     summarise,
 };
-pub use log::{Clearance, CycleRecord, PERSON_NEAR, RunStats, SolverSummary, write_csv};
+pub use log::{Clearance, CycleRecord, PERSON_NEAR, RunStats, SolverSummary, WarmStartStats, write_csv};
 pub use pick_place::{
     ChannelNames, Encounter, HELD_OFF_TIME, HELD_OFF_TOL, IN_THE_WAY, MAX_RETRIES, PHASE_TIMEOUT, PHASES,
     Phase, PhaseResult, PickPlaceOptions, PickPlaceResult, PickPlaceScene, PickPlaceSummary, PoseError,
