@@ -277,6 +277,8 @@ fn the_reference_path_reports_clarabel() {
         .solve(&SolveOptions::default().with_method(Method::Clarabel))
         .unwrap();
     assert_eq!(s.levels[0].method, Method::Clarabel);
+    // Solved at the first try: full accuracy, not the reduced one.
+    assert_eq!(s.levels[0].status, crate::stack::LevelStatus::Solved);
     assert!((s.qdot[0] - 1.0).abs() < 1e-6);
 }
 
