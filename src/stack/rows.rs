@@ -582,6 +582,9 @@ mod tests {
         });
         let e = block.validate("l").unwrap_err().to_string();
         assert!(e.contains("row 2") && e.contains("coefficient 1 is NaN"), "{e}");
+        // Validated as the block its writer appended (rows 1.. here).
+        let e = block.validate_range(1, "l", Some("entry")).unwrap_err().to_string();
+        assert!(e.contains("row 2") && e.contains("`entry`"), "{e}");
         // Appended after good rows, its index is where it lands.
         let mut joined = Rows::new(3);
         joined.push(&[0.0; 3], -1.0, 1.0).unwrap();
