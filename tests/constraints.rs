@@ -1007,3 +1007,68 @@ fn finite_difference_nearest_body_rows_predict_the_body_distance() {
     println!("nearest-body rows checked: {checked}");
     assert!(checked >= 20, "{checked}");
 }
+
+/// The YuMi's torso on a fixed base: its lidars sit in a chassis that
+/// nothing moves, so their readings make no row (the chassis-box rows of a
+/// planar base are not made: there are no base columns to make them on),
+/// while an arm's time-of-flight sensor still makes a row on its arm. A
+/// fill once pushed an empty block of base rows on base columns the model
+/// does not have, and panicked.
+#[test]
+fn lidars_in_a_chassis_on_a_fixed_base_make_rows_that_move_nothing() {
+    use taskstack::kinematics::{Base, ModelBuilder};
+    let order: Vec<String> = ["l", "r"]
+        .iter()
+        .flat_map(|s| [1, 2, 7, 3, 4, 5, 6].map(|j| format!("yumi_joint_{j}_{s}")))
+        .collect();
+    let model = ModelBuilder::from_urdf_str(yumi_ridgeback::URDF)
+        .unwrap()
+        .base(Base::Fixed(Pose::IDENTITY))
+        .lock("gripper_l_joint", 0.0)
+        .lock("gripper_r_joint", 0.0)
+        .order(&order)
+        .build()
+        .unwrap();
+    assert!(model.base_columns().is_empty());
+    let (shapes, _) = robot_shapes(&model).unwrap();
+    let suite = sensor_suite(&model).unwrap();
+    let speeds = JointLimits::from_model(&model, 0.5).unwrap().velocity_box();
+    let mut px = ProximityConstraint::new(suite.clone(), shapes, 2.0, speeds).unwrap();
+    let config = model.configure(&model.neutral()).unwrap();
+    let n = model.dof();
+    let lidar = suite
+        .sensors
+        .iter()
+        .find(|s| s.kind == SensorKind::Lidar)
+        .unwrap();
+    let mut readings = Readings::empty(suite.beam_count());
+    let mut given = 0;
+    for b in lidar.beams.clone().step_by(40) {
+        readings.distances[b] = suite.beams[b].safety_distance + 0.02;
+        given += 1;
+    }
+    px.set_readings(&readings).unwrap();
+    let rows = fill(&mut px, &config);
+    // Each reading's row would have no coefficient: it cannot bind.
+    assert_eq!(
+        (rows.len(), px.stats().cannot_bind),
+        (0, given),
+        "{:?}",
+        px.stats()
+    );
+    let tof = suite
+        .sensors
+        .iter()
+        .find(|s| s.kind == SensorKind::TimeOfFlight)
+        .unwrap();
+    let beam = tof.beams.start;
+    px.set_readings(&one_reading(
+        &suite,
+        beam,
+        suite.beams[beam].safety_distance + 0.02,
+    ))
+    .unwrap();
+    let rows = fill(&mut px, &config);
+    assert_eq!(rows.len(), 1);
+    assert!(rows.row(0).a.iter().any(|v| *v != 0.0) && rows.n() == n);
+}

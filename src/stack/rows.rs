@@ -583,7 +583,10 @@ mod tests {
         let e = block.validate("l").unwrap_err().to_string();
         assert!(e.contains("row 2") && e.contains("coefficient 1 is NaN"), "{e}");
         // Validated as the block its writer appended (rows 1.. here).
-        let e = block.validate_range(1, "l", Some("entry")).unwrap_err().to_string();
+        let e = block
+            .validate_range(1, "l", Some("entry"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("row 2") && e.contains("`entry`"), "{e}");
         // Appended after good rows, its index is where it lands.
         let mut joined = Rows::new(3);

@@ -73,8 +73,12 @@ pub(super) fn push_base_rows(
 }
 
 /// Pushes `rows` at base yaw `sc` in one block, marking those `marks` says
-/// are redundant.
+/// are redundant. Without rows it pushes nothing (and needs no base
+/// columns: a robot on a fixed base has none).
 pub(super) fn push_marked(rows: &[BaseRow], marks: &[bool], base: usize, sc: (f64, f64), out: &mut Rows) {
+    if rows.is_empty() {
+        return;
+    }
     let first = out.len();
     out.push_many_with(rows.len(), base..base + 3, |k, a| {
         a.copy_from_slice(&rows[k].world(sc));
