@@ -10,6 +10,7 @@ fn closed_loop_pick_and_place_succeeds_without_contact() {
     let mut options = PickPlaceOptions::default();
     // No wall-clock deadline: the same run on a loaded machine.
     options.params.deadline = None;
+    options.log = true;
     let r = run_pick_place(&PickPlaceScene::default(), &options).unwrap();
     let s = r.summary();
     println!("{}", serde_json::to_string_pretty(&s).unwrap());
@@ -38,4 +39,14 @@ fn closed_loop_pick_and_place_succeeds_without_contact() {
     };
     assert_eq!(phase_at(r.disturbances[0]), Some("approach_pick"));
     assert_eq!(phase_at(r.disturbances[1]), Some("carry"));
+    // The warm start, counted over the run's levels and cycle by cycle in
+    // the log: the same tries and hits.
+    let w = &s.solver.warm_start;
+    let log = r.log.as_ref().expect("the log was asked for");
+    let tried: usize = log.iter().map(|c| c.warm_tried).sum();
+    let held: usize = log.iter().map(|c| c.warm_held).sum();
+    assert_eq!((w.tried, w.held), (tried, held), "{w:?}");
+    assert_eq!(w.tried, w.held + w.adjusted + w.rejected, "{w:?}");
+    assert!(w.held > 0 && w.adjusted > 0 && w.rejected > 0, "{w:?}");
+    assert_eq!(w.hit_rate, w.held as f64 / w.tried as f64);
 }
