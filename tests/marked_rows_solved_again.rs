@@ -63,3 +63,21 @@ fn levels_solved_again_with_their_marked_rows_agree_with_the_cascade() {
     }
     assert!(with_marks > 1500, "{with_marks}");
 }
+
+/// A row marked redundant that its writer marked wrongly — the top level's
+/// other rows do not imply it — is left out of the solve while those rows
+/// hold, but the top level's report still counts its violation: the slack
+/// is measured at the returned q̇ over every row of the level.
+#[test]
+fn a_wrongly_marked_top_row_still_counts_in_its_slack() {
+    let mut top = Rows::new(2);
+    top.push(&[1.0, 0.0], -1.0, f64::INFINITY).unwrap();
+    top.push(&[0.0, 1.0], 0.5, f64::INFINITY).unwrap();
+    top.mark_redundant(1);
+    let mut stack: Stack<()> = Stack::new(2).unwrap();
+    let level = stack.add_level("top");
+    stack.add_constraint(level, "rows", Fixed(top)).unwrap();
+    let s = stack.solve(&(), &SolveOptions::default()).unwrap();
+    assert_eq!(s.qdot, vec![0.0, 0.0], "the marked row is left out");
+    assert!((s.levels[0].slack_norm - 0.5).abs() < 1e-15, "{:?}", s.levels[0]);
+}
