@@ -243,3 +243,34 @@ fn the_same_rows_again_are_solved_on_the_guessed_working_sets() {
     assert!(tried >= 10 && 3 * held >= 2 * tried, "{held} of {tried} held");
     assert!(3 * warm <= cold, "{warm} iterations warm, {cold} cold");
 }
+
+#[test]
+fn a_level_more_starts_every_level_cold() {
+    let p = paper_shaped::shaped(17, 50, 51, 0.05);
+    let mut stack = stack_for(&p);
+    stack.solve(&p, &SolveOptions::default()).unwrap();
+    let again = stack.solve(&p, &SolveOptions::default()).unwrap();
+    assert!(
+        again.levels.iter().any(|l| l.warm_start.tried()),
+        "{:?}",
+        again.levels
+    );
+    // A last level of its own (the previous final step's guess would sit at
+    // its index).
+    let extra = stack.add_level("extra");
+    let mut rows = Rows::new(17);
+    rows.push_equality(&[1.0; 17], 0.3).unwrap();
+    stack.add_rows(extra, "sum", rows).unwrap();
+    let more = stack.solve(&p, &SolveOptions::default()).unwrap();
+    assert!(
+        more.levels.iter().all(|l| l.warm_start == WarmStart::Cold),
+        "{:?}",
+        more.levels
+    );
+    let cold = stack
+        .problem(&p)
+        .unwrap()
+        .solve(&SolveOptions::default())
+        .unwrap();
+    assert_same(&more, &cold, "a level more");
+}

@@ -377,7 +377,6 @@ pub(crate) fn solve_levels(
                 }
                 LevelEnd::Deadline => {
                     ws.restore();
-                    ws.guesses.drop_level(index);
                     LevelFlow::Stop
                 }
                 LevelEnd::NotConverged => LevelFlow::Abort,

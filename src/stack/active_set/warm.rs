@@ -26,7 +26,8 @@ const MAX_JOINED: usize = 8;
 pub(super) struct Guesses {
     /// Per level: the working set it ended with, each row named by its
     /// level, its index there and the bound it was held at, and the
-    /// iterations it took; `None` if the level was not solved.
+    /// iterations it took, from the last solve that solved it; `None` if
+    /// none has.
     levels: Vec<Option<Guess>>,
     /// The row count of each level in the solve that recorded them.
     shape: Vec<usize>,
@@ -77,16 +78,14 @@ impl Guesses {
             // Every level the same: the final step's guess applies too.
             self.same_shape += 1;
         }
+        if self.shape.len() != levels.len() {
+            // Another number of levels: the final step's guess would land on
+            // a level's index.
+            self.levels.clear();
+        }
         self.shape.clear();
         self.shape.extend(now);
         self.levels.resize(levels.len() + 1, None);
-    }
-
-    /// Marks level `index`'s guess as not recorded in this solve.
-    pub(super) fn drop_level(&mut self, index: usize) {
-        if let Some(g) = self.levels.get_mut(index) {
-            *g = None;
-        }
     }
 }
 
