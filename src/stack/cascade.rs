@@ -417,4 +417,29 @@ mod tests {
         t.add(&[1.0, 1.0, 1e-3]);
         assert!(t.is_full());
     }
+
+    /// A row violated at its level's optimum is pinned when the violation
+    /// exceeds `PINNED_TOL (1 + |r*|)`: near `r* = 0` that is 1e-9, not a
+    /// fraction of `|r*|`. Below it the row keeps a band widened by δ.
+    #[test]
+    fn rows_violated_beyond_the_pinning_tolerance_are_pinned_and_others_banded() {
+        let mut rows = Rows::new(2);
+        rows.push(&[1.0, 0.0], 0.0, f64::INFINITY).unwrap();
+        rows.push(&[0.0, 1.0], 0.0, f64::INFINITY).unwrap();
+        let mut fixed = Fixed {
+            equalities: Rows::new(2),
+            bands: Rows::new(2),
+        };
+        let mut pinned = RankTracker::new(2);
+        let delta = 1e-7;
+        // Violated by 5e-10 (kept in a band) and by 3e-9 (pinned).
+        fix_level(&rows, &[-5e-10, -3e-9], delta, &mut fixed, &mut pinned);
+        assert_eq!((fixed.equalities.len(), fixed.bands.len()), (1, 1));
+        assert_eq!(fixed.equalities.row(0).a, &[0.0, 1.0]);
+        assert_eq!((fixed.equalities.lower()[0], fixed.equalities.upper()[0]), (-3e-9, -3e-9));
+        let r: f64 = -5e-10;
+        assert_eq!(fixed.bands.row(0).a, &[1.0, 0.0]);
+        assert_eq!(fixed.bands.lower()[0], r - delta * (1.0 + r.abs()));
+        assert_eq!(fixed.bands.upper()[0], f64::INFINITY);
+    }
 }
