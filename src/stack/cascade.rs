@@ -436,7 +436,10 @@ mod tests {
         fix_level(&rows, &[-5e-10, -3e-9], delta, &mut fixed, &mut pinned);
         assert_eq!((fixed.equalities.len(), fixed.bands.len()), (1, 1));
         assert_eq!(fixed.equalities.row(0).a, &[0.0, 1.0]);
-        assert_eq!((fixed.equalities.lower()[0], fixed.equalities.upper()[0]), (-3e-9, -3e-9));
+        assert_eq!(
+            (fixed.equalities.lower()[0], fixed.equalities.upper()[0]),
+            (-3e-9, -3e-9)
+        );
         let r: f64 = -5e-10;
         assert_eq!(fixed.bands.row(0).a, &[1.0, 0.0]);
         assert_eq!(fixed.bands.lower()[0], r - delta * (1.0 + r.abs()));

@@ -200,6 +200,25 @@ impl Qr<'_> {
     }
 }
 
+/// Appends the column `values` (length `m`) to the Householder QR held in
+/// `qr` with its first `k` reflectors (`tau`), applying those reflectors to
+/// it, and returns it: its part from row `k` on is what lies outside the
+/// span of the columns before it (the caller adds its reflector, or
+/// truncates `qr` back to `k · m` to drop it).
+pub(crate) fn append_to_qr<'a>(
+    qr: &'a mut Vec<f64>,
+    tau: &[f64],
+    m: usize,
+    k: usize,
+    values: &[f64],
+) -> &'a mut [f64] {
+    qr.truncate(k * m);
+    qr.extend_from_slice(values);
+    let (done, col) = qr.split_at_mut(k * m);
+    Qr { a: done, m, tau }.apply_qt(col, k);
+    col
+}
+
 /// Scratch buffers for [`min_norm_least_squares`].
 #[derive(Default)]
 pub(crate) struct LsScratch {

@@ -4,7 +4,7 @@
 
 use std::ops::Range;
 
-use super::super::dense::{Qr, householder, norm};
+use super::super::dense::{Qr, append_to_qr, householder, norm};
 use super::super::levels::{LevelInput, PINNED_TOL};
 use super::super::rows::{Rows, violation};
 use super::hard::{CHUNK, FixedLevel, HardChunk, HardRow};
@@ -150,14 +150,13 @@ impl Workspace {
                 &mut self.work.proj[start..start + p],
             );
             let full = norm(&self.work.proj[start..start + p]);
-            self.work.qr.extend_from_slice(&self.work.proj[start..start + p]);
-            let (done, col) = self.work.qr.split_at_mut(kept * p);
-            Qr {
-                a: done,
-                m: p,
-                tau: &self.work.tau,
-            }
-            .apply_qt(col, kept);
+            let col = append_to_qr(
+                &mut self.work.qr,
+                &self.work.tau,
+                p,
+                kept,
+                &self.work.proj[start..start + p],
+            );
             let outside = norm(&col[kept..]);
             if full > 0.0 && outside > WORK_RANK_TOL * self.hard.rows[b.row].norm2.sqrt().max(full) {
                 self.work.tau.push(householder(&mut col[kept..]));
@@ -204,15 +203,9 @@ impl Workspace {
         if k >= n {
             return;
         }
-        self.pins.qr.truncate(k * n);
-        self.pins.qr.extend(a.iter().map(|v| v / a_norm));
-        let (done, col) = self.pins.qr.split_at_mut(k * n);
-        Qr {
-            a: done,
-            m: n,
-            tau: &self.pins.tau,
-        }
-        .apply_qt(col, k);
+        self.step.tmp.clear();
+        self.step.tmp.extend(a.iter().map(|v| v / a_norm));
+        let col = append_to_qr(&mut self.pins.qr, &self.pins.tau, n, k, &self.step.tmp);
         // The part of the unit vector outside the pinned directions.
         if norm(&col[k..]) > RANK_TOL {
             self.pins.tau.push(householder(&mut col[k..]));

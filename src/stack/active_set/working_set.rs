@@ -2,7 +2,7 @@
 //! their projections, the model rows' `Qᵀ u` under it, and the multiplier
 //! test that drops a row.
 
-use super::super::dense::{householder, norm, qr_in_place};
+use super::super::dense::{append_to_qr, householder, norm, qr_in_place};
 use super::super::levels::LevelInput;
 use super::super::rows::Rows;
 use super::hard::Active;
@@ -45,11 +45,13 @@ impl Workspace {
         self.work.tau.resize(h.max(1), 0.0);
         if self.work.factored != usize::MAX && self.work.factored + 1 == h {
             let j = h - 1;
-            self.work.qr.truncate(j * p);
-            self.work.qr.extend_from_slice(&self.work.proj[j * p..h * p]);
-            let (done, col) = self.work.qr.split_at_mut(j * p);
-            let qc = working_qr(done, &self.work.tau[..j], p);
-            qc.apply_qt(col, j);
+            let col = append_to_qr(
+                &mut self.work.qr,
+                &self.work.tau[..j],
+                p,
+                j,
+                &self.work.proj[j * p..h * p],
+            );
             self.work.tau[j] = householder(&mut col[j..]);
         } else if self.work.factored != h {
             self.work.epoch += 1;
