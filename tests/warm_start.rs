@@ -233,7 +233,13 @@ fn the_same_rows_again_are_solved_on_the_guessed_working_sets() {
             tried += 1;
             if a.warm_start == WarmStart::Held {
                 held += 1;
-                assert!(a.iterations <= f.iterations, "{what}: {} warm", a.iterations);
+                // The move onto the guess counts as one iteration, and one
+                // more at least finds it optimal.
+                assert!(
+                    a.iterations >= 2 && a.iterations <= f.iterations,
+                    "{what}: {} warm",
+                    a.iterations
+                );
                 warm += a.iterations;
                 cold += f.iterations;
             }

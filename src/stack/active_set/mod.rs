@@ -336,9 +336,6 @@ pub(crate) fn solve_levels(
 ) -> Option<Solution> {
     let start = Instant::now();
     ws.reset(n, weights);
-    if !opts.warm_start {
-        ws.guesses.clear();
-    }
     ws.guesses.begin(levels);
     let mut any_solve = false;
     let (mut reports, mut complete) = solve_in_order(

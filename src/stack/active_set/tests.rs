@@ -322,11 +322,18 @@ fn a_reused_workspace_gives_the_same_cold_answer() {
 /// one at a time (they are far from orthogonal) leaves it almost whole.
 #[test]
 fn a_working_row_that_a_pin_makes_dependent_leaves_the_working_set() {
+    // The test is relative to each row's norm: the same at any scale.
+    for scale in [1.0, 1e-4, 1e4] {
+        working_row_check_at_scale(scale);
+    }
+}
+
+fn working_row_check_at_scale(scale: f64) {
     use super::hard::Active;
     let eps = 1e-3;
     let mut hard = crate::stack::Rows::new(4);
     for a in [[1.0, 0.0, 0.0, 0.0], [1.0, eps, 0.0, 0.0], [0.0, 1.0, 0.0, 1.0]] {
-        hard.push(&a, f64::NEG_INFINITY, 0.0).unwrap();
+        hard.push(&a.map(|v| v * scale), f64::NEG_INFINITY, 0.0).unwrap();
     }
     let mut pin = crate::stack::Rows::new(4);
     pin.push_equality(&[0.0, 0.0, 0.0, 1.0], 0.0).unwrap();
@@ -352,13 +359,17 @@ fn a_working_row_that_a_pin_makes_dependent_leaves_the_working_set() {
     ws.fix_level(&inputs, 1, false, false);
     assert_eq!(ws.pins.p, 3);
     let kept: Vec<usize> = ws.work.rows.iter().map(|b| b.row).collect();
-    assert_eq!(kept, vec![0, 1], "the dependent third row must leave");
+    assert_eq!(
+        kept,
+        vec![0, 1],
+        "scale {scale}: the dependent third row must leave"
+    );
     assert_eq!(ws.work.factored, 2);
     // The factorisation kept with them is theirs: R's diagonal is the
     // distance of each to the ones before it.
     let qr = super::working_qr(&ws.work.qr, &ws.work.tau, 3);
-    assert!((qr.r(0, 0).abs() - 1.0).abs() < 1e-12);
-    assert!((qr.r(1, 1).abs() - eps).abs() < 1e-12);
+    assert!((qr.r(0, 0).abs() - scale).abs() < 1e-12 * scale);
+    assert!((qr.r(1, 1).abs() - eps * scale).abs() < 1e-12 * scale);
     assert!(
         ws.hard
             .rows

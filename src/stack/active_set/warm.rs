@@ -57,13 +57,6 @@ struct Guess {
 const MIN_ITERATIONS: u32 = 2;
 
 impl Guesses {
-    /// Forgets every guess (the next solve starts cold).
-    pub(super) fn clear(&mut self) {
-        self.levels.clear();
-        self.shape.clear();
-        self.same_shape = 0;
-    }
-
     /// Compares the levels' row counts with the last solve's, and records
     /// this solve's (the final step counts as one more level).
     pub(super) fn begin(&mut self, levels: &[LevelInput<'_>]) {
