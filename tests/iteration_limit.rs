@@ -150,7 +150,9 @@ fn a_level_past_its_iteration_limit_is_solved_by_the_cascade() {
 /// facet walked.
 #[test]
 fn a_short_walk_stays_with_the_active_set() {
-    for facets in [12, 24, 48, 96] {
+    // 216 facets: about 109 iterations, past 100 and inside the limit of
+    // 120 that n + m sets.
+    for facets in [12, 24, 48, 96, 216] {
         let p = polygon_problem(facets);
         let s = p.solve(&SolveOptions::default()).unwrap();
         assert_eq!(
