@@ -285,3 +285,53 @@ impl Workspace {
         true
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::Workspace;
+    use super::super::hard::Active;
+    use crate::stack::WarmStart;
+
+    fn rows(set: &[(usize, bool)]) -> Vec<Active> {
+        set.iter().map(|&(row, upper)| Active { row, upper }).collect()
+    }
+
+    fn workspace(guess: &[(usize, bool)], work: &[(usize, bool)]) -> Workspace {
+        let mut ws = Workspace::new();
+        ws.guesses.mapped = rows(guess);
+        ws.work.rows = rows(work);
+        ws
+    }
+
+    /// A guess is the working set when both hold the same rows at the same
+    /// bounds, in any order; a level that tried it keeps `Held` only if it
+    /// ended on exactly those.
+    #[test]
+    fn a_guess_matches_a_working_set_of_the_same_rows_at_the_same_bounds() {
+        let guess = [(1, true), (4, false)];
+        let cases = [
+            (vec![(4, false), (1, true)], true),
+            (vec![(4, false), (1, false)], false),
+            (vec![(4, false), (2, true)], false),
+            (vec![(1, true)], false),
+            (vec![(1, true), (4, false), (2, true)], false),
+        ];
+        for (work, same) in cases {
+            let mut ws = workspace(&guess, &work);
+            assert_eq!(ws.same_as_working_set(), same, "{work:?}");
+            ws.guesses.outcome = WarmStart::Held;
+            ws.settle_guess();
+            let want = if same {
+                WarmStart::Held
+            } else {
+                WarmStart::Adjusted
+            };
+            assert_eq!(ws.guesses.outcome, want, "{work:?}");
+        }
+        // Only a guess that held can become adjusted.
+        let mut ws = workspace(&guess, &[(2, true)]);
+        ws.guesses.outcome = WarmStart::Rejected;
+        ws.settle_guess();
+        assert_eq!(ws.guesses.outcome, WarmStart::Rejected);
+    }
+}
