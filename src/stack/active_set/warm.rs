@@ -180,17 +180,8 @@ impl Workspace {
     /// After a level's iteration: whether it ended on the working set it
     /// was guessed to end on ([`WarmStart::Held`]) or changed it.
     pub(super) fn settle_guess(&mut self) {
-        if self.guesses.outcome == WarmStart::Held {
-            let work = &self.work.rows;
-            let same = self.guesses.mapped.len() == work.len()
-                && self
-                    .guesses
-                    .mapped
-                    .iter()
-                    .all(|g| work.iter().any(|w| w.row == g.row && w.upper == g.upper));
-            if !same {
-                self.guesses.outcome = WarmStart::Adjusted;
-            }
+        if self.guesses.outcome == WarmStart::Held && !self.same_as_working_set() {
+            self.guesses.outcome = WarmStart::Adjusted;
         }
     }
 
