@@ -306,6 +306,77 @@ pub(crate) fn min_norm_least_squares(
     rank
 }
 
+/// The same minimiser as [`min_norm_least_squares`], given `Bᵀ` instead:
+/// `bt` is `r × s` column-major (column `i` is row `i` of `B`, overwritten),
+/// which is the cheaper form when `B` has fewer rows than columns. The
+/// pivoted QR `Bᵀ Π = Q₁ R` (rank `k`, rows whose remaining norm is `≤ tol`
+/// dropped) gives `B = Π Rᵀ Q₁ᵀ`, so `z = Q₁ w` with `w` the least-squares
+/// solution of `Rᵀ w = Πᵀ b` (`s × k`, full column rank): a forward
+/// substitution when `k = s`, one more QR otherwise. Returns `k`.
+pub(crate) fn min_norm_least_squares_by_rows(
+    bt: &mut [f64],
+    r: usize,
+    s: usize,
+    b: &[f64],
+    z: &mut [f64],
+    tol: f64,
+    ws: &mut LsScratch,
+) -> usize {
+    z[..r].iter_mut().for_each(|v| *v = 0.0);
+    if s == 0 || r == 0 {
+        return 0;
+    }
+    ws.tau.resize(s.min(r).max(1), 0.0);
+    ws.perm.resize(s, 0);
+    ws.norms.resize(2 * s, 0.0);
+    let k = qr_in_place(bt, r, s, &mut ws.tau, Some(&mut ws.perm), &mut ws.norms, tol);
+    if k == 0 {
+        return 0;
+    }
+    let qr = Qr {
+        a: bt,
+        m: r,
+        tau: &ws.tau,
+    };
+    ws.rhs.clear();
+    ws.rhs.extend(ws.perm[..s].iter().map(|&i| b[i]));
+    ws.sol.clear();
+    ws.sol.resize(r, 0.0);
+    if k == s {
+        // Rᵀ is lower triangular: forward substitution.
+        for i in 0..k {
+            let mut v = ws.rhs[i];
+            for j in 0..i {
+                v -= qr.r(j, i) * ws.sol[j];
+            }
+            ws.sol[i] = v / qr.r(i, i);
+        }
+    } else {
+        // Rᵀ (s × k): column j is row j of R, zero above the diagonal.
+        ws.w.clear();
+        ws.w.resize(s * k, 0.0);
+        for j in 0..k {
+            for i in j..s {
+                ws.w[j * s + i] = qr.r(j, i);
+            }
+        }
+        ws.tau2.resize(k, 0.0);
+        ws.norms2.resize(k, 0.0);
+        qr_in_place(&mut ws.w, s, k, &mut ws.tau2, None, &mut ws.norms2, 0.0);
+        let l = Qr {
+            a: &ws.w,
+            m: s,
+            tau: &ws.tau2,
+        };
+        l.apply_qt(&mut ws.rhs, k);
+        l.solve_r(&mut ws.rhs, k);
+        ws.sol[..k].copy_from_slice(&ws.rhs[..k]);
+    }
+    qr.apply_q(&mut ws.sol, k);
+    z[..r].copy_from_slice(&ws.sol[..r]);
+    k
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -348,6 +419,87 @@ mod tests {
         );
         let r = matvec(&a, 2, 3, &z);
         assert!((r[0] - 2.0).abs() < 1e-14);
+    }
+
+    /// `B` (`s × r`, column-major) with entries from a fixed sequence, its
+    /// rows from `base` rows combined (so of rank `base`).
+    fn low_rank(s: usize, r: usize, base: usize, seed: u64) -> Vec<f64> {
+        let mut state = seed;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let basis: Vec<f64> = (0..base * r).map(|_| next()).collect();
+        let mix: Vec<f64> = (0..s * base).map(|_| next()).collect();
+        let mut b = vec![0.0; s * r];
+        for i in 0..s {
+            for j in 0..r {
+                b[j * s + i] = (0..base).map(|t| mix[i * base + t] * basis[t * r + j]).sum();
+            }
+        }
+        b
+    }
+
+    #[test]
+    fn least_squares_by_rows_is_the_minimal_norm_solution_of_the_column_form() {
+        // Underdetermined shapes, full row rank and rank deficient: both
+        // forms give the same z, which solves the normal equations BᵀB z =
+        // Bᵀb and lies in the row space of B (the minimal-norm one).
+        for (s, r, base, seed) in [
+            (3, 7, 3, 1),
+            (5, 12, 5, 2),
+            (6, 17, 4, 3),
+            (4, 9, 1, 4),
+            (1, 5, 1, 5),
+        ] {
+            let b = low_rank(s, r, base, seed);
+            let rhs: Vec<f64> = (0..s).map(|i| (i as f64 * 0.7 - 1.1).sin()).collect();
+            let mut by_cols = b.clone();
+            let mut z_cols = vec![0.0; r];
+            let k_cols = min_norm_least_squares(
+                &mut by_cols,
+                s,
+                r,
+                &rhs,
+                &mut z_cols,
+                1e-10,
+                &mut LsScratch::default(),
+            );
+            let mut bt = vec![0.0; r * s];
+            for i in 0..s {
+                for j in 0..r {
+                    bt[i * r + j] = b[j * s + i];
+                }
+            }
+            let mut z = vec![9.0; r];
+            let k =
+                min_norm_least_squares_by_rows(&mut bt, r, s, &rhs, &mut z, 1e-10, &mut LsScratch::default());
+            assert_eq!((k, k_cols), (base, base), "rank, shape {s}×{r}");
+            for j in 0..r {
+                assert!(
+                    (z[j] - z_cols[j]).abs() < 1e-10,
+                    "shape {s}×{r}: {z:?} vs {z_cols:?}"
+                );
+            }
+            // Normal equations: Bᵀ(Bz − b) = 0.
+            let res: Vec<f64> = matvec(&b, s, r, &z)
+                .iter()
+                .zip(&rhs)
+                .map(|(a, b)| a - b)
+                .collect();
+            for j in 0..r {
+                let g: f64 = (0..s).map(|i| b[j * s + i] * res[i]).sum();
+                assert!(g.abs() < 1e-10, "gradient {g} in column {j}, shape {s}×{r}");
+            }
+            if base == s {
+                assert!(
+                    res.iter().all(|v| v.abs() < 1e-10),
+                    "full row rank is solved exactly: {res:?}"
+                );
+            }
+        }
     }
 
     #[test]

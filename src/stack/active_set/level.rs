@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use super::super::dense::{min_norm_least_squares, norm};
+use super::super::dense::{min_norm_least_squares, min_norm_least_squares_by_rows, norm};
 use super::super::levels::{LevelInput, SATISFIED_TOL, out_of_time};
 use super::super::rows::{Rows, violation};
 use super::super::solution::WarmStart;
@@ -194,6 +194,8 @@ impl Workspace {
         self.step.dy[..p].iter_mut().for_each(|v| *v = 0.0);
         if r > 0 {
             let s = self.level.model.len();
+            // Fewer model rows than free directions: factor the rows (`Bᵀ`).
+            let by_rows = s < r;
             self.step.bmat.resize(s * r, 0.0);
             self.step.rhs.resize(s, 0.0);
             let mut scale2 = 0.0;
@@ -201,21 +203,24 @@ impl Workspace {
                 let (k, target) = self.level.model[i];
                 let alpha = self.level.alpha[k];
                 let o = self.ensure_working_qt(rows, k, h);
-                for j in 0..r {
-                    self.step.bmat[j * s + i] = self.level.qt[o + h + j];
+                let u = &self.level.qt[o + h..o + p];
+                if by_rows {
+                    self.step.bmat[i * r..(i + 1) * r].copy_from_slice(u);
+                } else {
+                    for (j, v) in u.iter().enumerate() {
+                        self.step.bmat[j * s + i] = *v;
+                    }
                 }
                 self.step.rhs[i] = target - alpha;
                 scale2 += self.level.norm2[k];
             }
-            min_norm_least_squares(
-                &mut self.step.bmat,
-                s,
-                r,
-                &self.step.rhs,
-                &mut self.step.zsol,
-                LS_RANK_TOL * scale2.sqrt(),
-                &mut self.step.ls,
-            );
+            let (tol, ls) = (LS_RANK_TOL * scale2.sqrt(), &mut self.step.ls);
+            let (b, rhs, z) = (&mut self.step.bmat, &self.step.rhs, &mut self.step.zsol);
+            if by_rows {
+                min_norm_least_squares_by_rows(b, r, s, rhs, z, tol, ls);
+            } else {
+                min_norm_least_squares(b, s, r, rhs, z, tol, ls);
+            }
             self.step.dy[h..p].copy_from_slice(&self.step.zsol[..r]);
             working_qr(&self.work.qr, &self.work.tau, p).apply_q(&mut self.step.dy[..p], h);
         }
