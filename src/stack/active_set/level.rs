@@ -81,6 +81,7 @@ impl Workspace {
         self.level.qt_seen.resize(m, 0);
         self.level.qt_epoch.clear();
         self.level.qt_epoch.resize(m, 0);
+        self.level.cached.clear();
         self.work.epoch += 1;
         // A guess that holds is one step: the move onto its bounds.
         let moved = guess.is_some_and(|index| self.try_guess(index, rows, earlier));

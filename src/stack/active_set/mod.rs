@@ -154,14 +154,13 @@ struct WorkingSet {
     /// Working rows projected onto `Z`, row-major `h × p`.
     proj: Vec<f64>,
     /// Householder QR of the projections (as the columns of a `p × h`
-    /// matrix) and the number of rows held factored in it (`usize::MAX`:
-    /// none that can be kept).
+    /// matrix) and the number of leading rows whose reflectors in it are
+    /// current (`usize::MAX`: none, factor anew).
     qr: Vec<f64>,
     tau: Vec<f64>,
-    norms: Vec<f64>,
     factored: usize,
-    /// Counts the full factorisations: reflectors of another count are not
-    /// those a cached `Qᵀ u` has seen.
+    /// Counts the factorisations made anew: reflectors of another count
+    /// are not those a cached `Qᵀ u` has seen.
     epoch: u64,
 }
 
@@ -187,6 +186,8 @@ struct LevelRows {
     qt_slot: Vec<usize>,
     qt_seen: Vec<usize>,
     qt_epoch: Vec<u64>,
+    /// The rows with a `Qᵀ u` slot.
+    cached: Vec<usize>,
     /// `a·q̇` of every row of the level at its start.
     row_alpha: Vec<f64>,
     /// Rows of the current least-squares model: index into `rows` and

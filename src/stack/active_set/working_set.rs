@@ -2,7 +2,7 @@
 //! their projections, the model rows' `Qᵀ u` under it, and the multiplier
 //! test that drops a row.
 
-use super::super::dense::{append_to_qr, householder, norm, qr_in_place};
+use super::super::dense::{append_to_qr, householder, norm};
 use super::super::levels::LevelInput;
 use super::super::rows::Rows;
 use super::hard::Active;
@@ -18,6 +18,7 @@ impl Workspace {
             let start = self.level.qt.len();
             self.level.qt.resize(start + p, 0.0);
             self.level.qt_slot[k] = start;
+            self.level.cached.push(k);
             self.level.qt_epoch[k] = self.work.epoch.wrapping_sub(1);
         }
         let o = self.level.qt_slot[k];
@@ -38,35 +39,37 @@ impl Workspace {
         o
     }
 
-    /// Factors the working rows' projections; a row appended since the last
-    /// call costs one reflector, anything else a full factorisation.
+    /// Factors the working rows' projections. The reflectors of the rows
+    /// before the first one removed or appended since the last call are
+    /// kept (they are those a full factorisation would compute again), and
+    /// so are the cached `Qᵀ u` that have seen only those; after new pins
+    /// or a new working set everything is factored anew.
     pub(super) fn factor_working_set(&mut self) {
         let (p, h) = (self.pins.p, self.work.rows.len());
-        self.work.tau.resize(h.max(1), 0.0);
-        if self.work.factored != usize::MAX && self.work.factored + 1 == h {
-            let j = h - 1;
-            let col = append_to_qr(
-                &mut self.work.qr,
-                &self.work.tau[..j],
-                p,
-                j,
-                &self.work.proj[j * p..h * p],
-            );
-            self.work.tau[j] = householder(&mut col[j..]);
-        } else if self.work.factored != h {
+        let keep = if self.work.factored == usize::MAX {
             self.work.epoch += 1;
-            self.work.qr.clear();
-            self.work.qr.extend_from_slice(&self.work.proj[..h * p]);
-            self.work.norms.resize(h.max(1), 0.0);
-            qr_in_place(
-                &mut self.work.qr,
-                p,
-                h,
-                &mut self.work.tau,
-                None,
-                &mut self.work.norms,
-                0.0,
-            );
+            0
+        } else {
+            self.work.factored
+        };
+        if keep < h {
+            for &k in &self.level.cached {
+                if self.level.qt_epoch[k] == self.work.epoch && self.level.qt_seen[k] > keep {
+                    self.level.qt_epoch[k] = self.work.epoch.wrapping_sub(1);
+                }
+            }
+            self.work.tau.truncate(keep);
+            for j in keep..h {
+                let col = append_to_qr(
+                    &mut self.work.qr,
+                    &self.work.tau,
+                    p,
+                    j,
+                    &self.work.proj[j * p..(j + 1) * p],
+                );
+                let tau = householder(&mut col[j..]);
+                self.work.tau.push(tau);
+            }
         }
         self.work.factored = h;
     }
@@ -92,7 +95,10 @@ impl Workspace {
         let p = self.pins.p;
         let b = self.work.rows.remove(i);
         self.hard.rows[b.row].in_work = false;
-        self.work.factored = usize::MAX;
+        // The reflectors of the rows before it stay valid.
+        if self.work.factored != usize::MAX {
+            self.work.factored = self.work.factored.min(i);
+        }
         self.work.proj.drain(i * p..(i + 1) * p);
     }
 
