@@ -27,6 +27,34 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (s[0] + s[1]) + (s[2] + s[3]) + tail
 }
 
+/// `(a·x, a·y)` in one pass, each summed exactly as [`dot`] sums it.
+#[inline]
+pub(crate) fn dot2(a: &[f64], x: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = a.len().min(x.len()).min(y.len());
+    let (a, x, y) = (&a[..n], &x[..n], &y[..n]);
+    let split = n - n % 4;
+    let (mut s, mut t) = ([0.0f64; 4], [0.0f64; 4]);
+    for ((a, x), y) in a[..split]
+        .chunks_exact(4)
+        .zip(x[..split].chunks_exact(4))
+        .zip(y[..split].chunks_exact(4))
+    {
+        for k in 0..4 {
+            s[k] += a[k] * x[k];
+            t[k] += a[k] * y[k];
+        }
+    }
+    let (mut ts, mut tt) = (0.0, 0.0);
+    for i in split..n {
+        ts += a[i] * x[i];
+        tt += a[i] * y[i];
+    }
+    (
+        (s[0] + s[1]) + (s[2] + s[3]) + ts,
+        (t[0] + t[1]) + (t[2] + t[3]) + tt,
+    )
+}
+
 /// `‖a‖₂`.
 #[inline]
 pub(crate) fn norm(a: &[f64]) -> f64 {
@@ -521,6 +549,16 @@ mod tests {
             for i in 0..3 {
                 assert!((col[i] - a[j * 3 + i]).abs() < 1e-14);
             }
+        }
+    }
+
+    #[test]
+    fn dot2_sums_each_product_as_dot_does() {
+        for n in 0..13 {
+            let a: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3).cos() / 7.0).collect();
+            let y: Vec<f64> = (0..n).map(|i| 1.0 / (i as f64 + 0.3)).collect();
+            assert_eq!(dot2(&a, &x, &y), (dot(&a, &x), dot(&a, &y)), "n = {n}");
         }
     }
 

@@ -1,7 +1,7 @@
 //! Along a Newton direction: the exact line search on the level's
 //! piecewise quadratic, and the ratio test on the hard rows.
 
-use super::super::dense::{dot, norm};
+use super::super::dense::{dot2, norm};
 use super::super::levels::LevelInput;
 use super::super::rows::Rows;
 use super::hard::Active;
@@ -171,7 +171,7 @@ impl Workspace {
                     continue;
                 }
                 let a = &h.a(earlier)[cols.clone()];
-                let (alpha, beta) = (dot(a, &self.x[cols.clone()]), dot(a, &self.step.dx[cols.clone()]));
+                let (alpha, beta) = dot2(a, &self.x[cols.clone()], &self.step.dx[cols.clone()]);
                 let (lo, hi, a_norm) = (h.lo, h.hi, h.norm2.sqrt());
                 h.margin = (alpha - lo).min(hi - alpha).max(0.0);
                 h.moved_at = moved;
