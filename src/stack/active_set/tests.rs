@@ -378,3 +378,119 @@ fn working_row_check_at_scale(scale: f64) {
             .all(|(h, w)| h.in_work == w)
     );
 }
+
+#[test]
+fn removing_a_working_row_refactors_only_the_rows_after_it_bit_for_bit() {
+    use super::hard::Active;
+    let n = 6;
+    let mut hard = crate::stack::Rows::new(n);
+    for i in 0..5 {
+        let a: Vec<f64> = (0..n)
+            .map(|j| ((i * n + j) as f64 * 0.71).sin() + if i == j { 2.0 } else { 0.0 })
+            .collect();
+        hard.push(&a, f64::NEG_INFINITY, 0.0).unwrap();
+    }
+    let names: Vec<std::sync::Arc<str>> = vec!["hard".into()];
+    let inputs = [super::LevelInput {
+        name: &names[0],
+        rows: &hard,
+    }];
+    let fresh = |removed: usize| {
+        let mut ws = super::Workspace::new();
+        ws.reset(n, &[1.0; 6]);
+        ws.fix_level(&inputs, 0, false, false);
+        for row in (0..5).filter(|&r| r != removed) {
+            ws.add_to_working_set(&inputs, Active { row, upper: true });
+        }
+        ws.work.factored = usize::MAX;
+        ws.factor_working_set();
+        (ws.work.qr.clone(), ws.work.tau.clone())
+    };
+    for removed in 0..5 {
+        let mut ws = super::Workspace::new();
+        ws.reset(n, &[1.0; 6]);
+        ws.fix_level(&inputs, 0, false, false);
+        for row in 0..5 {
+            ws.add_to_working_set(&inputs, Active { row, upper: true });
+            ws.factor_working_set();
+        }
+        let epoch = ws.work.epoch;
+        ws.remove_from_working_set(removed);
+        assert_eq!(ws.work.factored, removed, "the rows before it stay factored");
+        ws.factor_working_set();
+        assert_eq!(ws.work.epoch, epoch, "no factorisation anew");
+        assert_eq!(ws.work.factored, 4);
+        let (qr, tau) = fresh(removed);
+        assert_eq!(ws.work.tau, tau, "removed {removed}");
+        assert_eq!(ws.work.qr[..4 * n], qr[..4 * n], "removed {removed}");
+    }
+}
+
+#[test]
+fn a_removal_recomputes_only_the_cached_products_that_saw_its_reflector() {
+    // Two soft rows cache Qᵀu; one has seen 1 reflector, the other 3.
+    // Removing working row 1 keeps the first (its reflector is unchanged)
+    // and recomputes the second under the new factorisation.
+    use super::hard::Active;
+    let n = 5;
+    let mut hard = crate::stack::Rows::new(n);
+    for i in 0..3 {
+        let a: Vec<f64> = (0..n)
+            .map(|j| ((i * 7 + j) as f64).cos() + if i == j { 1.5 } else { 0.0 })
+            .collect();
+        hard.push(&a, f64::NEG_INFINITY, 0.0).unwrap();
+    }
+    let mut soft = crate::stack::Rows::new(n);
+    soft.push_equality(&[1.0, 2.0, 0.0, -1.0, 0.5], 1.0).unwrap();
+    soft.push_equality(&[0.0, 1.0, 1.0, 3.0, -2.0], 1.0).unwrap();
+    let names: Vec<std::sync::Arc<str>> = vec!["hard".into(), "soft".into()];
+    let inputs = [
+        super::LevelInput {
+            name: &names[0],
+            rows: &hard,
+        },
+        super::LevelInput {
+            name: &names[1],
+            rows: &soft,
+        },
+    ];
+    let mut ws = super::Workspace::new();
+    ws.reset(n, &[1.0; 5]);
+    ws.fix_level(&inputs, 0, false, false);
+    // Set the level up as solve_level does, without iterating.
+    ws.level.rows = vec![0, 1];
+    ws.level.qt_slot = vec![usize::MAX; 2];
+    ws.level.qt_seen = vec![0; 2];
+    ws.level.qt_epoch = vec![0; 2];
+    ws.level.slot = vec![usize::MAX; 2];
+    ws.work.epoch += 1;
+    for row in 0..3 {
+        ws.add_to_working_set(&inputs, Active { row, upper: true });
+    }
+    ws.factor_working_set();
+    let o0 = ws.ensure_working_qt(&soft, 0, 1);
+    let o1 = ws.ensure_working_qt(&soft, 1, 3);
+    let kept = ws.level.qt[o0..o0 + n].to_vec();
+    ws.remove_from_working_set(1);
+    ws.factor_working_set();
+    assert_eq!(ws.level.qt_seen[0], 1);
+    assert_eq!(
+        ws.level.qt_epoch[0], ws.work.epoch,
+        "the product that saw only reflector 0 stays valid"
+    );
+    assert_ne!(
+        ws.level.qt_epoch[1], ws.work.epoch,
+        "the product that saw reflector 1 is stale"
+    );
+    assert_eq!(ws.ensure_working_qt(&soft, 0, 1), o0);
+    assert_eq!(
+        ws.level.qt[o0..o0 + n],
+        kept[..],
+        "the product that saw only reflector 0 is kept"
+    );
+    ws.ensure_working_qt(&soft, 1, 2);
+    // It equals Qᵀu computed from scratch under the new factorisation.
+    let mut want = soft.row(1).a.to_vec();
+    super::working_qr(&ws.work.qr, &ws.work.tau, n).apply_qt(&mut want, 2);
+    assert_eq!(ws.level.qt[o1..o1 + n], want[..]);
+}

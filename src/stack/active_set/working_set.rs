@@ -58,18 +58,21 @@ impl Workspace {
                     self.level.qt_epoch[k] = self.work.epoch.wrapping_sub(1);
                 }
             }
-            self.work.tau.truncate(keep);
-            for j in keep..h {
-                let col = append_to_qr(
-                    &mut self.work.qr,
-                    &self.work.tau,
-                    p,
-                    j,
-                    &self.work.proj[j * p..(j + 1) * p],
-                );
-                let tau = householder(&mut col[j..]);
-                self.work.tau.push(tau);
-            }
+        }
+        // (A `Qᵀ u` that saw more than `h` reflectors is computed again
+        // when next used.)
+        self.work.tau.truncate(keep);
+        self.work.qr.truncate(keep * p);
+        for j in keep..h {
+            let col = append_to_qr(
+                &mut self.work.qr,
+                &self.work.tau,
+                p,
+                j,
+                &self.work.proj[j * p..(j + 1) * p],
+            );
+            let tau = householder(&mut col[j..]);
+            self.work.tau.push(tau);
         }
         self.work.factored = h;
     }
