@@ -80,14 +80,20 @@ pub(crate) fn householder(x: &mut [f64]) -> f64 {
 
 /// Applies the reflector stored in column `j` of the QR factor `a`
 /// (`m` rows, `v` below the diagonal) to the vector `y[j..m]`.
-#[inline]
+#[inline(always)]
 fn apply_reflector(v_tail: &[f64], tau: f64, y: &mut [f64]) {
     if tau == 0.0 {
         return;
     }
-    let s = (y[0] + dot(v_tail, &y[1..])) * tau;
-    y[0] -= s;
-    y[1..].iter_mut().zip(v_tail).for_each(|(y, v)| *y -= s * v);
+    let Some((y0, rest)) = y.split_first_mut() else {
+        return;
+    };
+    // Equal lengths from here on, so the loops need no bounds checks.
+    let n = v_tail.len().min(rest.len());
+    let (v, rest) = (&v_tail[..n], &mut rest[..n]);
+    let s = (*y0 + dot(v, rest)) * tau;
+    *y0 -= s;
+    rest.iter_mut().zip(v).for_each(|(y, v)| *y -= s * v);
 }
 
 /// A Householder QR factorisation `A Π = Q R` held in place.
@@ -182,9 +188,9 @@ pub(crate) fn qr_in_place(
             // Finish nothing more: callers only use the leading `rank`.
             break;
         }
-        let v_tail = &col[1..];
-        for k in 0..c - j - 1 {
-            apply_reflector(v_tail, tau[j], &mut right[k * m + j..(k + 1) * m]);
+        let (v_tail, t) = (&col[1..], tau[j]);
+        for later in right[..(c - j - 1) * m].chunks_exact_mut(m) {
+            apply_reflector(v_tail, t, &mut later[j..]);
         }
     }
     rank
@@ -200,15 +206,19 @@ impl Qr<'_> {
     /// to a vector that has seen the earlier ones.
     pub fn apply_qt_range(&self, y: &mut [f64], reflectors: std::ops::Range<usize>) {
         let m = self.m;
+        let y = &mut y[..m];
         for j in reflectors {
-            apply_reflector(&self.a[j * m + j + 1..(j + 1) * m], self.tau[j], &mut y[j..m]);
+            let col = &self.a[j * m..(j + 1) * m];
+            apply_reflector(&col[j + 1..], self.tau[j], &mut y[j..]);
         }
     }
     /// `y ← Q y` (length `m`), using the first `k` reflectors.
     pub fn apply_q(&self, y: &mut [f64], k: usize) {
         let m = self.m;
+        let y = &mut y[..m];
         for j in (0..k).rev() {
-            apply_reflector(&self.a[j * m + j + 1..(j + 1) * m], self.tau[j], &mut y[j..m]);
+            let col = &self.a[j * m..(j + 1) * m];
+            apply_reflector(&col[j + 1..], self.tau[j], &mut y[j..]);
         }
     }
     /// `R[i, j]`.
