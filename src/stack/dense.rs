@@ -226,6 +226,39 @@ impl Qr<'_> {
     pub fn r(&self, i: usize, j: usize) -> f64 {
         self.a[j * self.m + i]
     }
+    /// Solves `R[..k, ..k]ᵀ x = b[..k]` into `x` (forward substitution).
+    pub fn solve_rt(&self, b: &[f64], x: &mut [f64], k: usize) {
+        for i in 0..k {
+            let mut v = b[i];
+            for j in 0..i {
+                v -= self.r(j, i) * x[j];
+            }
+            x[i] = v / self.r(i, i);
+        }
+    }
+    /// Writes `R`'s first `k` rows over its first `cols` columns, transposed,
+    /// into `w` (`cols × k`, column-major: column `i` is row `i`, zero above
+    /// the diagonal) and factors it in place (unpivoted QR, scalars in
+    /// `tau`).
+    fn factor_transposed(
+        &self,
+        k: usize,
+        cols: usize,
+        w: &mut Vec<f64>,
+        tau: &mut Vec<f64>,
+        norms: &mut Vec<f64>,
+    ) {
+        w.clear();
+        w.resize(cols * k, 0.0);
+        for i in 0..k {
+            for j in i..cols {
+                w[i * cols + j] = self.r(i, j);
+            }
+        }
+        tau.resize(k, 0.0);
+        norms.resize(k, 0.0);
+        qr_in_place(w, cols, k, tau, None, norms, 0.0);
+    }
     /// Solves `R[..k, ..k] x = b[..k]` in place (back substitution).
     pub fn solve_r(&self, b: &mut [f64], k: usize) {
         for i in (0..k).rev() {
@@ -313,29 +346,13 @@ pub(crate) fn min_norm_least_squares(
         // Complete orthogonal decomposition: [R11 R12]ᵀ = Q₂ T, so the
         // minimal-norm w with [R11 R12] w = c is Q₂ [T⁻ᵀ c; 0].
         let k = rank;
-        ws.w.clear();
-        ws.w.resize(r * k, 0.0);
-        for i in 0..k {
-            for j in i..r {
-                ws.w[i * r + j] = qr.r(i, j);
-            }
-        }
-        ws.tau2.resize(k, 0.0);
-        ws.norms2.resize(k, 0.0);
-        qr_in_place(&mut ws.w, r, k, &mut ws.tau2, None, &mut ws.norms2, 0.0);
+        qr.factor_transposed(k, r, &mut ws.w, &mut ws.tau2, &mut ws.norms2);
         let t = Qr {
             a: &ws.w,
             m: r,
             tau: &ws.tau2,
         };
-        // Forward substitution with Tᵀ (lower triangular).
-        for i in 0..k {
-            let mut v = ws.rhs[i];
-            for j in 0..i {
-                v -= t.r(j, i) * ws.sol[j];
-            }
-            ws.sol[i] = v / t.r(i, i);
-        }
+        t.solve_rt(&ws.rhs, &mut ws.sol, k);
         t.apply_q(&mut ws.sol, k);
     }
     for j in 0..r {
@@ -382,25 +399,10 @@ pub(crate) fn min_norm_least_squares_by_rows(
     ws.sol.resize(r, 0.0);
     if k == s {
         // Rᵀ is lower triangular: forward substitution.
-        for i in 0..k {
-            let mut v = ws.rhs[i];
-            for j in 0..i {
-                v -= qr.r(j, i) * ws.sol[j];
-            }
-            ws.sol[i] = v / qr.r(i, i);
-        }
+        qr.solve_rt(&ws.rhs, &mut ws.sol, k);
     } else {
-        // Rᵀ (s × k): column j is row j of R, zero above the diagonal.
-        ws.w.clear();
-        ws.w.resize(s * k, 0.0);
-        for j in 0..k {
-            for i in j..s {
-                ws.w[j * s + i] = qr.r(j, i);
-            }
-        }
-        ws.tau2.resize(k, 0.0);
-        ws.norms2.resize(k, 0.0);
-        qr_in_place(&mut ws.w, s, k, &mut ws.tau2, None, &mut ws.norms2, 0.0);
+        // Rᵀ (s × k), full column rank: its least-squares solution.
+        qr.factor_transposed(k, s, &mut ws.w, &mut ws.tau2, &mut ws.norms2);
         let l = Qr {
             a: &ws.w,
             m: s,

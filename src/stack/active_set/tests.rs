@@ -28,6 +28,23 @@ fn solve(p: &Problem) -> Solution {
     s
 }
 
+/// The solver's view of `levels`, named `l0`, `l1`, … (`names` keeps the
+/// names alive).
+fn level_inputs<'a>(
+    names: &'a [std::sync::Arc<str>],
+    levels: &[&'a crate::stack::Rows],
+) -> Vec<super::LevelInput<'a>> {
+    names
+        .iter()
+        .zip(levels)
+        .map(|(name, rows)| super::LevelInput { name, rows })
+        .collect()
+}
+
+fn level_names(count: usize) -> Vec<std::sync::Arc<str>> {
+    (0..count).map(|i| format!("l{i}").into()).collect()
+}
+
 fn assert_close(x: &[f64], want: &[f64]) {
     for (a, b) in x.iter().zip(want) {
         assert!((a - b).abs() < 1e-12, "{x:?} vs {want:?}");
@@ -337,17 +354,8 @@ fn working_row_check_at_scale(scale: f64) {
     }
     let mut pin = crate::stack::Rows::new(4);
     pin.push_equality(&[0.0, 0.0, 0.0, 1.0], 0.0).unwrap();
-    let names: Vec<std::sync::Arc<str>> = vec!["hard".into(), "pin".into()];
-    let inputs = [
-        super::LevelInput {
-            name: &names[0],
-            rows: &hard,
-        },
-        super::LevelInput {
-            name: &names[1],
-            rows: &pin,
-        },
-    ];
+    let names = level_names(2);
+    let inputs = level_inputs(&names, &[&hard, &pin]);
     let mut ws = super::Workspace::new();
     ws.reset(4, &[1.0; 4]);
     ws.fix_level(&inputs, 0, false, false);
@@ -390,11 +398,8 @@ fn removing_a_working_row_refactors_only_the_rows_after_it_bit_for_bit() {
             .collect();
         hard.push(&a, f64::NEG_INFINITY, 0.0).unwrap();
     }
-    let names: Vec<std::sync::Arc<str>> = vec!["hard".into()];
-    let inputs = [super::LevelInput {
-        name: &names[0],
-        rows: &hard,
-    }];
+    let names = level_names(1);
+    let inputs = level_inputs(&names, &[&hard]);
     let fresh = |removed: usize| {
         let mut ws = super::Workspace::new();
         ws.reset(n, &[1.0; 6]);
@@ -443,17 +448,8 @@ fn a_removal_recomputes_only_the_cached_products_that_saw_its_reflector() {
     let mut soft = crate::stack::Rows::new(n);
     soft.push_equality(&[1.0, 2.0, 0.0, -1.0, 0.5], 1.0).unwrap();
     soft.push_equality(&[0.0, 1.0, 1.0, 3.0, -2.0], 1.0).unwrap();
-    let names: Vec<std::sync::Arc<str>> = vec!["hard".into(), "soft".into()];
-    let inputs = [
-        super::LevelInput {
-            name: &names[0],
-            rows: &hard,
-        },
-        super::LevelInput {
-            name: &names[1],
-            rows: &soft,
-        },
-    ];
+    let names = level_names(2);
+    let inputs = level_inputs(&names, &[&hard, &soft]);
     let mut ws = super::Workspace::new();
     ws.reset(n, &[1.0; 5]);
     ws.fix_level(&inputs, 0, false, false);
