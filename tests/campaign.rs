@@ -114,3 +114,23 @@ fn issue_seed_19_person_beside_the_wrist_link() {
     assert_eq!(r.person_collision_cycles, 0, "{:?}", r.first_person_contact);
     assert!(r.min_person_clearance_m > 0.0, "{}", r.min_person_clearance_m);
 }
+
+/// Seed 20075: a person stops beside the robot during the carry and stands
+/// there for minutes, a few centimetres from the held object, while the
+/// time-of-flight sensors lose an update now and then (1 % of updates).
+/// A lost update reads nothing seen; without the dropout hold its beam's
+/// row went for a whole 40 ms period and the base turned toward the
+/// person: 3.5 cm from them, and contact after a change of rounding
+/// (`docs/DESIGN.md#dropout-hold`). With the hold: no contact, and more
+/// than 10 cm to spare.
+#[test]
+fn issue_seed_20075_lost_updates_beside_a_person_who_stays() {
+    let r = run_one(&options(), 20075).unwrap();
+    println!(
+        "seed 20075: success {}, failed phase {:?}, person clearance {:.4} m, first contact {:?}",
+        r.success, r.failed_phase, r.min_person_clearance_m, r.first_person_contact
+    );
+    assert_eq!(r.error, None);
+    assert_eq!(r.person_collision_cycles, 0, "{:?}", r.first_person_contact);
+    assert!(r.min_person_clearance_m > 0.1, "{}", r.min_person_clearance_m);
+}

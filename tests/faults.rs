@@ -6,7 +6,7 @@
 use proptest::prelude::*;
 
 use taskstack::Error;
-use taskstack::constraints::{RobotShapes, SelfCollision};
+use taskstack::constraints::{DEFAULT_DROPOUT_HOLD, RobotShapes, SelfCollision};
 use taskstack::geometry::Cuboid;
 use taskstack::kinematics::UrdfChain;
 use taskstack::robots::yumi_ridgeback::{
@@ -241,9 +241,11 @@ fn fault_frozen_sensor_keeps_its_held_reading() {
     assert_eq!(d.controller_mut().step(&q, &readings).unwrap().stale_sensors, 0);
 
     // Frozen on "nothing seen", the sensor is blind to an object that comes
-    // inside its safety distance: no row.
+    // inside its safety distance: no row. (It reads nothing seen for longer
+    // than the dropout hold first: the step above took its held hit as
+    // fresh, and nothing seen just after a hit is held.)
     d.sensing_mut().freeze(sensor, false).unwrap();
-    for _ in 0..10 {
+    for _ in 0..((DEFAULT_DROPOUT_HOLD + 2.0 * TOF_PERIOD) / DT).ceil() as usize {
         d.step(0).unwrap();
     }
     assert!(d.sensing_mut().readings().distances[beam].is_infinite());

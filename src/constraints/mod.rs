@@ -11,7 +11,9 @@ mod velocity_box;
 
 pub use crate::geometry::points::{nearest_point, point_distance};
 pub use joint_limits::{DEFAULT_POSITION_GAIN, JointLimits};
-pub use proximity::{DEFAULT_PROXIMITY_GAIN, KnownObject, ProximityConstraint, ProximityStats};
+pub use proximity::{
+    DEFAULT_DROPOUT_HOLD, DEFAULT_PROXIMITY_GAIN, KnownObject, ProximityConstraint, ProximityStats,
+};
 pub use self_collision::{
     DEFAULT_COLLISION_GAIN, DEFAULT_SELF_SAFETY_DISTANCE, SelfCollision, classify_pairs,
 };

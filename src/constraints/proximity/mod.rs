@@ -32,6 +32,9 @@ use classify::Candidate;
 
 /// Default obstacle damping `ε_r` `[1/s]` (the paper's value).
 pub const DEFAULT_PROXIMITY_GAIN: f64 = 2.0;
+/// Default dropout hold `[s]` ([`ProximityConstraint::set_dropout_hold`]):
+/// two and a half updates of a 40 ms sensor.
+pub const DEFAULT_DROPOUT_HOLD: f64 = 0.1;
 
 /// An object whose readings add no row for some sensors: the object being
 /// grasped, or its support surface while grasping or placing on it.
@@ -111,6 +114,15 @@ pub struct ProximityConstraint {
     /// Each beam's smoothed gap.
     smoothed: Vec<BeamFilter>,
     now: f64,
+    /// [`ProximityConstraint::set_time`] was called: the clock runs.
+    clock_set: bool,
+    /// How long a beam's last hit stands in for readings of nothing seen
+    /// `[s]` ([`ProximityConstraint::set_dropout_hold`]).
+    dropout_hold: f64,
+    /// Each beam's last hit read (distance, time stamp), and whether this
+    /// cycle's reading is that hit held.
+    last_hit: Vec<(f64, f64)>,
+    held: Vec<bool>,
     velocity: Vec<f64>,
     /// This sensor's beams that saw something: beam, origin and direction
     /// in `{w}`.
@@ -168,6 +180,7 @@ impl ProximityConstraint {
             })
             .collect();
         let sensor_count = suite.sensors.len();
+        let suite_beams = suite.beam_count();
         Ok(ProximityConstraint {
             suite,
             shapes,
@@ -188,6 +201,10 @@ impl ProximityConstraint {
             sector_span: Vec::new(),
             smoothed: Vec::new(),
             now: 0.0,
+            clock_set: false,
+            dropout_hold: DEFAULT_DROPOUT_HOLD,
+            last_hit: vec![(f64::NAN, f64::NAN); suite_beams],
+            held: vec![false; suite_beams],
             velocity: Vec::new(),
             seen: Vec::new(),
             candidates: Vec::new(),
@@ -216,7 +233,68 @@ impl ProximityConstraint {
         }
         self.readings.distances.clone_from(&readings.distances);
         self.readings.age.clone_from(&readings.age);
+        self.held.iter_mut().for_each(|h| *h = false);
         Ok(())
+    }
+
+    /// Sets how long a beam that saw something keeps that reading through
+    /// readings of nothing seen `[s]` (default [`DEFAULT_DROPOUT_HOLD`]; 0:
+    /// never). A sensor's update can be lost (it then reads nothing seen),
+    /// and a person 5 cm away does not vanish between two updates: without
+    /// the hold, one lost update lets the robot move toward them for a
+    /// whole sensor period. The hold counts in the readings' time stamps
+    /// (the clock of [`ProximityConstraint::set_time`] less their age), so
+    /// it needs the clock: without `set_time` nothing is held. Choose it
+    /// longer than the sensors' update periods (the YuMi's: 40 ms and
+    /// 25 ms); a reading of nothing seen later than that is believed.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite time.
+    pub fn set_dropout_hold(&mut self, seconds: f64) -> Result<()> {
+        if !(seconds.is_finite() && seconds >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "dropout_hold".into(),
+                reason: format!("must be finite and ≥ 0, got {seconds}"),
+            });
+        }
+        self.dropout_hold = seconds;
+        self.generation += 1;
+        Ok(())
+    }
+
+    /// The dropout hold `[s]` ([`ProximityConstraint::set_dropout_hold`]).
+    pub fn dropout_hold(&self) -> f64 {
+        self.dropout_hold
+    }
+
+    /// Replaces each reading of nothing seen by its beam's last hit, if
+    /// that hit is no older than the dropout hold (by the readings' time
+    /// stamps); records each new hit. Returns how many it replaced. Applied
+    /// again to the same readings, it changes nothing more.
+    fn hold_lost_readings(&mut self) -> usize {
+        if self.dropout_hold <= 0.0 || !self.clock_set {
+            return 0;
+        }
+        let mut count = 0;
+        for i in 0..self.readings.distances.len() {
+            let d = self.readings.distances[i];
+            let stamp = self.now - self.readings.age[i];
+            if self.held[i] {
+                count += 1;
+                continue;
+            }
+            if d >= 0.0 && d < self.ranges[i] {
+                self.last_hit[i] = (d, stamp);
+            } else if d >= self.ranges[i] {
+                let (last, at) = self.last_hit[i];
+                if last.is_finite() && stamp >= at && stamp - at <= self.dropout_hold {
+                    self.readings.distances[i] = last;
+                    self.held[i] = true;
+                    count += 1;
+                }
+            }
+        }
+        count
     }
 
     /// Switches obstacle tracking on (`Some`) or off (`None`, the default):
@@ -286,6 +364,7 @@ impl ProximityConstraint {
             });
         }
         self.now = now;
+        self.clock_set = true;
         Ok(())
     }
 
@@ -385,6 +464,7 @@ impl Constraint<Configuration> for ProximityConstraint {
             min_margin: f64::INFINITY,
             ..Default::default()
         };
+        stats.held = self.hold_lost_readings();
         for s in 0..self.suite.sensors.len() {
             let share = self.fill_sensor(config, s, yaw_sc, out)?;
             stats = stats.merged(&share);

@@ -15,6 +15,9 @@ pub struct ProximityStats {
     pub invalid: usize,
     /// Nothing seen within range.
     pub nothing_seen: usize,
+    /// Readings of nothing seen replaced by their beam's last hit, within
+    /// the dropout hold ([`ProximityConstraint::set_dropout_hold`]).
+    pub held: usize,
     /// Hits on the robot's own (inflated) shapes.
     pub self_hits: usize,
     /// Hits on a known object the task means to touch.
@@ -54,6 +57,7 @@ impl ProximityStats {
             rows: self.rows + more.rows,
             invalid: self.invalid + more.invalid,
             nothing_seen: self.nothing_seen + more.nothing_seen,
+            held: self.held + more.held,
             self_hits: self.self_hits + more.self_hits,
             known_object: self.known_object + more.known_object,
             cannot_bind: self.cannot_bind + more.cannot_bind,
