@@ -1,8 +1,9 @@
 //! The dropout hold of the proximity dampers: a beam that saw something
 //! keeps that reading through readings of nothing seen for
 //! `ProximityConstraint::set_dropout_hold` seconds of the readings' time
-//! stamps, and no longer; a new hit replaces it; without the clock, or
-//! with a hold of 0, nothing is held.
+//! stamps while the hit stays in the beam's view, and no longer; a new
+//! hit replaces it; without the clock, or with a hold of 0, nothing is
+//! held.
 //!
 //! One forearm sensor of the YuMi sees an obstacle 0.2 m off; every other
 //! beam sees nothing. Its updates come every 40 ms, as the YuMi's do, and
@@ -62,6 +63,17 @@ fn fill_at(
     (rows, dampers.stats().held)
 }
 
+/// The first rows of `a` and `b` agree to rounding (a held hit's reading
+/// is its depth along the beam, computed again from the point).
+fn assert_same_row(a: &Rows, b: &Rows, what: &str) {
+    let (x, y) = (a.row(0), b.row(0));
+    assert_eq!(x.a, y.a, "{what}");
+    assert!(
+        (x.lo - y.lo).abs() < 1e-12 && x.hi == y.hi,
+        "{what}: {x:?} vs {y:?}"
+    );
+}
+
 fn wrist_beam(dampers: &ProximityConstraint) -> usize {
     let suite = dampers.suite();
     suite.sensors[suite.sensor("f1_r").unwrap()].beams.start
@@ -92,7 +104,7 @@ fn a_lost_update_is_held_for_the_hold_and_then_believed() {
             let (rows, held) = fill_at(&mut dampers, &config, beam, f64::INFINITY, stamp, t);
             if stamp <= DEFAULT_DROPOUT_HOLD {
                 assert_eq!((rows.len(), held), (1, 1), "update at {stamp} s, cycle {k}");
-                assert_eq!(rows.row(0), seen.row(0), "the held hit's row, at {t} s");
+                assert_same_row(&rows, &seen, &format!("the held hit's row, at {t} s"));
             } else {
                 assert_eq!(
                     (rows.len(), held),
@@ -129,7 +141,7 @@ fn a_new_hit_replaces_the_held_one_and_restarts_the_hold() {
         4.0 * PERIOD,
     );
     assert_eq!((again.len(), held), (1, 1));
-    assert_eq!(again.row(0), nearer.row(0));
+    assert_same_row(&again, &nearer, "the nearer hit held");
 }
 
 #[test]
@@ -187,7 +199,7 @@ fn filling_again_from_the_same_readings_holds_the_same() {
         let mut rows = Rows::new(n);
         dampers.fill(&config, &mut rows).unwrap();
         assert_eq!((rows.len(), dampers.stats().held), (1, 1));
-        assert_eq!(rows.row(0), first.row(0));
+        assert_same_row(&rows, &first, "filled again");
     }
     let (late, held) = fill_at(
         &mut dampers,
@@ -202,4 +214,27 @@ fn filling_again_from_the_same_readings_holds_the_same() {
         (0, 0),
         "0.12 s after the hit, nothing seen is believed"
     );
+}
+
+#[test]
+fn a_beam_that_swept_off_its_last_hit_believes_nothing_seen() {
+    let robot = Robot::new();
+    let home = robot.at_home();
+    let mut dampers = robot.dampers();
+    let beam = wrist_beam(&dampers);
+    fill_at(&mut dampers, &home, beam, HIT, 0.0, 0.0);
+    // The right arm's first joint turned by 0.2 rad: the forearm sensor
+    // looks elsewhere, its hit of 0 s is centimetres off its axis.
+    let mut q = home.q().to_vec();
+    let joint = robot
+        .0
+        .joint_index(robot.0.joint("yumi_joint_1_r").unwrap())
+        .unwrap();
+    q[joint] += 0.2;
+    let turned = robot.0.configure(&q).unwrap();
+    let (rows, held) = fill_at(&mut dampers, &turned, beam, f64::INFINITY, PERIOD, PERIOD);
+    assert_eq!((rows.len(), held), (0, 0), "{:?}", dampers.stats());
+    // Turned back within the hold, the hit is in view again and held.
+    let (rows, held) = fill_at(&mut dampers, &home, beam, f64::INFINITY, PERIOD, PERIOD + CYCLE);
+    assert_eq!((rows.len(), held), (1, 1));
 }

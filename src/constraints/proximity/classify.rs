@@ -10,6 +10,10 @@ use super::super::shapes::BodyId;
 use super::sensor::{Seen, SensorFill};
 use super::{ProximityConstraint, ProximityStats};
 
+/// How far off a ray's axis a held hit may lie and still count as in its
+/// view `[m]` ([`ProximityConstraint::set_dropout_hold`]).
+pub(super) const HOLD_LATERAL: f64 = 0.01;
+
 /// A body a sensor's readings may be self-measurements of.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Candidate {
@@ -59,27 +63,75 @@ impl ProximityConstraint {
         let mut reach = Aabb::EMPTY;
         self.seen.clear();
         for i in view.beams.clone() {
-            let d = self.readings.distances[i];
+            let mut d = self.readings.distances[i];
             if d.is_nan() || d < 0.0 {
                 stats.invalid += 1;
                 continue;
             }
-            if d >= self.ranges[i] {
-                stats.nothing_seen += 1;
-                continue;
+            let stamp = self.now - self.readings.age[i];
+            let (origin, dir) = if d >= self.ranges[i] {
+                // A lost update, if the beam's last hit is recent and
+                // still in its view: that hit.
+                let Some((held, origin, dir)) = self.held_hit(config, i, stamp, view.cone) else {
+                    stats.nothing_seen += 1;
+                    continue;
+                };
+                d = held;
+                self.readings.distances[i] = held;
+                self.held[i] = true;
+                (origin, dir)
+            } else {
+                let beam = &self.suite.beams[i];
+                let pose = config.world_pose(beam.frame);
+                let (origin, dir) = (
+                    pose.transform_point(beam.origin),
+                    pose.transform_vector(beam.direction),
+                );
+                // (A hit held from an earlier fill of these readings is
+                // not a new hit.)
+                if !self.held[i] {
+                    self.last_hit[i] = Some((origin + dir * d, stamp));
+                }
+                (origin, dir)
+            };
+            if self.held[i] {
+                stats.held += 1;
             }
-            let beam = &self.suite.beams[i];
-            let pose = config.world_pose(beam.frame);
-            let (origin, dir) = (
-                pose.transform_point(beam.origin),
-                pose.transform_vector(beam.direction),
-            );
             let spread = d * view.cone;
             reach.add(origin, spread);
             reach.add(origin + dir * d, spread);
             self.seen.push((i, origin, dir));
         }
         reach
+    }
+
+    /// The reading beam `i` would give of its last hit, with the beam's
+    /// origin and direction at `config`, if the hit is no older than the
+    /// dropout hold at `stamp` and still in the beam's view: ahead of it,
+    /// within range, and no farther off its axis than its cone's spread
+    /// (at least [`HOLD_LATERAL`]). The reading is the hit's depth along the
+    /// beam.
+    fn held_hit(&self, config: &Configuration, i: usize, stamp: f64, cone: f64) -> Option<(f64, Vec3, Vec3)> {
+        if self.dropout_hold <= 0.0 || !self.clock_set {
+            return None;
+        }
+        let (point, at) = self.last_hit[i]?;
+        if !(stamp >= at && stamp - at <= self.dropout_hold) {
+            return None;
+        }
+        let beam = &self.suite.beams[i];
+        let pose = config.world_pose(beam.frame);
+        let (origin, dir) = (
+            pose.transform_point(beam.origin),
+            pose.transform_vector(beam.direction),
+        );
+        let v = point - origin;
+        let depth = v.dot(dir);
+        if !(depth > 0.0 && depth < self.ranges[i]) {
+            return None;
+        }
+        let off_axis = (v - dir * depth).norm();
+        (off_axis <= (depth * cone).max(HOLD_LATERAL)).then_some((depth, origin, dir))
     }
 
     /// Collects into `candidates` the bodies a reading of the sensor can be

@@ -119,9 +119,9 @@ pub struct ProximityConstraint {
     /// How long a beam's last hit stands in for readings of nothing seen
     /// `[s]` ([`ProximityConstraint::set_dropout_hold`]).
     dropout_hold: f64,
-    /// Each beam's last hit read (distance, time stamp), and whether this
-    /// cycle's reading is that hit held.
-    last_hit: Vec<(f64, f64)>,
+    /// Each beam's last hit (the point in `{w}`, its time stamp), and
+    /// whether this cycle's reading is that hit held.
+    last_hit: Vec<Option<(Vec3, f64)>>,
     held: Vec<bool>,
     velocity: Vec<f64>,
     /// This sensor's beams that saw something: beam, origin and direction
@@ -203,7 +203,7 @@ impl ProximityConstraint {
             now: 0.0,
             clock_set: false,
             dropout_hold: DEFAULT_DROPOUT_HOLD,
-            last_hit: vec![(f64::NAN, f64::NAN); suite_beams],
+            last_hit: vec![None; suite_beams],
             held: vec![false; suite_beams],
             velocity: Vec::new(),
             seen: Vec::new(),
@@ -237,16 +237,19 @@ impl ProximityConstraint {
         Ok(())
     }
 
-    /// Sets how long a beam that saw something keeps that reading through
+    /// Sets how long a beam that saw something keeps that hit through
     /// readings of nothing seen `[s]` (default [`DEFAULT_DROPOUT_HOLD`]; 0:
     /// never). A sensor's update can be lost (it then reads nothing seen),
     /// and a person 5 cm away does not vanish between two updates: without
     /// the hold, one lost update lets the robot move toward them for a
-    /// whole sensor period. The hold counts in the readings' time stamps
-    /// (the clock of [`ProximityConstraint::set_time`] less their age), so
-    /// it needs the clock: without `set_time` nothing is held. Choose it
-    /// longer than the sensors' update periods (the YuMi's: 40 ms and
-    /// 25 ms); a reading of nothing seen later than that is believed.
+    /// whole sensor period. The hit is kept as a point in the world, and
+    /// held only while it is still in the beam's view (ahead of it, within
+    /// range, within the cone's spread or 1 cm of a ray's axis): a beam
+    /// that has swept off it believes its reading. The hold counts in the
+    /// readings' time stamps (the clock of
+    /// [`ProximityConstraint::set_time`] less their age), so it needs the
+    /// clock: without `set_time` nothing is held. Choose it longer than the
+    /// sensors' update periods (the YuMi's: 40 ms and 25 ms).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a negative or non-finite time.
@@ -265,36 +268,6 @@ impl ProximityConstraint {
     /// The dropout hold `[s]` ([`ProximityConstraint::set_dropout_hold`]).
     pub fn dropout_hold(&self) -> f64 {
         self.dropout_hold
-    }
-
-    /// Replaces each reading of nothing seen by its beam's last hit, if
-    /// that hit is no older than the dropout hold (by the readings' time
-    /// stamps); records each new hit. Returns how many it replaced. Applied
-    /// again to the same readings, it changes nothing more.
-    fn hold_lost_readings(&mut self) -> usize {
-        if self.dropout_hold <= 0.0 || !self.clock_set {
-            return 0;
-        }
-        let mut count = 0;
-        for i in 0..self.readings.distances.len() {
-            let d = self.readings.distances[i];
-            let stamp = self.now - self.readings.age[i];
-            if self.held[i] {
-                count += 1;
-                continue;
-            }
-            if d >= 0.0 && d < self.ranges[i] {
-                self.last_hit[i] = (d, stamp);
-            } else if d >= self.ranges[i] {
-                let (last, at) = self.last_hit[i];
-                if last.is_finite() && stamp >= at && stamp - at <= self.dropout_hold {
-                    self.readings.distances[i] = last;
-                    self.held[i] = true;
-                    count += 1;
-                }
-            }
-        }
-        count
     }
 
     /// Switches obstacle tracking on (`Some`) or off (`None`, the default):
@@ -464,7 +437,6 @@ impl Constraint<Configuration> for ProximityConstraint {
             min_margin: f64::INFINITY,
             ..Default::default()
         };
-        stats.held = self.hold_lost_readings();
         for s in 0..self.suite.sensors.len() {
             let share = self.fill_sensor(config, s, yaw_sc, out)?;
             stats = stats.merged(&share);
