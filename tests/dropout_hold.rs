@@ -9,34 +9,14 @@
 //! beam sees nothing. Its updates come every 40 ms, as the YuMi's do, and
 //! the controller's cycles every 8 ms read the update with its age.
 
-use taskstack::constraints::{DEFAULT_DROPOUT_HOLD, JointLimits, ProximityConstraint};
-use taskstack::kinematics::{Configuration, Model};
-use taskstack::robots::yumi_ridgeback;
-use taskstack::sensors::{Readings, SensorKind};
+use taskstack::constraints::{DEFAULT_DROPOUT_HOLD, ProximityConstraint};
+use taskstack::kinematics::Configuration;
+use taskstack::sensors::Readings;
 use taskstack::stack::{Constraint, Rows};
 
-struct Robot(Model);
+mod common;
 
-impl Robot {
-    fn new() -> Self {
-        Robot(yumi_ridgeback::model().expect("the YuMi model builds"))
-    }
-    fn at_home(&self) -> Configuration {
-        let q = yumi_ridgeback::home_q(&self.0, [0.0; 3]);
-        self.0.configure(&q).expect("the home configuration")
-    }
-    fn dampers(&self) -> ProximityConstraint {
-        let suite = yumi_ridgeback::sensor_suite(&self.0).unwrap();
-        let (shapes, bodies) = yumi_ridgeback::robot_shapes(&self.0).unwrap();
-        let limits = JointLimits::new(yumi_ridgeback::soft_limits(&self.0), 0.5)
-            .unwrap()
-            .with_planar_base(self.0.base_columns(), yumi_ridgeback::BASE_VELOCITY_LIMITS)
-            .unwrap();
-        let mut d = ProximityConstraint::new(suite, shapes, 2.0, limits.velocity_box()).unwrap();
-        d.set_transparent(SensorKind::Lidar, &[bodies.chassis]);
-        d
-    }
-}
+use common::YumiDampers as Robot;
 
 const PERIOD: f64 = 0.040;
 const CYCLE: f64 = 0.008;
@@ -83,7 +63,7 @@ fn wrist_beam(dampers: &ProximityConstraint) -> usize {
 fn a_lost_update_is_held_for_the_hold_and_then_believed() {
     let robot = Robot::new();
     let config = robot.at_home();
-    let mut dampers = robot.dampers();
+    let mut dampers = robot.dampers(2.0);
     assert_eq!(dampers.dropout_hold(), DEFAULT_DROPOUT_HOLD);
     let beam = wrist_beam(&dampers);
     // The update at 0 sees the obstacle; the controller reads it five times.
@@ -120,7 +100,7 @@ fn a_lost_update_is_held_for_the_hold_and_then_believed() {
 fn a_new_hit_replaces_the_held_one_and_restarts_the_hold() {
     let robot = Robot::new();
     let config = robot.at_home();
-    let mut dampers = robot.dampers();
+    let mut dampers = robot.dampers(2.0);
     let beam = wrist_beam(&dampers);
     fill_at(&mut dampers, &config, beam, HIT, 0.0, 0.0);
     let (lost, held) = fill_at(&mut dampers, &config, beam, f64::INFINITY, PERIOD, PERIOD);
@@ -148,15 +128,15 @@ fn a_new_hit_replaces_the_held_one_and_restarts_the_hold() {
 fn without_the_clock_or_with_no_hold_nothing_is_held() {
     let robot = Robot::new();
     let config = robot.at_home();
-    let beam = wrist_beam(&robot.dampers());
+    let beam = wrist_beam(&robot.dampers(2.0));
     // A hold of 0.
-    let mut off = robot.dampers();
+    let mut off = robot.dampers(2.0);
     off.set_dropout_hold(0.0).unwrap();
     fill_at(&mut off, &config, beam, HIT, 0.0, 0.0);
     let (rows, held) = fill_at(&mut off, &config, beam, f64::INFINITY, PERIOD, PERIOD);
     assert_eq!((rows.len(), held), (0, 0));
     // No clock: the same readings without `set_time`.
-    let mut no_clock = robot.dampers();
+    let mut no_clock = robot.dampers(2.0);
     let n = config.q().len();
     let mut readings = Readings::empty(no_clock.suite().beam_count());
     readings.distances[beam] = HIT;
@@ -173,7 +153,7 @@ fn without_the_clock_or_with_no_hold_nothing_is_held() {
 fn a_faulty_reading_is_not_held_and_a_bad_hold_is_an_error() {
     let robot = Robot::new();
     let config = robot.at_home();
-    let mut dampers = robot.dampers();
+    let mut dampers = robot.dampers(2.0);
     let beam = wrist_beam(&dampers);
     fill_at(&mut dampers, &config, beam, HIT, 0.0, 0.0);
     let (rows, held) = fill_at(&mut dampers, &config, beam, f64::NAN, PERIOD, PERIOD);
@@ -188,7 +168,7 @@ fn a_faulty_reading_is_not_held_and_a_bad_hold_is_an_error() {
 fn filling_again_from_the_same_readings_holds_the_same() {
     let robot = Robot::new();
     let config = robot.at_home();
-    let mut dampers = robot.dampers();
+    let mut dampers = robot.dampers(2.0);
     let beam = wrist_beam(&dampers);
     fill_at(&mut dampers, &config, beam, HIT, 0.0, 0.0);
     let (first, _) = fill_at(&mut dampers, &config, beam, f64::INFINITY, PERIOD, PERIOD);
@@ -220,7 +200,7 @@ fn filling_again_from_the_same_readings_holds_the_same() {
 fn a_beam_that_swept_off_its_last_hit_believes_nothing_seen() {
     let robot = Robot::new();
     let home = robot.at_home();
-    let mut dampers = robot.dampers();
+    let mut dampers = robot.dampers(2.0);
     let beam = wrist_beam(&dampers);
     fill_at(&mut dampers, &home, beam, HIT, 0.0, 0.0);
     // The right arm's first joint turned by 0.2 rad: the forearm sensor

@@ -9,39 +9,15 @@
 //! every other beam sees nothing; the robot stands still. The same readings
 //! go to a damper with tracking and to one without: the bounds differ by
 //! the fed-forward speed and the smoothing alone. The robot (its model,
-//! sensors and bodies) is built in one place, [`Robot`].
+//! sensors and bodies) is built in one place, `common::YumiDampers`.
 
-use taskstack::constraints::{JointLimits, ProximityConstraint, Tracking};
-use taskstack::kinematics::{Configuration, Model};
-use taskstack::robots::yumi_ridgeback;
-use taskstack::sensors::{Readings, SensorKind};
+use taskstack::constraints::Tracking;
+use taskstack::sensors::Readings;
 use taskstack::stack::{Constraint, Rows};
 
-/// The only use of a robot in this file: a configuration at rest, and
-/// proximity dampers over its sensors with the gain `gain`.
-struct Robot(Model);
+mod common;
 
-impl Robot {
-    fn new() -> Self {
-        Robot(yumi_ridgeback::model().expect("the YuMi model builds"))
-    }
-    fn at_home(&self) -> Configuration {
-        let q = yumi_ridgeback::home_q(&self.0, [0.0; 3]);
-        self.0.configure(&q).expect("the home configuration")
-    }
-    fn dampers(&self, gain: f64) -> ProximityConstraint {
-        let suite = yumi_ridgeback::sensor_suite(&self.0).unwrap();
-        let (shapes, bodies) = yumi_ridgeback::robot_shapes(&self.0).unwrap();
-        let limits = JointLimits::new(yumi_ridgeback::soft_limits(&self.0), 0.5)
-            .unwrap()
-            .with_planar_base(self.0.base_columns(), yumi_ridgeback::BASE_VELOCITY_LIMITS)
-            .unwrap();
-        let mut d = ProximityConstraint::new(suite, shapes, gain, limits.velocity_box()).unwrap();
-        d.set_transparent(SensorKind::Lidar, &[bodies.chassis]);
-        d.set_velocity(&vec![0.0; self.0.dof()]).unwrap();
-        d
-    }
-}
+use common::YumiDampers as Robot;
 
 const GAIN: f64 = 2.0;
 const SPEED: f64 = 1.0;

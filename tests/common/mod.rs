@@ -190,3 +190,33 @@ pub fn assert_jacobians_close(analytic: &Jacobian, numeric: &Jacobian, context: 
         }
     }
 }
+
+/// The YuMi on its base: a configuration at rest, and proximity dampers over
+/// its sensors (the lidars see through the chassis; the previous command
+/// zero).
+pub struct YumiDampers(pub taskstack::kinematics::Model);
+
+impl YumiDampers {
+    pub fn new() -> Self {
+        YumiDampers(taskstack::robots::yumi_ridgeback::model().expect("the YuMi model builds"))
+    }
+    pub fn at_home(&self) -> taskstack::kinematics::Configuration {
+        let q = taskstack::robots::yumi_ridgeback::home_q(&self.0, [0.0; 3]);
+        self.0.configure(&q).expect("the home configuration")
+    }
+    pub fn dampers(&self, gain: f64) -> taskstack::constraints::ProximityConstraint {
+        use taskstack::robots::yumi_ridgeback as yumi;
+        let suite = yumi::sensor_suite(&self.0).unwrap();
+        let (shapes, bodies) = yumi::robot_shapes(&self.0).unwrap();
+        let limits = taskstack::constraints::JointLimits::new(yumi::soft_limits(&self.0), 0.5)
+            .unwrap()
+            .with_planar_base(self.0.base_columns(), yumi::BASE_VELOCITY_LIMITS)
+            .unwrap();
+        let mut d =
+            taskstack::constraints::ProximityConstraint::new(suite, shapes, gain, limits.velocity_box())
+                .unwrap();
+        d.set_transparent(taskstack::sensors::SensorKind::Lidar, &[bodies.chassis]);
+        d.set_velocity(&vec![0.0; self.0.dof()]).unwrap();
+        d
+    }
+}
