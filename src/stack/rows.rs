@@ -25,9 +25,9 @@ pub struct Rows {
     hi: Vec<f64>,
     redundant: Vec<bool>,
     redundant_count: usize,
-    /// Each row's `‖a‖²` and columns outside which its coefficients are
-    /// zero (all of them unless the row was pushed with fewer), taken when
-    /// it is appended, while it is at hand.
+    /// Each row's `‖a‖²` and the columns from its first to its last
+    /// nonzero coefficient, taken when it is appended, while it is at
+    /// hand.
     norm2: Vec<f64>,
     span: Vec<(u32, u32)>,
     /// The last row with a non-finite coefficient.
@@ -39,16 +39,23 @@ pub struct Rows {
 struct RowNote {
     norm2: f64,
     finite: bool,
+    /// The columns from its first to its last nonzero coefficient (NaN
+    /// counts as nonzero), relative to the slice noted; empty if all are
+    /// zero.
+    nonzero: (usize, usize),
 }
 
 impl RowNote {
     fn of(a: &[f64]) -> Self {
         let norm2 = super::dense::dot(a, a);
+        let first = a.iter().position(|v| *v != 0.0).unwrap_or(0);
+        let end = a.iter().rposition(|v| *v != 0.0).map_or(first, |k| k + 1);
         // A finite sum of squares has finite terms; an infinite one may
         // have overflowed.
         RowNote {
             norm2,
             finite: norm2.is_finite() || all_finite(a),
+            nonzero: (first, end),
         }
     }
 }
@@ -175,7 +182,7 @@ impl Rows {
         }
         // Noted from the caller's slice, not from the copy just written.
         let note = RowNote::of(a);
-        self.record(note, 0..self.n);
+        self.record(note, 0);
         self.a.extend_from_slice(a);
         self.lo.push(lo);
         self.hi.push(hi);
@@ -201,17 +208,18 @@ impl Rows {
         self.hi.push(hi);
         self.redundant.push(false);
         let note = RowNote::of(&self.a[start..]);
-        self.record(note, 0..self.n);
+        self.record(note, 0);
     }
 
-    /// Records the next row's note; its coefficients are zero outside
-    /// `cols`.
-    fn record(&mut self, note: RowNote, cols: Range<usize>) {
+    /// Records the next row's note, taken of its coefficients in the
+    /// columns from `offset` on (zero before).
+    fn record(&mut self, note: RowNote, offset: usize) {
         if !note.finite {
             self.last_nonfinite = Some(self.norm2.len());
         }
         self.norm2.push(note.norm2);
-        self.span.push((cols.start as u32, cols.end as u32));
+        let (first, end) = note.nonzero;
+        self.span.push(((offset + first) as u32, (offset + end) as u32));
     }
 
     /// Appends `count` rows at once whose coefficients are zero outside
@@ -239,17 +247,13 @@ impl Rows {
         self.hi.reserve(count);
         self.norm2.reserve(count);
         self.redundant.resize(first + count, false);
-        self.span
-            .resize(first + count, (cols.start as u32, cols.end as u32));
+        self.span.reserve(count);
         for k in 0..count {
             let start = (first + k) * self.n;
             let a = &mut self.a[start + cols.start..start + cols.end];
             let (lo, hi) = fill(k, a);
             let note = RowNote::of(a);
-            if !note.finite {
-                self.last_nonfinite = Some(first + k);
-            }
-            self.norm2.push(note.norm2);
+            self.record(note, cols.start);
             self.lo.push(lo);
             self.hi.push(hi);
         }
@@ -330,8 +334,9 @@ impl Rows {
         self.norm2[i]
     }
 
-    /// Columns outside which row `i`'s coefficients are zero: all `n`
-    /// unless it was pushed with fewer ([`Rows::push_many_with`]).
+    /// Columns outside which row `i`'s coefficients are zero: from its
+    /// first to its last nonzero one when it was appended (a row of zeros
+    /// has none). Products over rows take only these columns.
     ///
     /// # Panics
     /// If `i >= len()`.
@@ -562,6 +567,24 @@ mod tests {
         });
         assert_eq!(narrow.row(1).a, &[0.0, 2.0, -2.0, 0.0]);
         assert_eq!(narrow.span(1), 1..3);
+        // A span is as narrow as the nonzero coefficients, however the row
+        // came in; a zero row has none, a NaN counts as nonzero.
+        let mut tight = Rows::new(5);
+        tight.push_with(0.0, 1.0, |a| a[3] = -1.0);
+        tight.push(&[0.0, 0.5, 0.0, 2.0, 0.0], 0.0, 1.0).unwrap();
+        tight.push_many_with(2, 1..5, |k, a| {
+            a[k] = 1.0;
+            (0.0, 1.0)
+        });
+        tight.push(&[0.0; 5], 0.0, 1.0).unwrap();
+        tight.push(&[0.0, 0.0, f64::NAN, 0.0, 0.0], 0.0, 1.0).unwrap();
+        let spans: Vec<_> = (0..tight.len()).map(|i| tight.span(i)).collect();
+        assert_eq!(spans, [3..4, 1..4, 1..2, 2..3, 0..0, 2..3]);
+        let x = [1e3, 2.0, 3.0, 4.0, 1e3];
+        assert_eq!(
+            (tight.dot(0, &x), tight.dot(1, &x), tight.dot(4, &x)),
+            (-4.0, 9.0, 0.0)
+        );
         assert_eq!(narrow.dot(1, &[5.0, 1.0, 1.0, 5.0]), 0.0);
         assert_eq!(narrow.norm_squared(0), 5.0);
         let mut empty = Rows::new(0);

@@ -75,6 +75,7 @@ impl Workspace {
                 self.hard.rows.push(HardRow {
                     level: level as u32,
                     row: i as u32,
+                    cols: (span.start as u32, span.end as u32),
                     lo,
                     hi,
                     norm2: a_norm2,
@@ -147,6 +148,7 @@ impl Workspace {
                 p,
                 false,
                 a,
+                self.hard.rows[b.row].cols(),
                 &mut self.work.proj[start..start + p],
             );
             let full = norm(&self.work.proj[start..start + p]);

@@ -21,6 +21,9 @@ pub(super) struct Active {
 pub(super) struct HardRow {
     pub(super) level: u32,
     pub(super) row: u32,
+    /// The columns outside which its coefficients are zero
+    /// ([`Rows::span`](super::super::rows::Rows::span)).
+    pub(super) cols: (u32, u32),
     pub(super) lo: f64,
     pub(super) hi: f64,
     /// `‖a‖²`.
@@ -47,6 +50,10 @@ impl HardRow {
     /// The coefficients.
     pub(super) fn a<'a>(&self, levels: &[LevelInput<'a>]) -> &'a [f64] {
         levels[self.level as usize].rows.row(self.row as usize).a
+    }
+    /// The columns outside which its coefficients are zero.
+    pub(super) fn cols(&self) -> std::ops::Range<usize> {
+        self.cols.0 as usize..self.cols.1 as usize
     }
 }
 

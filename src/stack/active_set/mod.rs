@@ -273,13 +273,14 @@ impl Workspace {
         self.x.clone_from(&self.x_saved);
     }
 
-    /// `u ← a Z` (length `p`).
-    fn project(z: &[f64], n: usize, p: usize, identity: bool, a: &[f64], u: &mut [f64]) {
+    /// `u ← a Z` (length `p`), for `a` zero outside `cols`.
+    fn project(z: &[f64], n: usize, p: usize, identity: bool, a: &[f64], cols: Range<usize>, u: &mut [f64]) {
         if identity {
             u[..n].copy_from_slice(a);
         } else {
+            let a = &a[cols.clone()];
             for j in 0..p {
-                u[j] = dot(a, &z[j * n..(j + 1) * n]);
+                u[j] = dot(a, &z[j * n + cols.start..j * n + cols.end]);
             }
         }
     }
@@ -313,7 +314,8 @@ impl Workspace {
             let start = self.level.proj.len();
             self.level.proj.resize(start + p, 0.0);
             let u = &mut self.level.proj[start..start + p];
-            Self::project(&self.pins.z, self.n, p, false, rows.row(self.level.rows[k]).a, u);
+            let i = self.level.rows[k];
+            Self::project(&self.pins.z, self.n, p, false, rows.row(i).a, rows.span(i), u);
             self.level.slot[k] = start;
         }
         Some(self.level.slot[k])

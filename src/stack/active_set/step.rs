@@ -150,11 +150,7 @@ impl Workspace {
                 break;
             }
             let chunk = self.hard.chunks[c];
-            let (cols, speed, moved) = (
-                self.hard.spans[chunk.span].clone(),
-                self.hard.span_step[chunk.span],
-                self.hard.span_moved[chunk.span],
-            );
+            let (speed, moved) = (self.hard.span_step[chunk.span], self.hard.span_moved[chunk.span]);
             let start = if c == 0 { 0 } else { self.hard.chunks[c - 1].end };
             let mut nearest = f64::INFINITY;
             for j in start..chunk.end {
@@ -170,8 +166,10 @@ impl Workspace {
                     nearest = nearest.min(h.margin * chunk.inv_norm - since);
                     continue;
                 }
+                // Over the row's own columns, inside the chunk's.
+                let cols = h.cols();
                 let a = &h.a(earlier)[cols.clone()];
-                let (alpha, beta) = dot2(a, &self.x[cols.clone()], &self.step.dx[cols.clone()]);
+                let (alpha, beta) = dot2(a, &self.x[cols.clone()], &self.step.dx[cols]);
                 let (lo, hi, a_norm) = (h.lo, h.hi, h.norm2.sqrt());
                 h.margin = (alpha - lo).min(hi - alpha).max(0.0);
                 h.moved_at = moved;

@@ -88,6 +88,7 @@ impl Workspace {
             p,
             self.pins.identity,
             a,
+            self.hard.rows[b.row].cols(),
             &mut self.work.proj[start..start + p],
         );
         self.hard.rows[b.row].in_work = true;
