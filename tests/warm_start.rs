@@ -209,11 +209,17 @@ fn problem_solve_is_cold_even_when_asked_to_warm_start() {
 /// more rows meet at the optimum than it has free directions, the point a
 /// level starts from may sit on the bound of a row outside that set, and
 /// the move onto the guess cross it by a rounding error: the row joins the
-/// working set, or the guess is rejected.
+/// working set, or the guess is rejected. Which levels meet such a vertex
+/// turns on rounding, so the rates are taken over 60 stacks (70 % held,
+/// 22 % rejected when this was written).
 #[test]
 fn the_same_rows_again_are_solved_on_the_guessed_working_sets() {
     let (mut held, mut tried, mut warm, mut cold) = (0, 0, 0, 0);
-    for (n, m, seed) in [(17, 10, 3), (17, 50, 4), (35, 100, 5), (12, 30, 6), (17, 200, 7)] {
+    let shapes = [(17, 10), (17, 50), (35, 100), (12, 30), (17, 200)];
+    for (n, m, seed) in shapes
+        .into_iter()
+        .flat_map(|(n, m)| (100..112).map(move |s| (n, m, s)))
+    {
         let p = paper_shaped::shaped(n, m, seed, 0.05);
         let mut stack = stack_for(&p);
         let first = stack.solve(&p, &SolveOptions::default()).unwrap();
@@ -246,7 +252,7 @@ fn the_same_rows_again_are_solved_on_the_guessed_working_sets() {
         }
     }
     println!("{held} of {tried} held; {warm} iterations warm where held, {cold} cold");
-    assert!(tried >= 10 && 3 * held >= 2 * tried, "{held} of {tried} held");
+    assert!(tried >= 100 && 3 * held >= 2 * tried, "{held} of {tried} held");
     assert!(3 * warm <= cold, "{warm} iterations warm, {cold} cold");
 }
 

@@ -81,7 +81,7 @@ pub(crate) fn householder(x: &mut [f64]) -> f64 {
 /// Applies the reflector stored in column `j` of the QR factor `a`
 /// (`m` rows, `v` below the diagonal) to the vector `y[j..m]`.
 #[inline(always)]
-fn apply_reflector(v_tail: &[f64], tau: f64, y: &mut [f64]) {
+pub(crate) fn apply_reflector(v_tail: &[f64], tau: f64, y: &mut [f64]) {
     if tau == 0.0 {
         return;
     }

@@ -125,13 +125,12 @@ impl Workspace {
         // theirs — what the kept rows' Householder reflectors leave below
         // their count — is exactly its distance to their span. The kept
         // rows' reflectors are the working set's QR, factored as it goes.
+        let p = self.pins.p;
         std::mem::swap(&mut self.work.rows, &mut self.work.old);
         self.work.rows.clear();
         self.work.proj.clear();
-        self.work.qr.clear();
-        self.work.tau.clear();
+        self.work.qr.clear(p);
         self.work.epoch += 1;
-        let p = self.pins.p;
         for i in 0..self.work.old.len() {
             let b = self.work.old[i];
             self.hard.rows[b.row].in_work = false;
@@ -152,21 +151,13 @@ impl Workspace {
                 &mut self.work.proj[start..start + p],
             );
             let full = norm(&self.work.proj[start..start + p]);
-            let col = append_to_qr(
-                &mut self.work.qr,
-                &self.work.tau,
-                p,
-                kept,
-                &self.work.proj[start..start + p],
-            );
-            let outside = norm(&col[kept..]);
+            let outside = self.work.qr.append(&self.work.proj[start..start + p]);
             if full > 0.0 && outside > WORK_RANK_TOL * self.hard.rows[b.row].norm2.sqrt().max(full) {
-                self.work.tau.push(householder(&mut col[kept..]));
                 self.hard.rows[b.row].in_work = true;
                 self.work.rows.push(b);
             } else {
                 self.work.proj.truncate(start);
-                self.work.qr.truncate(kept * p);
+                self.work.qr.pop();
             }
         }
         self.work.factored = self.work.rows.len();

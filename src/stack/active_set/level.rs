@@ -7,7 +7,7 @@ use super::super::dense::{min_norm_least_squares, min_norm_least_squares_by_rows
 use super::super::levels::{LevelInput, SATISFIED_TOL, out_of_time};
 use super::super::rows::{Rows, violation};
 use super::super::solution::WarmStart;
-use super::{LS_RANK_TOL, LevelEnd, STEP_TOL, Workspace, working_qr};
+use super::{LS_RANK_TOL, LevelEnd, STEP_TOL, Workspace};
 
 impl Workspace {
     /// Solves one level (its rows are soft, everything earlier is fixed),
@@ -81,8 +81,12 @@ impl Workspace {
         self.level.qt_seen.resize(m, 0);
         self.level.qt_epoch.clear();
         self.level.qt_epoch.resize(m, 0);
-        self.level.cached.clear();
         self.work.epoch += 1;
+        // Every product of this level's rows is made anew: the
+        // factorisation is too if rows left it since it was last made.
+        if self.work.factored != usize::MAX && self.work.qr.has_history() {
+            self.work.factored = usize::MAX;
+        }
         // A guess that holds is one step: the move onto its bounds.
         let moved = guess.is_some_and(|index| self.try_guess(index, rows, earlier));
         match self.iterate(rows, earlier, n + m, deadline) {
@@ -203,7 +207,7 @@ impl Workspace {
             for i in 0..s {
                 let (k, target) = self.level.model[i];
                 let alpha = self.level.alpha[k];
-                let o = self.ensure_working_qt(rows, k, h);
+                let o = self.ensure_working_qt(rows, k);
                 let u = &self.level.qt[o + h..o + p];
                 if by_rows {
                     self.step.bmat[i * r..(i + 1) * r].copy_from_slice(u);
@@ -223,7 +227,7 @@ impl Workspace {
                 min_norm_least_squares(b, s, r, rhs, z, tol, ls);
             }
             self.step.dy[h..p].copy_from_slice(&self.step.zsol[..r]);
-            working_qr(&self.work.qr, &self.work.tau, p).apply_q(&mut self.step.dy[..p], h);
+            self.work.qr.apply_q(&mut self.step.dy[..p]);
         }
         self.lift();
     }

@@ -39,7 +39,7 @@
 use std::ops::Range;
 use std::time::Instant;
 
-use super::dense::{LsScratch, Qr, dot};
+use super::dense::{LsScratch, dot};
 use super::levels::{LevelFlow, LevelInput, out_of_time, solve_in_order};
 use super::rows::Rows;
 use super::solution::{LevelStatus, Method, Solution, SolveOptions};
@@ -52,9 +52,11 @@ mod step;
 #[cfg(test)]
 mod tests;
 mod warm;
+mod working_qr;
 mod working_set;
 
 use hard::{Active, FixedLevel, HardChunk, HardRow};
+use working_qr::WorkingQr;
 
 /// Largest `n` handled by the dense active-set solver; larger stacks go to
 /// the Clarabel cascade.
@@ -153,14 +155,13 @@ struct WorkingSet {
     old: Vec<Active>,
     /// Working rows projected onto `Z`, row-major `h × p`.
     proj: Vec<f64>,
-    /// Householder QR of the projections (as the columns of a `p × h`
-    /// matrix) and the number of leading rows whose reflectors in it are
-    /// current (`usize::MAX`: none, factor anew).
-    qr: Vec<f64>,
-    tau: Vec<f64>,
+    /// The QR factorisation of the projections (as the columns of a
+    /// `p × h` matrix), updated as rows join and leave, and the number of
+    /// leading rows in it (`usize::MAX`: none, factor anew).
+    qr: WorkingQr,
     factored: usize,
-    /// Counts the factorisations made anew: reflectors of another count
-    /// are not those a cached `Qᵀ u` has seen.
+    /// Counts the factorisations made anew: a cached `Qᵀ u` of another
+    /// count saw transformations that are gone.
     epoch: u64,
 }
 
@@ -178,16 +179,14 @@ struct LevelRows {
     /// it (`usize::MAX` until needed).
     proj: Vec<f64>,
     slot: Vec<usize>,
-    /// Soft rows' projections with the working set's reflectors applied
-    /// (`Qᵀ u`, `p` each): each row's offset (`usize::MAX` until needed),
-    /// how many reflectors it has seen, and the factorisation they came
-    /// from ([`WorkingSet::epoch`]).
+    /// Soft rows' projections with the working set's transformations
+    /// applied (`Qᵀ u`, `p` each): each row's offset (`usize::MAX` until
+    /// needed), how many transformations it has seen, and the
+    /// factorisation they came from ([`WorkingSet::epoch`]).
     qt: Vec<f64>,
     qt_slot: Vec<usize>,
     qt_seen: Vec<usize>,
     qt_epoch: Vec<u64>,
-    /// The rows with a `Qᵀ u` slot.
-    cached: Vec<usize>,
     /// `a·q̇` of every row of the level at its start.
     row_alpha: Vec<f64>,
     /// Rows of the current least-squares model: index into `rows` and
@@ -239,6 +238,7 @@ impl Workspace {
         self.hard.unheld.clear();
         self.work.rows.clear();
         self.work.proj.clear();
+        self.work.qr.clear(n);
         self.work.factored = 0;
         self.hard.spans.clear();
         self.hard.span_moved.clear();
@@ -320,12 +320,6 @@ impl Workspace {
         }
         Some(self.level.slot[k])
     }
-}
-
-/// The QR factorisation of the working rows' projections (as the columns of
-/// a `p × h` matrix; callers pass `h` to each use).
-fn working_qr<'a>(cwt: &'a [f64], tau: &'a [f64], p: usize) -> Qr<'a> {
-    Qr { a: cwt, m: p, tau }
 }
 
 /// Solves the stack with the active-set method, or returns `None` if a

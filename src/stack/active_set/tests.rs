@@ -375,7 +375,7 @@ fn working_row_check_at_scale(scale: f64) {
     assert_eq!(ws.work.factored, 2);
     // The factorisation kept with them is theirs: R's diagonal is the
     // distance of each to the ones before it.
-    let qr = super::working_qr(&ws.work.qr, &ws.work.tau, 3);
+    let qr = &ws.work.qr;
     assert!((qr.r(0, 0).abs() - scale).abs() < 1e-12 * scale);
     assert!((qr.r(1, 1).abs() - eps * scale).abs() < 1e-12 * scale);
     assert!(
@@ -388,7 +388,7 @@ fn working_row_check_at_scale(scale: f64) {
 }
 
 #[test]
-fn removing_a_working_row_refactors_only_the_rows_after_it_bit_for_bit() {
+fn removing_a_working_row_updates_the_factorisation_in_place() {
     use super::hard::Active;
     let n = 6;
     let mut hard = crate::stack::Rows::new(n);
@@ -409,7 +409,7 @@ fn removing_a_working_row_refactors_only_the_rows_after_it_bit_for_bit() {
         }
         ws.work.factored = usize::MAX;
         ws.factor_working_set();
-        (ws.work.qr.clone(), ws.work.tau.clone())
+        (0..4).map(|i| ws.work.qr.r(i, i).abs()).collect::<Vec<f64>>()
     };
     for removed in 0..5 {
         let mut ws = super::Workspace::new();
@@ -421,21 +421,32 @@ fn removing_a_working_row_refactors_only_the_rows_after_it_bit_for_bit() {
         }
         let epoch = ws.work.epoch;
         ws.remove_from_working_set(removed);
-        assert_eq!(ws.work.factored, removed, "the rows before it stay factored");
+        assert_eq!(ws.work.factored, 4, "the factorisation stays current");
         ws.factor_working_set();
         assert_eq!(ws.work.epoch, epoch, "no factorisation anew");
-        assert_eq!(ws.work.factored, 4);
-        let (qr, tau) = fresh(removed);
-        assert_eq!(ws.work.tau, tau, "removed {removed}");
-        assert_eq!(ws.work.qr[..4 * n], qr[..4 * n], "removed {removed}");
+        // Qᵀ takes each remaining row's projection to its column of R, and
+        // R's diagonal is that of a factorisation anew, up to signs.
+        for i in 0..4 {
+            let mut v = ws.work.proj[i * n..(i + 1) * n].to_vec();
+            ws.work.qr.apply_qt_from(&mut v, 0);
+            for (k, v) in v.iter().enumerate() {
+                let want = if k <= i { ws.work.qr.r(k, i) } else { 0.0 };
+                assert!((v - want).abs() < 1e-12, "removed {removed}: row {i}, entry {k}");
+            }
+        }
+        let diagonal: Vec<f64> = (0..4).map(|i| ws.work.qr.r(i, i).abs()).collect();
+        for (a, b) in diagonal.iter().zip(fresh(removed)) {
+            assert!((a - b).abs() < 1e-12, "removed {removed}: {diagonal:?}");
+        }
     }
 }
 
 #[test]
-fn a_removal_recomputes_only_the_cached_products_that_saw_its_reflector() {
-    // Two soft rows cache Qᵀu; one has seen 1 reflector, the other 3.
-    // Removing working row 1 keeps the first (its reflector is unchanged)
-    // and recomputes the second under the new factorisation.
+fn a_removal_keeps_every_cached_product_and_brings_it_up_to_date() {
+    // Two soft rows cache Qᵀu, one before the third working row joined,
+    // one after. Removing working row 1 keeps both: each is brought up to
+    // date by the transformations it has not seen, and equals Qᵀu made
+    // anew under the updated factorisation.
     use super::hard::Active;
     let n = 5;
     let mut hard = crate::stack::Rows::new(n);
@@ -460,33 +471,28 @@ fn a_removal_recomputes_only_the_cached_products_that_saw_its_reflector() {
     ws.level.qt_epoch = vec![0; 2];
     ws.level.slot = vec![usize::MAX; 2];
     ws.work.epoch += 1;
-    for row in 0..3 {
+    for row in 0..2 {
         ws.add_to_working_set(&inputs, Active { row, upper: true });
     }
     ws.factor_working_set();
-    let o0 = ws.ensure_working_qt(&soft, 0, 1);
-    let o1 = ws.ensure_working_qt(&soft, 1, 3);
-    let kept = ws.level.qt[o0..o0 + n].to_vec();
+    let o0 = ws.ensure_working_qt(&soft, 0);
+    ws.add_to_working_set(&inputs, Active { row: 2, upper: true });
+    ws.factor_working_set();
+    let o1 = ws.ensure_working_qt(&soft, 1);
+    assert_eq!((ws.level.qt_seen[0], ws.level.qt_seen[1]), (2, 3));
+    let epoch = ws.work.epoch;
     ws.remove_from_working_set(1);
     ws.factor_working_set();
-    assert_eq!(ws.level.qt_seen[0], 1);
-    assert_eq!(
-        ws.level.qt_epoch[0], ws.work.epoch,
-        "the product that saw only reflector 0 stays valid"
-    );
-    assert_ne!(
-        ws.level.qt_epoch[1], ws.work.epoch,
-        "the product that saw reflector 1 is stale"
-    );
-    assert_eq!(ws.ensure_working_qt(&soft, 0, 1), o0);
-    assert_eq!(
-        ws.level.qt[o0..o0 + n],
-        kept[..],
-        "the product that saw only reflector 0 is kept"
-    );
-    ws.ensure_working_qt(&soft, 1, 2);
-    // It equals Qᵀu computed from scratch under the new factorisation.
-    let mut want = soft.row(1).a.to_vec();
-    super::working_qr(&ws.work.qr, &ws.work.tau, n).apply_qt(&mut want, 2);
-    assert_eq!(ws.level.qt[o1..o1 + n], want[..]);
+    assert_eq!(ws.work.epoch, epoch, "no factorisation anew");
+    for (k, o) in [(0, o0), (1, o1)] {
+        assert_eq!(ws.ensure_working_qt(&soft, k), o);
+        assert_eq!(ws.level.qt_seen[k], ws.work.qr.ops());
+        let mut want = soft.row(k).a.to_vec();
+        ws.work.qr.apply_qt_from(&mut want, 0);
+        let got = &ws.level.qt[o..o + n];
+        assert!(
+            got.iter().zip(&want).all(|(a, b)| (a - b).abs() < 1e-14),
+            "row {k}: {got:?} vs {want:?}"
+        );
+    }
 }

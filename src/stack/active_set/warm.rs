@@ -14,7 +14,7 @@ use super::super::levels::LevelInput;
 use super::super::rows::Rows;
 use super::super::solution::WarmStart;
 use super::hard::Active;
-use super::{WORK_RANK_TOL, Workspace, working_qr};
+use super::{WORK_RANK_TOL, Workspace};
 
 /// At most this many rows that block the move onto a guess join its
 /// working set before the guess is given up.
@@ -227,7 +227,7 @@ impl Workspace {
         for _ in 0..=MAX_JOINED {
             let h = self.work.rows.len();
             self.factor_working_set();
-            let qr = working_qr(&self.work.qr, &self.work.tau, p);
+            let qr = &self.work.qr;
             for i in 0..h {
                 let u = &self.work.proj[i * p..(i + 1) * p];
                 let d = qr.r(i, i).abs();
@@ -248,7 +248,7 @@ impl Workspace {
                 }
                 self.step.dy[i] = v / qr.r(i, i);
             }
-            qr.apply_q(&mut self.step.dy[..p], h);
+            qr.apply_q(&mut self.step.dy[..p]);
             self.lift();
             let dnorm = norm(&self.step.dx);
             if !dnorm.is_finite() {

@@ -1,28 +1,33 @@
 //! The working set: hard rows held at a bound, the QR factorisation of
-//! their projections, the model rows' `Qᵀ u` under it, and the multiplier
-//! test that drops a row.
+//! their projections (`working_qr.rs`), the model rows' `Qᵀ u` under it,
+//! and the multiplier test that drops a row.
 
-use super::super::dense::{append_to_qr, householder, norm};
+use super::super::dense::norm;
 use super::super::levels::LevelInput;
 use super::super::rows::Rows;
 use super::hard::Active;
-use super::{MULT_TOL, Workspace, working_qr};
+use super::{MULT_TOL, Workspace};
+
+/// The working set is factored anew once its factorisation holds more
+/// than this many reflectors per row (`WorkingQr::history_exceeds`): a
+/// bound on the cost of applying `Q` in a long level.
+const HISTORY: usize = 4;
 
 impl Workspace {
-    /// Makes sure the cache of soft row `k`'s `Qᵀ u` has seen the working
-    /// set's first `h` reflectors, applying only those it has not seen, and
-    /// returns its offset in `soft_qt`. The working set must be factored.
-    pub(super) fn ensure_working_qt(&mut self, rows: &Rows, k: usize, h: usize) -> usize {
+    /// Makes sure the cache of soft row `k`'s `Qᵀ u` has seen every
+    /// transformation of the working set's factorisation, applying only
+    /// those it has not seen, and returns its offset in `level.qt`. The
+    /// working set must be factored.
+    pub(super) fn ensure_working_qt(&mut self, rows: &Rows, k: usize) -> usize {
         let p = self.pins.p;
         if self.level.qt_slot[k] == usize::MAX {
             let start = self.level.qt.len();
             self.level.qt.resize(start + p, 0.0);
             self.level.qt_slot[k] = start;
-            self.level.cached.push(k);
             self.level.qt_epoch[k] = self.work.epoch.wrapping_sub(1);
         }
         let o = self.level.qt_slot[k];
-        if self.level.qt_epoch[k] != self.work.epoch || self.level.qt_seen[k] > h {
+        if self.level.qt_epoch[k] != self.work.epoch {
             match self.ensure_projection(rows, k) {
                 Some(src) => self.level.qt[o..o + p].copy_from_slice(&self.level.proj[src..src + p]),
                 None => self.level.qt[o..o + p].copy_from_slice(rows.row(self.level.rows[k]).a),
@@ -30,49 +35,29 @@ impl Workspace {
             self.level.qt_seen[k] = 0;
             self.level.qt_epoch[k] = self.work.epoch;
         }
-        let seen = self.level.qt_seen[k];
-        if seen < h {
-            working_qr(&self.work.qr, &self.work.tau, p)
-                .apply_qt_range(&mut self.level.qt[o..o + p], seen..h);
-            self.level.qt_seen[k] = h;
+        let (seen, ops) = (self.level.qt_seen[k], self.work.qr.ops());
+        if seen < ops {
+            self.work.qr.apply_qt_from(&mut self.level.qt[o..o + p], seen);
+            self.level.qt_seen[k] = ops;
         }
         o
     }
 
-    /// Factors the working rows' projections. The reflectors of the rows
-    /// before the first one removed or appended since the last call are
-    /// kept (they are those a full factorisation would compute again), and
-    /// so are the cached `Qᵀ u` that have seen only those; after new pins
-    /// or a new working set everything is factored anew.
+    /// Factors the working rows that joined since the last call (one
+    /// reflector each); after new pins or a new working set
+    /// (`factored == usize::MAX`) it factors them all anew.
     pub(super) fn factor_working_set(&mut self) {
         let (p, h) = (self.pins.p, self.work.rows.len());
-        let keep = if self.work.factored == usize::MAX {
-            self.work.epoch += 1;
-            0
-        } else {
-            self.work.factored
-        };
-        if keep < h {
-            for &k in &self.level.cached {
-                if self.level.qt_epoch[k] == self.work.epoch && self.level.qt_seen[k] > keep {
-                    self.level.qt_epoch[k] = self.work.epoch.wrapping_sub(1);
-                }
-            }
+        if self.work.factored != usize::MAX && self.work.qr.history_exceeds(HISTORY) {
+            self.work.factored = usize::MAX;
         }
-        // (A `Qᵀ u` that saw more than `h` reflectors is computed again
-        // when next used.)
-        self.work.tau.truncate(keep);
-        self.work.qr.truncate(keep * p);
-        for j in keep..h {
-            let col = append_to_qr(
-                &mut self.work.qr,
-                &self.work.tau,
-                p,
-                j,
-                &self.work.proj[j * p..(j + 1) * p],
-            );
-            let tau = householder(&mut col[j..]);
-            self.work.tau.push(tau);
+        if self.work.factored == usize::MAX {
+            self.work.epoch += 1;
+            self.work.qr.clear(p);
+            self.work.factored = 0;
+        }
+        for j in self.work.factored..h {
+            self.work.qr.append(&self.work.proj[j * p..(j + 1) * p]);
         }
         self.work.factored = h;
     }
@@ -99,9 +84,10 @@ impl Workspace {
         let p = self.pins.p;
         let b = self.work.rows.remove(i);
         self.hard.rows[b.row].in_work = false;
-        // The reflectors of the rows before it stay valid.
-        if self.work.factored != usize::MAX {
-            self.work.factored = self.work.factored.min(i);
+        // Its column leaves the factorisation, which stays current.
+        if self.work.factored != usize::MAX && i < self.work.factored {
+            self.work.qr.remove(i);
+            self.work.factored -= 1;
         }
         self.work.proj.drain(i * p..(i + 1) * p);
     }
@@ -135,9 +121,8 @@ impl Workspace {
             return None;
         }
         self.step.tmp[..p].copy_from_slice(&self.step.g[..p]);
-        let qc = working_qr(&self.work.qr, &self.work.tau, p);
-        qc.apply_qt(&mut self.step.tmp[..p], h);
-        qc.solve_r(&mut self.step.tmp[..h], h);
+        self.work.qr.apply_qt_from(&mut self.step.tmp[..p], 0);
+        self.work.qr.solve_r(&mut self.step.tmp[..h]);
         let mut worst = None;
         let mut worst_value = -MULT_TOL * gnorm;
         for (i, b) in self.work.rows.iter().enumerate() {
