@@ -31,10 +31,11 @@
 //!
 //! The files, one idea each: `level.rs` solves one level (the Newton
 //! direction and the iteration), `step.rs` its line search and ratio test,
-//! `working_set.rs` the working set and its factorisation, `fix.rs` fixing
-//! a solved level for the levels below, `hard.rs` the hard rows and their
-//! screening records, `report.rs` the slack report; the workspace's parts
-//! and the loop over the levels are here.
+//! `working_set.rs` the working set, `working_qr.rs` its factorisation
+//! updated as rows join and leave, `fix.rs` fixing a solved level for the
+//! levels below, `hard.rs` the hard rows and their screening records,
+//! `report.rs` the slack report; the workspace's parts and the loop over
+//! the levels are here.
 
 use std::ops::Range;
 use std::time::Instant;
