@@ -174,8 +174,10 @@ impl Workspace {
             if blocked {
                 let b = block.expect("a finite blocking step has a blocking row");
                 self.add_to_working_set(earlier, b);
-            } else if crossed == 0 {
-                // A full Newton step on an unchanged piece: stationary.
+            } else if crossed == 0 || t * dnorm <= STEP_TOL * (1.0 + xnorm) {
+                // A full Newton step on an unchanged piece, or a step too
+                // short to move q̇ (the next iteration would repeat this
+                // one): stationary.
                 match self.check_multipliers(rows) {
                     None => {
                         return LevelEnd::Solved {

@@ -496,3 +496,26 @@ fn a_removal_keeps_every_cached_product_and_brings_it_up_to_date() {
         );
     }
 }
+
+#[test]
+fn a_step_too_short_to_move_the_point_ends_the_level() {
+    // x1 = 1 is pinned. Below, x0 = 1e-6 pulls x0 up while
+    // 1e12 x0 + x1 ≤ 1 sits exactly at its bound: the line search stops
+    // about 1e-24 along, a move that rounds away in the row's value (1 +
+    // 1e-18 = 1), so every iteration would see the same point again.
+    let p = problem(
+        2,
+        vec![
+            vec![ProblemRow::new(vec![0.0, 1.0], 1.0, 1.0)],
+            vec![
+                ProblemRow::new(vec![1.0, 0.0], 1e-6, 1e-6),
+                ProblemRow::new(vec![1e12, 1.0], f64::NEG_INFINITY, 1.0),
+            ],
+        ],
+    );
+    let s = solve(&p);
+    assert!(s.levels[1].iterations <= 3, "{:?}", s.levels[1]);
+    // The optimum: x0 = 1e-6 / (1 + 1e24).
+    assert!(s.qdot[0].abs() < 1e-28, "{:?}", s.qdot);
+    assert_eq!(s.qdot[1], 1.0);
+}
