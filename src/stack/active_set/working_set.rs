@@ -102,26 +102,23 @@ impl Workspace {
             return None;
         }
         let p = self.pins.p;
-        // Gradient in the free directions: Σ uᵢ ρᵢ over the model rows.
-        self.step.g[..p].iter_mut().for_each(|v| *v = 0.0);
+        // The gradient in the free directions, Σ uᵢ ρᵢ over the model rows,
+        // under `Qᵀ`: Σ (Qᵀ uᵢ) ρᵢ from the cached products (`Q` is
+        // orthogonal, so its norm is the gradient's).
+        self.step.tmp[..p].iter_mut().for_each(|v| *v = 0.0);
         for i in 0..self.level.model.len() {
             let (k, target) = self.level.model[i];
             let rho = self.level.alpha[k] - target;
-            let u = match self.ensure_projection(rows, k) {
-                Some(o) => &self.level.proj[o..o + p],
-                None => rows.row(self.level.rows[k]).a,
-            };
-            self.step.g[..p]
+            let o = self.ensure_working_qt(rows, k);
+            self.step.tmp[..p]
                 .iter_mut()
-                .zip(u)
+                .zip(&self.level.qt[o..o + p])
                 .for_each(|(g, u)| *g += rho * u);
         }
-        let gnorm = norm(&self.step.g[..p]);
+        let gnorm = norm(&self.step.tmp[..p]);
         if gnorm == 0.0 {
             return None;
         }
-        self.step.tmp[..p].copy_from_slice(&self.step.g[..p]);
-        self.work.qr.apply_qt_from(&mut self.step.tmp[..p], 0);
         self.work.qr.solve_r(&mut self.step.tmp[..h]);
         let mut worst = None;
         let mut worst_value = -MULT_TOL * gnorm;
