@@ -78,12 +78,15 @@ impl Workspace {
                     cols: (span.start as u32, span.end as u32),
                     lo,
                     hi,
-                    norm2: a_norm2,
-                    margin: (r - lo).min(hi - r).max(0.0),
-                    moved_at: 0.0,
+                    norm: a_norm2.sqrt(),
                     in_work: false,
                     widened,
                 });
+                // The distance to the nearer plane, made a path length by
+                // `close_chunk`.
+                self.hard
+                    .clear
+                    .push((r - lo).min(hi - r).max(0.0) / a_norm2.sqrt());
                 cols = cols.start.min(span.start)..cols.end.max(span.end);
                 if self.hard.rows.len() - chunk_start == CHUNK {
                     self.close_chunk(chunk_start, cols);
@@ -152,7 +155,7 @@ impl Workspace {
             );
             let full = norm(&self.work.proj[start..start + p]);
             let outside = self.work.qr.append(&self.work.proj[start..start + p]);
-            if full > 0.0 && outside > WORK_RANK_TOL * self.hard.rows[b.row].norm2.sqrt().max(full) {
+            if full > 0.0 && outside > WORK_RANK_TOL * self.hard.rows[b.row].norm.max(full) {
                 self.hard.rows[b.row].in_work = true;
                 self.work.rows.push(b);
             } else {
@@ -176,16 +179,13 @@ impl Workspace {
         };
         let moved = self.hard.span_moved[span];
         let end = self.hard.rows.len();
-        let rows = &mut self.hard.rows[start..];
-        rows.iter_mut().for_each(|h| h.moved_at = moved);
-        let inv_norm = 1.0 / rows.iter().map(|h| h.norm2).fold(0.0, f64::max).sqrt();
+        let clear = &mut self.hard.clear[start..];
+        clear.iter_mut().for_each(|c| *c += moved);
         self.hard.chunks.push(HardChunk {
             end,
             span,
-            inv_norm,
-            distance: rows.iter().map(|h| h.margin).fold(f64::INFINITY, f64::min) * inv_norm,
-            moved_at: moved,
-            widened: rows.iter().any(|h| h.widened),
+            clear: clear.iter().copied().fold(f64::INFINITY, f64::min),
+            widened: self.hard.rows[start..].iter().any(|h| h.widened),
         });
     }
 

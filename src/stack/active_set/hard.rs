@@ -26,14 +26,8 @@ pub(super) struct HardRow {
     pub(super) cols: (u32, u32),
     pub(super) lo: f64,
     pub(super) hi: f64,
-    /// `‖a‖²`.
-    pub(super) norm2: f64,
-    /// The row's value's distance to its nearer bound when last evaluated
-    /// (`‖a‖` times the point's distance to the row's plane, 0 outside the
-    /// bounds), and the path length in its chunk's columns
-    /// ([`Workspace::span_moved`]) at that time.
-    pub(super) margin: f64,
-    pub(super) moved_at: f64,
+    /// `‖a‖`.
+    pub(super) norm: f64,
     pub(super) in_work: bool,
     /// The row was violated (within the pinning tolerance) at its level's
     /// optimum, so `lo`, `hi` were widened to include that value.
@@ -41,12 +35,6 @@ pub(super) struct HardRow {
 }
 
 impl HardRow {
-    /// True if the row's value provably stays strictly inside its bounds
-    /// over a path of length `reach` (in its columns) from where it was
-    /// last evaluated: `margin > reach ‖a‖`, compared squared.
-    pub(super) fn holds_over(&self, reach: f64) -> bool {
-        self.margin > 0.0 && self.margin * self.margin > reach * reach * self.norm2
-    }
     /// The coefficients.
     pub(super) fn a<'a>(&self, levels: &[LevelInput<'a>]) -> &'a [f64] {
         levels[self.level as usize].rows.row(self.row as usize).a
@@ -63,19 +51,14 @@ pub(super) const CHUNK: usize = 32;
 
 /// A chunk of consecutive hard rows, up to `end`, whose coefficients are
 /// zero outside the columns of `spans[span]` (so only the path's part in
-/// those columns moves them): a lower bound on the point's distance to
-/// any of its rows' planes (0 while one of them is in the working set),
-/// and the path length in those columns when it was taken. Less the path
-/// since, it stays a bound whatever happens later.
+/// those columns moves them), and the smallest of its rows'
+/// [`HardSet::clear`](super::HardSet) (a working row counts as on its
+/// bound when last seen).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct HardChunk {
     pub(super) end: usize,
     pub(super) span: usize,
-    /// `1 / max ‖a‖` over its rows: `margin · inv_norm` bounds a row's
-    /// distance from below.
-    pub(super) inv_norm: f64,
-    pub(super) distance: f64,
-    pub(super) moved_at: f64,
+    pub(super) clear: f64,
     /// A row of the chunk has widened bounds.
     pub(super) widened: bool,
 }

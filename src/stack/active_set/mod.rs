@@ -133,6 +133,13 @@ struct Pins {
 #[derive(Default)]
 struct HardSet {
     rows: Vec<HardRow>,
+    /// For each row, the path length in its chunk's columns
+    /// ([`HardSet::span_moved`]) up to which its value provably stays
+    /// strictly inside its bounds: the path length when it was last
+    /// evaluated plus the point's distance then to the nearer of its
+    /// planes (`margin / ‖a‖`, 0 on or outside a bound). The row needs no
+    /// evaluation over a step that ends before it.
+    clear: Vec<f64>,
     chunks: Vec<HardChunk>,
     /// The column ranges of the chunks (a few distinct ones), the path
     /// length of q̇'s part in each (an upper bound), and the current step
@@ -233,6 +240,7 @@ impl Workspace {
         self.pins.p = n;
         self.pins.identity = true;
         self.hard.rows.clear();
+        self.hard.clear.clear();
         self.hard.chunks.clear();
         self.hard.fixed.clear();
         self.hard.unheld.clear();

@@ -39,11 +39,11 @@ impl Workspace {
                 // Rows that provably hold strictly: their distance exceeds
                 // the path since (in their columns).
                 let moved = self.hard.span_moved[chunk.span];
-                if !chunk.widened && chunk.distance > moved - chunk.moved_at {
+                if !chunk.widened && chunk.clear > moved {
                     continue;
                 }
-                for h in &self.hard.rows[range] {
-                    if !(h.widened || h.in_work) && h.holds_over(moved - h.moved_at) {
+                for (h, clear) in self.hard.rows[range.clone()].iter().zip(&self.hard.clear[range]) {
+                    if !(h.widened || h.in_work) && *clear > moved {
                         continue;
                     }
                     sum += violation2(rows, h.row as usize);

@@ -138,13 +138,14 @@ impl Workspace {
         let mut order = std::mem::take(&mut self.hard.order);
         order.clear();
         for (c, k) in self.hard.chunks.iter().enumerate() {
-            let gap = k.distance - (self.hard.span_moved[k.span] - k.moved_at);
+            let gap = k.clear - self.hard.span_moved[k.span];
             let speed = self.hard.span_step[k.span];
             if speed > 0.0 && gap <= t * speed {
                 order.push((gap / speed, c));
             }
         }
         order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let (rows, clear) = (&mut self.hard.rows, &mut self.hard.clear);
         for &(reached_at, c) in &order {
             if reached_at > t {
                 break;
@@ -152,28 +153,30 @@ impl Workspace {
             let chunk = self.hard.chunks[c];
             let (speed, moved) = (self.hard.span_step[chunk.span], self.hard.span_moved[chunk.span]);
             let start = if c == 0 { 0 } else { self.hard.chunks[c - 1].end };
+            // A row whose `clear` lies beyond the step's end (in its
+            // columns) stays strictly inside over the step.
+            let mut reach = moved + t * speed;
             let mut nearest = f64::INFINITY;
             for j in start..chunk.end {
-                let h = &mut self.hard.rows[j];
-                if h.in_work {
-                    nearest = 0.0;
+                if clear[j] > reach {
+                    if clear[j] < nearest {
+                        nearest = clear[j];
+                    }
                     continue;
                 }
-                // The point's distance to the row's plane, less the path
-                // since, exceeds the step.
-                let since = moved - h.moved_at;
-                if h.holds_over(t * speed + since) {
-                    nearest = nearest.min(h.margin * chunk.inv_norm - since);
+                let h = &rows[j];
+                if h.in_work {
+                    clear[j] = moved;
+                    nearest = nearest.min(moved);
                     continue;
                 }
                 // Over the row's own columns, inside the chunk's.
                 let cols = h.cols();
                 let a = &h.a(earlier)[cols.clone()];
                 let (alpha, beta) = dot2(a, &self.x[cols.clone()], &self.step.dx[cols]);
-                let (lo, hi, a_norm) = (h.lo, h.hi, h.norm2.sqrt());
-                h.margin = (alpha - lo).min(hi - alpha).max(0.0);
-                h.moved_at = moved;
-                nearest = nearest.min(h.margin * chunk.inv_norm);
+                let (lo, hi, a_norm) = (h.lo, h.hi, h.norm);
+                clear[j] = moved + (alpha - lo).min(hi - alpha).max(0.0) / a_norm;
+                nearest = nearest.min(clear[j]);
                 let thr = BLOCK_TOL * a_norm * dnorm;
                 let (gap, upper) = if beta > thr && hi < f64::INFINITY {
                     (hi - alpha, true)
@@ -187,12 +190,12 @@ impl Workspace {
                 let rate = beta.abs() / a_norm;
                 if tj < t || (block.is_some() && tj == t && rate > rate_best) {
                     t = tj;
+                    reach = moved + t * speed;
                     rate_best = rate;
                     block = Some(Active { row: j, upper });
                 }
             }
-            self.hard.chunks[c].distance = nearest;
-            self.hard.chunks[c].moved_at = moved;
+            self.hard.chunks[c].clear = nearest;
         }
         self.hard.order = order;
         (t, block)
