@@ -216,6 +216,8 @@ struct Step {
     /// The step in the free directions and in q̇.
     dy: Vec<f64>,
     dx: Vec<f64>,
+    /// The gradient's part not yet under `Qᵀ` (`check_multipliers`).
+    g: Vec<f64>,
     tmp: Vec<f64>,
     ls: LsScratch,
     /// Breakpoints of the line search: step length and change of
@@ -253,6 +255,7 @@ impl Workspace {
         self.step.tmp.resize(n, 0.0);
         self.step.dx.resize(n, 0.0);
         self.step.dy.resize(n, 0.0);
+        self.step.g.resize(n, 0.0);
         self.step.zsol.resize(n, 0.0);
         if self.final_rows.n() != n {
             self.final_rows = Rows::new(n);

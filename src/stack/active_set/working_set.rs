@@ -103,17 +103,44 @@ impl Workspace {
         }
         let p = self.pins.p;
         // The gradient in the free directions, Σ uᵢ ρᵢ over the model rows,
-        // under `Qᵀ`: Σ (Qᵀ uᵢ) ρᵢ from the cached products (`Q` is
-        // orthogonal, so its norm is the gradient's).
+        // under `Qᵀ` (`Q` is orthogonal, so its norm is the gradient's):
+        // Σ (Qᵀ uᵢ) ρᵢ over the rows whose cached product is current (all
+        // of them after a Newton direction with a free direction left),
+        // plus `Qᵀ` applied once to the sum over the others.
         self.step.tmp[..p].iter_mut().for_each(|v| *v = 0.0);
+        self.step.g[..p].iter_mut().for_each(|v| *v = 0.0);
+        let mut uncached = false;
         for i in 0..self.level.model.len() {
             let (k, target) = self.level.model[i];
             let rho = self.level.alpha[k] - target;
-            let o = self.ensure_working_qt(rows, k);
+            let o = self.level.qt_slot[k];
+            if o != usize::MAX
+                && self.level.qt_epoch[k] == self.work.epoch
+                && self.level.qt_seen[k] == self.work.qr.ops()
+            {
+                let u = &self.level.qt[o..o + p];
+                self.step.tmp[..p]
+                    .iter_mut()
+                    .zip(u)
+                    .for_each(|(g, u)| *g += rho * u);
+                continue;
+            }
+            uncached = true;
+            let u = match self.ensure_projection(rows, k) {
+                Some(o) => &self.level.proj[o..o + p],
+                None => rows.row(self.level.rows[k]).a,
+            };
+            self.step.g[..p]
+                .iter_mut()
+                .zip(u)
+                .for_each(|(g, u)| *g += rho * u);
+        }
+        if uncached {
+            self.work.qr.apply_qt_from(&mut self.step.g[..p], 0);
             self.step.tmp[..p]
                 .iter_mut()
-                .zip(&self.level.qt[o..o + p])
-                .for_each(|(g, u)| *g += rho * u);
+                .zip(&self.step.g[..p])
+                .for_each(|(t, g)| *t += g);
         }
         let gnorm = norm(&self.step.tmp[..p]);
         if gnorm == 0.0 {
