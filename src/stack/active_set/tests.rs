@@ -519,3 +519,77 @@ fn a_step_too_short_to_move_the_point_ends_the_level() {
     assert!(s.qdot[0].abs() < 1e-28, "{:?}", s.qdot);
     assert_eq!(s.qdot[1], 1.0);
 }
+
+/// The screening numbers are bounds: after a solve, every hard row's
+/// `clear` less the path moved since in its chunk's columns, and every
+/// chunk's, is at most the point's distance to the row's nearer plane (a
+/// row, or a chunk, it claims cannot be reached must be that far away).
+#[test]
+fn every_screening_number_bounds_the_distance_to_its_rows_planes() {
+    let n = 8;
+    let mut checked = 0;
+    for seed in 0..20 {
+        let mut rng = crate::rng::Rng::new(900 + seed);
+        let mut random_row =
+            |rng: &mut crate::rng::Rng| (0..n).map(|_| rng.range(-1.0, 1.0)).collect::<Vec<_>>();
+        let limits = (0..n)
+            .map(|i| {
+                let mut a = vec![0.0; n];
+                a[i] = 1.0;
+                ProblemRow::new(a, -0.3, 0.3)
+            })
+            .collect();
+        // Rows of every scale: a bound taken in the wrong units shows.
+        let obstacles = (0..40)
+            .map(|_| {
+                let scale = 10f64.powf(rng.range(-1.0, 1.0));
+                let a = random_row(&mut rng).iter().map(|v| v * scale).collect();
+                ProblemRow::new(a, scale * rng.range(-0.4, 0.05), f64::INFINITY)
+            })
+            .collect();
+        let task = (0..5)
+            .map(|_| {
+                let b = rng.range(-1.0, 1.0);
+                ProblemRow::new(random_row(&mut rng), b, b)
+            })
+            .collect();
+        let p = problem(n, vec![limits, obstacles, task]);
+        let rows: Vec<_> = p.levels.iter().map(|l| p.level_rows(l)).collect();
+        let names = level_names(rows.len());
+        let inputs = level_inputs(&names, &rows.iter().collect::<Vec<_>>());
+        let mut ws = super::Workspace::new();
+        let cold = SolveOptions {
+            warm_start: false,
+            ..SolveOptions::default()
+        };
+        let s = super::solve_levels(n, &[1.0; 8], &inputs, &cold, &mut ws).unwrap();
+        assert!(s.complete, "seed {seed}: {:?}", s.levels);
+        let mut start = 0;
+        for chunk in &ws.hard.chunks {
+            let moved = ws.hard.span_moved[chunk.span];
+            let mut nearest = f64::INFINITY;
+            for j in start..chunk.end {
+                let h = &ws.hard.rows[j];
+                let alpha = crate::stack::dense::dot(h.a(&inputs), &ws.x);
+                let distance = (alpha - h.lo).min(h.hi - alpha).max(0.0) / h.norm;
+                assert!(
+                    ws.hard.clear[j] - moved <= distance + 1e-12,
+                    "seed {seed}, row {j}: bound {} > distance {distance}",
+                    ws.hard.clear[j] - moved
+                );
+                nearest = nearest.min(distance);
+                checked += 1;
+            }
+            assert!(
+                chunk.clear - moved <= nearest + 1e-12,
+                "seed {seed}: a chunk's bound"
+            );
+            start = chunk.end;
+        }
+        assert!(
+            ws.hard.span_moved.iter().any(|m| *m > 0.0),
+            "seed {seed}: q̇ moved"
+        );
+    }
+    assert!(checked > 20 * 40, "{checked} hard rows checked");
+}
