@@ -530,8 +530,7 @@ fn every_screening_number_bounds_the_distance_to_its_rows_planes() {
     let mut checked = 0;
     for seed in 0..20 {
         let mut rng = crate::rng::Rng::new(900 + seed);
-        let mut random_row =
-            |rng: &mut crate::rng::Rng| (0..n).map(|_| rng.range(-1.0, 1.0)).collect::<Vec<_>>();
+        let random_row = |rng: &mut crate::rng::Rng| (0..n).map(|_| rng.range(-1.0, 1.0)).collect::<Vec<_>>();
         let limits = (0..n)
             .map(|i| {
                 let mut a = vec![0.0; n];
