@@ -72,21 +72,20 @@ impl Workspace {
                 let widened = r < lo || r > hi;
                 let (lo, hi) = (lo.min(r), hi.max(r));
                 let span = rows.span(i);
+                let a_norm = a_norm2.sqrt();
                 self.hard.rows.push(HardRow {
                     level: level as u32,
                     row: i as u32,
                     cols: (span.start as u32, span.end as u32),
                     lo,
                     hi,
-                    norm: a_norm2.sqrt(),
+                    norm: a_norm,
                     in_work: false,
                     widened,
                 });
                 // The distance to the nearer plane, made a path length by
                 // `close_chunk`.
-                self.hard
-                    .clear
-                    .push((r - lo).min(hi - r).max(0.0) / a_norm2.sqrt());
+                self.hard.clear.push((r - lo).min(hi - r).max(0.0) / a_norm);
                 cols = cols.start.min(span.start)..cols.end.max(span.end);
                 if self.hard.rows.len() - chunk_start == CHUNK {
                     self.close_chunk(chunk_start, cols);

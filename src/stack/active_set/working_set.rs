@@ -19,6 +19,9 @@ impl Workspace {
     /// those it has not seen, and returns its offset in `level.qt`. The
     /// working set must be factored.
     pub(super) fn ensure_working_qt(&mut self, rows: &Rows, k: usize) -> usize {
+        if let Some(o) = self.current_qt(k) {
+            return o;
+        }
         let p = self.pins.p;
         if self.level.qt_slot[k] == usize::MAX {
             let start = self.level.qt.len();
@@ -41,6 +44,16 @@ impl Workspace {
             self.level.qt_seen[k] = ops;
         }
         o
+    }
+
+    /// The offset of soft row `k`'s cached `Qᵀ u` in `level.qt` if it has
+    /// seen every transformation of the current factorisation.
+    fn current_qt(&self, k: usize) -> Option<usize> {
+        let o = self.level.qt_slot[k];
+        (o != usize::MAX
+            && self.level.qt_epoch[k] == self.work.epoch
+            && self.level.qt_seen[k] == self.work.qr.ops())
+        .then_some(o)
     }
 
     /// Factors the working rows that joined since the last call (one
@@ -113,11 +126,7 @@ impl Workspace {
         for i in 0..self.level.model.len() {
             let (k, target) = self.level.model[i];
             let rho = self.level.alpha[k] - target;
-            let o = self.level.qt_slot[k];
-            if o != usize::MAX
-                && self.level.qt_epoch[k] == self.work.epoch
-                && self.level.qt_seen[k] == self.work.qr.ops()
-            {
+            if let Some(o) = self.current_qt(k) {
                 let u = &self.level.qt[o..o + p];
                 self.step.tmp[..p]
                     .iter_mut()
