@@ -1,6 +1,8 @@
 //! A cone sensor's field of view against one shape: the reading it would
 //! give, and whether the shape enters the cone.
 
+use super::bounds::bounding_sphere;
+use super::ray::SURFACE_TOLERANCE;
 use super::{Capsule, Shape, distance, ray_shape, segment_closest_points};
 use crate::spatial::Vec3;
 
@@ -9,10 +11,20 @@ use crate::spatial::Vec3;
 /// rays, at the full and half angle), up to `range` `[m]`; the axis ray
 /// alone for `tan_half = 0`.
 pub(crate) fn cone_reading(origin: Vec3, dir: Vec3, tan_half: f64, shape: &Shape, range: f64) -> Option<f64> {
-    let axis = ray_shape(origin, dir, shape, range);
     if tan_half == 0.0 {
-        return axis;
+        return ray_shape(origin, dir, shape, range);
     }
+    // Cheap reject: every ray's points up to `range` lie within
+    // `range · tan_half` of the axis segment (for a unit `dir`), so none
+    // can hit a shape whose bounding sphere is farther from it.
+    if range.is_finite() && (dir.norm_squared() - 1.0).abs() <= 1e-12 {
+        let (centre, radius) = bounding_sphere(shape);
+        let rough = segment_closest_points(origin, origin + dir * range, centre, centre);
+        if rough.distance > radius + range * tan_half + 10.0 * SURFACE_TOLERANCE {
+            return None;
+        }
+    }
+    let axis = ray_shape(origin, dir, shape, range);
     // Two unit vectors normal to the axis.
     let helper = if dir.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
     let u = dir.cross(helper).try_normalize().unwrap_or(Vec3::Z);

@@ -241,19 +241,25 @@ impl Rows {
             "columns {cols:?} outside 0..{}",
             self.n
         );
-        let first = self.lo.len();
-        self.a.resize((first + count) * self.n, 0.0);
+        let (n, first) = (self.n, self.lo.len());
+        self.a.extend(std::iter::repeat_n(0.0, count * n));
         self.lo.reserve(count);
         self.hi.reserve(count);
         self.norm2.reserve(count);
-        self.redundant.resize(first + count, false);
         self.span.reserve(count);
+        self.redundant.resize(first + count, false);
+        let offset = cols.start;
         for k in 0..count {
-            let start = (first + k) * self.n;
+            let start = (first + k) * n;
             let a = &mut self.a[start + cols.start..start + cols.end];
             let (lo, hi) = fill(k, a);
             let note = RowNote::of(a);
-            self.record(note, cols.start);
+            if !note.finite {
+                self.last_nonfinite = Some(first + k);
+            }
+            self.norm2.push(note.norm2);
+            let (start, end) = note.nonzero;
+            self.span.push(((offset + start) as u32, (offset + end) as u32));
             self.lo.push(lo);
             self.hi.push(hi);
         }

@@ -77,7 +77,8 @@ impl ProximityConstraint {
     }
 
     /// Keeps the sensor's fresh rows (`base_rows`, `base_marks`), its
-    /// readings, `reach` (in `{w}`) and its share of the statistics.
+    /// readings, `reach` (in the base's frame) and its share of the
+    /// statistics.
     pub(super) fn store_cache(&mut self, view: &SensorFill, reach: &Aabb, stats: &ProximityStats) {
         let cache = &mut self.caches[view.index];
         cache.valid = true;
@@ -86,7 +87,7 @@ impl ProximityConstraint {
         cache
             .distances
             .extend_from_slice(&self.readings.distances[view.beams.clone()]);
-        cache.reach = reach.in_frame(&view.base_from_world);
+        cache.reach = *reach;
         cache.rows.clone_from(&self.base_rows);
         cache.marks.clone_from(&self.base_marks);
         cache.stats = *stats;

@@ -18,12 +18,13 @@ pub(super) const HOLD_LATERAL: f64 = 0.01;
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Candidate {
     /// Index into the robot's bodies.
-    body: usize,
-    frame: crate::kinematics::FrameId,
-    /// Its bounding sphere's centre in `{w}`, and the square of that
-    /// sphere's radius plus the sensor's self-margin.
-    centre: Vec3,
-    reach_squared: f64,
+    pub(super) body: usize,
+    pub(super) frame: crate::kinematics::FrameId,
+    /// Its bounding sphere's centre in `{w}` (in the base's frame for
+    /// [`base_scan`](super::base_scan)), and the square of that sphere's
+    /// radius plus the sensor's self-margin.
+    pub(super) centre: Vec3,
+    pub(super) reach_squared: f64,
 }
 
 /// What a reading that saw something is.
@@ -111,7 +112,13 @@ impl ProximityConstraint {
     /// within range, and no farther off its axis than its cone's spread
     /// (at least [`HOLD_LATERAL`]). The reading is the hit's depth along the
     /// beam.
-    fn held_hit(&self, config: &Configuration, i: usize, stamp: f64, cone: f64) -> Option<(f64, Vec3, Vec3)> {
+    pub(super) fn held_hit(
+        &self,
+        config: &Configuration,
+        i: usize,
+        stamp: f64,
+        cone: f64,
+    ) -> Option<(f64, Vec3, Vec3)> {
         if self.dropout_hold <= 0.0 || !self.clock_set {
             return None;
         }

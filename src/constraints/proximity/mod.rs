@@ -2,12 +2,14 @@
 //!
 //! A fill goes sensor by sensor ([`sensor`]); the parts: [`classify`] sorts
 //! each reading (faulty, nothing seen, a self-measurement, a known object,
-//! an obstacle); [`rows`] builds an obstacle's rows; [`base_rows`] keeps
+//! an obstacle); [`rows`] builds an obstacle's rows; [`base_scan`] does
+//! both in the base's frame for a lidar in the chassis; [`base_rows`] keeps
 //! the rows on points fixed on the base and marks the redundant ones;
 //! [`cache`] reuses a sensor's rows while its scan does not change;
 //! [`stats`] counts what happened.
 
 mod base_rows;
+mod base_scan;
 mod cache;
 mod classify;
 mod rows;
@@ -127,6 +129,13 @@ pub struct ProximityConstraint {
     /// This sensor's beams that saw something: beam, origin and direction
     /// in `{w}`.
     seen: Vec<(usize, Vec3, Vec3)>,
+    /// The same for a sensor read in the base's frame
+    /// ([`ProximityConstraint::base_scan`]): beam, reading and the hit in
+    /// the base's frame.
+    scan: Vec<(usize, f64, Vec3)>,
+    /// Each beam's origin and direction in the base's frame, for the beams
+    /// on frames fixed on the base (set with `beams_checked_for`).
+    base_beams: Vec<(Vec3, Vec3)>,
     /// The bodies this sensor's readings may be self-measurements of.
     candidates: Vec<Candidate>,
     /// This sensor's rows on a point fixed on the base, in beam order.
@@ -207,6 +216,8 @@ impl ProximityConstraint {
             held: vec![false; suite_beams],
             velocity: Vec::new(),
             seen: Vec::new(),
+            scan: Vec::new(),
+            base_beams: vec![(Vec3::ZERO, Vec3::ZERO); suite_beams],
             candidates: Vec::new(),
             base_rows: Vec::new(),
             known_here: Vec::new(),
@@ -388,6 +399,11 @@ impl ProximityConstraint {
         &self.suite
     }
 
+    /// The robot's bodies.
+    pub fn shapes(&self) -> &RobotShapes {
+        &self.shapes
+    }
+
     /// The robot's bodies (to switch the held object on and off).
     pub fn shapes_mut(&mut self) -> &mut RobotShapes {
         self.generation += 1;
@@ -449,11 +465,21 @@ impl Constraint<Configuration> for ProximityConstraint {
 
 impl ProximityConstraint {
     /// Checks the beams' frames against `config`'s model, once per model
-    /// (they do not change), so that the fill reads poses without checks.
+    /// (they do not change), so that the fill reads poses without checks,
+    /// and places the beams on frames fixed on the base in its frame.
     fn check_beams(&mut self, config: &Configuration) -> Result<()> {
         if self.beams_checked_for != Some(config.model().id()) {
-            for beam in &self.suite.beams {
+            for (beam, in_base) in self.suite.beams.iter().zip(&mut self.base_beams) {
                 config.check_frame(beam.frame)?;
+                *in_base = if config.moves(beam.frame) {
+                    (Vec3::ZERO, Vec3::ZERO)
+                } else {
+                    let pose = config.base_pose(beam.frame);
+                    (
+                        pose.transform_point(beam.origin),
+                        pose.transform_vector(beam.direction),
+                    )
+                };
             }
             self.beams_checked_for = Some(config.model().id());
         }

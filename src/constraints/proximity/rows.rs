@@ -254,7 +254,7 @@ impl ProximityConstraint {
     }
 
     /// The largest rate of the damper's row inside the velocity limits.
-    fn max_rate(&self, view: &SensorFill, base_row: Option<[f64; 3]>) -> f64 {
+    pub(super) fn max_rate(&self, view: &SensorFill, base_row: Option<[f64; 3]>) -> f64 {
         let b = view.base;
         match base_row {
             Some(a) => self.speeds.max_rate_of_base(a, (0.0, 1.0)).unwrap_or_else(|| {

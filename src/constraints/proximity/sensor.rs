@@ -110,17 +110,24 @@ impl ProximityConstraint {
         };
         self.base_rows.clear();
         self.base_marks.clear();
-        let reach = self.find_seen(config, &view, &mut stats);
-        if !self.seen.is_empty() {
-            self.find_candidates(&view, &reach);
-            for k in 0..self.seen.len() {
-                let seen = Seen::new(self.seen[k], self.readings.distances[self.seen[k].0]);
-                match self.classify(&view, &seen) {
-                    Reading::Own => stats.self_hits += 1,
-                    Reading::Known => stats.known_object += 1,
-                    Reading::Obstacle => self.obstacle_rows(config, &view, &seen, &mut stats, out)?,
+        let reach = if cacheable && self.scans_in_base(&view) {
+            self.base_scan(config, &view, &mut stats, out)?
+        } else {
+            let reach = self.find_seen(config, &view, &mut stats);
+            if !self.seen.is_empty() {
+                self.find_candidates(&view, &reach);
+                for k in 0..self.seen.len() {
+                    let seen = Seen::new(self.seen[k], self.readings.distances[self.seen[k].0]);
+                    match self.classify(&view, &seen) {
+                        Reading::Own => stats.self_hits += 1,
+                        Reading::Known => stats.known_object += 1,
+                        Reading::Obstacle => self.obstacle_rows(config, &view, &seen, &mut stats, out)?,
+                    }
                 }
             }
+            reach.in_frame(&view.base_from_world)
+        };
+        if !self.base_rows.is_empty() {
             stats.redundant += push_base_rows(
                 &self.base_rows,
                 &mut self.base_marks,

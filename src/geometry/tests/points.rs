@@ -158,6 +158,77 @@ fn cone_reading_hits_off_axis_only_with_the_cone_and_within_range() {
     assert_eq!(cone_reading(origin, -dir, 0.5, &small, 5.0), None);
 }
 
+/// The cheap reject of `cone_reading` drops only shapes no ray meets: over
+/// random boxes and capsules near and far, at random ranges, the reading
+/// equals the nearest hit of the axis and the two rings of 8 rays cast one
+/// by one.
+#[test]
+fn cone_reading_is_the_nearest_hit_of_its_rays_near_or_far() {
+    let mut seed = 11u64;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut hits, mut misses) = (0, 0);
+    for case in 0..4000 {
+        let origin = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5);
+        let dir = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5)
+            .try_normalize()
+            .unwrap();
+        let tan_half = 0.05 + 0.5 * next();
+        let range = 0.2 + 3.0 * next();
+        // Anywhere, or along the cone's axis near its rim.
+        let off = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5);
+        let centre = if case % 4 < 2 {
+            origin + off * 6.0
+        } else {
+            let t = range * 1.2 * next();
+            origin + dir * t + off * (1.2 * t * tan_half)
+        };
+        let shape = if case % 2 == 0 {
+            Shape::Cuboid(
+                Cuboid::new(
+                    Pose::new(Mat3::from_rpy(next(), next(), next()), centre),
+                    Vec3::new(0.05 + next(), 0.05 + next(), 0.05 + next()) * 0.3,
+                )
+                .unwrap(),
+            )
+        } else {
+            let half = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 0.6;
+            Shape::Capsule(Capsule::new(centre - half, centre + half, 0.02 + 0.2 * next()).unwrap())
+        };
+        let helper = if dir.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
+        let u = dir.cross(helper).try_normalize().unwrap();
+        let w = dir.cross(u);
+        let mut want = ray_shape(origin, dir, &shape, range);
+        for k in 0..8 {
+            let (s, c) = (k as f64 * std::f64::consts::FRAC_PI_4).sin_cos();
+            for scale in [0.5, 1.0] {
+                let ray = (dir + (u * c + w * s) * (tan_half * scale))
+                    .try_normalize()
+                    .unwrap();
+                if let Some(t) = ray_shape(origin, ray, &shape, range) {
+                    want = Some(want.map_or(t, |b: f64| b.min(t)));
+                }
+            }
+        }
+        let got = cone_reading(origin, dir, tan_half, &shape, range);
+        match (got, want) {
+            (Some(a), Some(b)) => assert!((a - b).abs() <= 1e-12, "case {case}: {a} vs {b}"),
+            (None, None) => {}
+            _ => panic!("case {case}: {got:?} vs {want:?}"),
+        }
+        if want.is_some() {
+            hits += 1;
+        } else {
+            misses += 1;
+        }
+    }
+    assert!(hits > 200 && misses > 200, "{hits} hits, {misses} misses");
+}
+
 #[test]
 fn cone_reaches_a_body_within_the_cone_radius_at_its_nearest_axis_point() {
     let (origin, dir) = (Vec3::ZERO, Vec3::X);

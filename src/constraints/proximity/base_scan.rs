@@ -1,0 +1,172 @@
+//! The readings of a ray sensor fixed on a planar base and looking out of
+//! an axis-aligned box fixed on it (a lidar in the chassis), sorted and
+//! turned into rows in the base's frame, where its beams do not move: a
+//! hit is `o + d u` with the beam's origin `o` and direction `u` in base
+//! axes, taken once per model, and its row follows from the box without
+//! passing through `{w}`. What it computes is what
+//! [`find_seen`](ProximityConstraint::find_seen),
+//! [`classify`](ProximityConstraint::classify) and
+//! [`obstacle_rows`](ProximityConstraint::obstacle_rows) compute for such a
+//! sensor, up to rounding.
+
+use crate::error::Result;
+use crate::geometry::{Aabb, aligned_box_row, point_distance};
+use crate::kinematics::Configuration;
+use crate::spatial::Vec3;
+use crate::stack::Rows;
+
+use super::base_rows::BaseRow;
+use super::classify::Candidate;
+use super::sensor::{Seen, SensorFill};
+use super::{ProximityConstraint, ProximityStats};
+
+impl ProximityConstraint {
+    /// True if sensor `view` is read by [`ProximityConstraint::base_scan`]:
+    /// a cacheable sensor (fixed on a planar base, looking out of an
+    /// aligned box, no known object, no tracking) with ray beams.
+    pub(super) fn scans_in_base(&self, view: &SensorFill) -> bool {
+        view.cone == 0.0 && view.planar && view.housing.is_some_and(|h| h.aligned.is_some())
+    }
+
+    /// Sorts the sensor's readings and keeps the rows of its obstacle
+    /// readings in `base_rows` (`out` gets none: every row of such a sensor
+    /// is on the base), counting into `stats`; returns the box, in
+    /// the base's frame, that holds every point a reading came from. Only
+    /// for a sensor [`ProximityConstraint::cacheable`] and
+    /// [`ProximityConstraint::scans_in_base`].
+    pub(super) fn base_scan(
+        &mut self,
+        config: &Configuration,
+        view: &SensorFill,
+        stats: &mut ProximityStats,
+        out: &mut Rows,
+    ) -> Result<Aabb> {
+        let Some((centre, half)) = view.housing.and_then(|h| h.aligned) else {
+            return Ok(Aabb::EMPTY);
+        };
+        let world_from_base = config.world_from_base();
+        let mut reach = Aabb::EMPTY;
+        self.scan.clear();
+        for i in view.beams.clone() {
+            let mut d = self.readings.distances[i];
+            if d.is_nan() || d < 0.0 {
+                stats.invalid += 1;
+                continue;
+            }
+            let stamp = self.now - self.readings.age[i];
+            if d >= self.ranges[i] {
+                // A lost update, if the beam's last hit is recent and still
+                // in its view: that hit.
+                let Some((held, _, _)) = self.held_hit(config, i, stamp, 0.0) else {
+                    stats.nothing_seen += 1;
+                    continue;
+                };
+                d = held;
+                self.readings.distances[i] = held;
+                self.held[i] = true;
+            }
+            let (origin, dir) = self.base_beams[i];
+            let hit = origin + dir * d;
+            // (A hit held from an earlier fill of these readings is not a
+            // new hit.)
+            if self.held[i] {
+                stats.held += 1;
+            } else {
+                self.last_hit[i] = Some((world_from_base.transform_point(hit), stamp));
+            }
+            reach.add(origin, 0.0);
+            reach.add(hit, 0.0);
+            self.scan.push((i, d, hit));
+        }
+        if self.scan.is_empty() {
+            return Ok(reach);
+        }
+        self.base_candidates(view, &reach);
+        for k in 0..self.scan.len() {
+            let (i, d, hit) = self.scan[k];
+            if self.measured_in_base(config, view, i, d, hit) {
+                stats.self_hits += 1;
+                continue;
+            }
+            // The chassis point nearest to the sensed point (eq. 8 on it).
+            let Some((gap, a)) = aligned_box_row(hit - centre, centre, half) else {
+                // A hit inside the box: as any other sensor's.
+                let (origin, dir) = self.base_beams[i];
+                let (origin, dir) = (
+                    world_from_base.transform_point(origin),
+                    world_from_base.transform_vector(dir),
+                );
+                self.obstacle_rows(config, view, &Seen::new((i, origin, dir), d), stats, out)?;
+                continue;
+            };
+            let beam = &self.suite.beams[i];
+            let gap = gap + beam.outline;
+            let safety = beam.safety_distance;
+            let bound = -self.gain * (gap - safety);
+            if self.max_rate(view, Some(a)) < -bound {
+                stats.cannot_bind += 1;
+                continue;
+            }
+            self.base_rows.push(BaseRow { a, bound });
+            stats.rows += 1;
+            if gap - safety < stats.min_margin {
+                stats.min_margin = gap - safety;
+                stats.min_margin_beam = i;
+            }
+        }
+        Ok(reach)
+    }
+
+    /// [`ProximityConstraint::find_candidates`] with the spheres' centres in
+    /// the base's frame and `reach` there.
+    fn base_candidates(&mut self, view: &SensorFill, reach: &Aabb) {
+        let (kind, margin) = (view.kind, view.self_margin);
+        let transparent = &self.transparent;
+        let to_base = &view.base_from_world;
+        self.candidates.clear();
+        self.candidates.extend(
+            self.shapes
+                .bodies()
+                .iter()
+                .zip(&self.spheres)
+                .enumerate()
+                .filter(|(k, (b, _))| b.active && !transparent.contains(&(kind, super::BodyId(*k))))
+                .map(|(k, (b, &(centre, radius)))| Candidate {
+                    body: k,
+                    frame: b.frame,
+                    centre: to_base.transform_point(centre),
+                    reach_squared: (radius + margin).powi(2),
+                })
+                .filter(|c| reach.distance_squared(c.centre) <= c.reach_squared),
+        );
+    }
+
+    /// True if the reading `d` of beam `i`, at `hit` in the base's frame,
+    /// is a self-measurement of a candidate ([`ProximityConstraint::measures`]
+    /// for a ray): the sphere test in the base's frame, the exact ones in
+    /// `{w}`.
+    fn measured_in_base(
+        &self,
+        config: &Configuration,
+        view: &SensorFill,
+        i: usize,
+        d: f64,
+        hit: Vec3,
+    ) -> bool {
+        let frame = self.suite.beams[i].frame;
+        let mut world = None;
+        self.candidates.iter().any(|c| {
+            if c.frame == frame || (hit - c.centre).norm_squared() > c.reach_squared {
+                return false;
+            }
+            let (origin, hit) = *world.get_or_insert_with(|| {
+                let w = config.world_from_base();
+                let (origin, dir) = self.base_beams[i];
+                let origin = w.transform_point(origin);
+                (origin, origin + w.transform_vector(dir) * d)
+            });
+            let shape = &self.placed[c.body];
+            point_distance(hit, shape) <= view.self_margin && point_distance(origin, shape) > 1e-9
+        })
+    }
+}

@@ -1,0 +1,205 @@
+//! A lidar in the chassis is read in the base's frame (`base_scan.rs`);
+//! every other sensor, and a lidar with a known object to match, through
+//! `{w}`. The two ways must give the same rows, marks and counts: here the
+//! same scans are filled once each way (the second made to take the `{w}`
+//! path by a known object far out of the lidars' reach), at random base
+//! poses and arm configurations, with random readings — obstacles at any
+//! range, faulty readings, nothing seen, hits on a probe body hung from the
+//! right arm into the lidars' plane (self-measurements), and lost updates
+//! held from the cycle before.
+
+use taskstack::constraints::{BodyId, JointLimits, KnownObject, ProximityConstraint, ProximityStats};
+use taskstack::geometry::{Capsule, Cuboid, Shape, ray_shape};
+use taskstack::kinematics::{Configuration, Model};
+use taskstack::rng::Rng;
+use taskstack::robots::yumi_ridgeback::{
+    self, BASE_VELOCITY_LIMITS, Frames, home_q, robot_shapes, sensor_suite, soft_limits,
+};
+use taskstack::sensors::{Readings, SensorKind, SensorSuite};
+use taskstack::spatial::{Pose, Vec3};
+use taskstack::stack::{Constraint, Rows};
+
+struct Setup {
+    model: Model,
+    suite: SensorSuite,
+    dampers: ProximityConstraint,
+    probe: BodyId,
+    probe_frame: taskstack::kinematics::FrameId,
+    lidars: Vec<usize>,
+}
+
+fn setup() -> Setup {
+    let model = yumi_ridgeback::model().unwrap();
+    let (mut shapes, bodies) = robot_shapes(&model).unwrap();
+    let frames = Frames::resolve(&model).unwrap();
+    // Set to a capsule in the lidars' plane for each configuration.
+    let probe = shapes.add(
+        "probe",
+        frames.tcp_r,
+        Shape::Capsule(Capsule::new(Vec3::ZERO, Vec3::ZERO, 0.0).unwrap()),
+    );
+    let suite = sensor_suite(&model).unwrap();
+    let speeds = JointLimits::new(soft_limits(&model), 0.5)
+        .unwrap()
+        .with_planar_base(model.base_columns(), BASE_VELOCITY_LIMITS)
+        .unwrap()
+        .velocity_box();
+    let mut dampers = ProximityConstraint::new(suite.clone(), shapes, 2.0, speeds).unwrap();
+    dampers.set_transparent(SensorKind::Lidar, &[bodies.chassis]);
+    let lidars = (0..suite.sensors.len())
+        .filter(|&s| suite.sensors[s].kind == SensorKind::Lidar)
+        .collect();
+    Setup {
+        model,
+        suite,
+        dampers,
+        probe,
+        probe_frame: frames.tcp_r,
+        lidars,
+    }
+}
+
+/// A random configuration: the base anywhere, the arms within their limits.
+fn configuration(model: &Model, rng: &mut Rng) -> Configuration {
+    let base = [rng.range(-3.0, 3.0), rng.range(-3.0, 3.0), rng.range(-3.2, 3.2)];
+    let mut q = home_q(model, base);
+    let limits = soft_limits(model);
+    for (i, l) in limits.iter().enumerate() {
+        if l.lower.is_finite() && l.upper.is_finite() && !model.base_columns().contains(&i) {
+            q[i] = rng.range(l.lower, l.upper);
+        }
+    }
+    model.configure(&q).unwrap()
+}
+
+/// Readings of every lidar beam: the probe where a beam meets it, else an
+/// obstacle at a random range, a faulty reading or nothing seen.
+fn readings(s: &Setup, dampers: &ProximityConstraint, config: &Configuration, rng: &mut Rng) -> Readings {
+    let mut r = Readings::empty(s.suite.beam_count());
+    let mut placed = Vec::new();
+    dampers.shapes().in_world(config, &mut placed).unwrap();
+    let probe = &placed[s.probe.0];
+    for &l in &s.lidars {
+        for i in s.suite.sensors[l].beams.clone() {
+            let (origin, dir) = dampers.beam_in_world(config, i).unwrap();
+            let range = s.suite.beams[i].range;
+            r.distances[i] = match ray_shape(origin, dir, probe, range) {
+                Some(t) if rng.uniform() < 0.9 => t,
+                _ => match rng.uniform() {
+                    u if u < 0.02 => f64::NAN,
+                    u if u < 0.04 => -1.0,
+                    u if u < 0.35 => f64::INFINITY,
+                    _ => rng.range(0.05, range),
+                },
+            };
+        }
+    }
+    r
+}
+
+/// Asserts the same rows up to rounding (a hit a fraction of a millimetre
+/// off the chassis turns rounding into its normal tenfold and more);
+/// returns how many marks differ (a row implied by its neighbours with no
+/// room to spare, within the marking rule's 1e-12, may be marked one way
+/// and not the other).
+fn assert_same_rows(fast: &Rows, slow: &Rows, what: &str) -> usize {
+    assert_eq!(fast.len(), slow.len(), "{what}: row counts");
+    let mut marks_differ = 0;
+    for i in 0..fast.len() {
+        let (a, b) = (fast.row(i), slow.row(i));
+        marks_differ += usize::from(fast.is_redundant(i) != slow.is_redundant(i));
+        let scale = 1.0 + b.lo.abs();
+        assert!(
+            (a.lo - b.lo).abs() <= 1e-9 * scale,
+            "{what}: row {i} bound {} vs {}",
+            a.lo,
+            b.lo
+        );
+        assert_eq!(a.hi, b.hi, "{what}: row {i}");
+        for (x, y) in a.a.iter().zip(b.a) {
+            assert!((x - y).abs() <= 1e-9, "{what}: row {i}: {:?} vs {:?}", a.a, b.a);
+        }
+    }
+    marks_differ
+}
+
+fn assert_same_stats(fast: &ProximityStats, slow: &ProximityStats, what: &str) {
+    let strip = |s: &ProximityStats| ProximityStats {
+        min_margin: 0.0,
+        redundant: 0,
+        ..*s
+    };
+    assert_eq!(strip(fast), strip(slow), "{what}");
+    assert!((fast.min_margin - slow.min_margin).abs() <= 1e-9 || fast.min_margin == slow.min_margin);
+}
+
+#[test]
+fn the_base_frame_scan_gives_the_rows_of_the_world_frame_path() {
+    let mut s = setup();
+    let mut rng = Rng::new(2024);
+    let (mut self_hits, mut rows, mut held, mut marks_differ) = (0, 0, 0, 0);
+    for case in 0..40 {
+        let config = configuration(&s.model, &mut rng);
+        // The probe: a capsule 0.8–1.5 m ahead of or behind the base, in
+        // the lidars' plane, given in the right tool's frame.
+        let world_from_base = config.world_from_base();
+        let ahead = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
+        let (x, y) = (ahead * rng.range(0.8, 1.5), rng.range(-0.5, 0.5));
+        let ends = [Vec3::new(x, y - 0.3, 0.233), Vec3::new(x, y + 0.3, 0.233)];
+        let tool_from_world = config.world_from(s.probe_frame).unwrap().inverse();
+        let [p0, p1] = ends.map(|p| tool_from_world.transform_point(world_from_base.transform_point(p)));
+        let probe = Shape::Capsule(Capsule::new(p0, p1, 0.05).unwrap());
+        s.dampers.shapes_mut().set_shape(s.probe, s.probe_frame, probe);
+        let mut slow = s.dampers.clone();
+        // A known object for the lidars, far out of their reach, sends
+        // them the `{w}` way.
+        let far = Cuboid::new(
+            Pose::from_translation(Vec3::new(1e3, 1e3, 0.0)),
+            Vec3::new(0.1, 0.1, 0.1),
+        )
+        .unwrap();
+        slow.set_known_objects(vec![KnownObject {
+            shape: Shape::Cuboid(far),
+            margin: 0.01,
+            sensors: s.lidars.clone(),
+            whole_cone: false,
+        }]);
+        let first = readings(&s, &s.dampers, &config, &mut rng);
+        // A second cycle 10 ms later in which a third of the beams lose
+        // their update (read nothing): their hits are held.
+        let mut second = first.clone();
+        for d in &mut second.distances {
+            if rng.uniform() < 0.3 {
+                *d = f64::INFINITY;
+            }
+        }
+        for (k, r) in [first, second].iter().enumerate() {
+            let now = 0.01 * k as f64;
+            let mut out = [Rows::new(s.model.nv()), Rows::new(s.model.nv())];
+            for (d, out) in [&mut s.dampers, &mut slow].into_iter().zip(&mut out) {
+                d.set_time(now).unwrap();
+                d.set_readings(r).unwrap();
+                d.fill(&config, out).unwrap();
+            }
+            let what = format!("case {case}, cycle {k}");
+            let m = assert_same_rows(&out[0], &out[1], &what);
+            marks_differ += m;
+            let (f, w) = (s.dampers.stats(), slow.stats());
+            assert_same_stats(&f, &w, &what);
+            self_hits += f.self_hits;
+            rows += f.rows;
+            held += f.held;
+        }
+    }
+    // The cases reached every branch. Marks differ only at the margin, about
+    // one in a scan (a flip also changes the row the next rows rest on);
+    // `lidar_marks.rs` checks that every mark holds.
+    assert!(
+        self_hits > 100 && rows > 1000 && held > 100,
+        "{self_hits} self hits, {rows} rows, {held} held"
+    );
+    assert!(
+        marks_differ * 100 <= rows,
+        "{marks_differ} marks differ over {rows} rows"
+    );
+}
