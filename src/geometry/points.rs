@@ -76,17 +76,36 @@ pub(crate) fn unit(k: usize) -> Vec3 {
 /// `p` along the unit vector `n` from the point to it, all in base axes;
 /// `None` inside.
 pub(crate) fn aligned_box_row(local: Vec3, centre: Vec3, half: Vec3) -> Option<(f64, [f64; 3])> {
+    let (clamped, back) = aligned_box_back(local, half);
+    let gap = back.norm();
+    aligned_box_finish(centre, clamped, back, gap, 1.0 / gap)
+}
+
+/// The first part of [`aligned_box_row`]: the box point nearest to `local`
+/// and the way back to it from `local`, `(clamped, back)`.
+pub(crate) fn aligned_box_back(local: Vec3, half: Vec3) -> (Vec3, Vec3) {
     let clamped = Vec3::new(
         local.x.clamp(-half.x, half.x),
         local.y.clamp(-half.y, half.y),
         local.z.clamp(-half.z, half.z),
     );
-    let back = clamped - local;
-    let gap = back.norm();
+    (clamped, clamped - local)
+}
+
+/// The rest of [`aligned_box_row`] from [`aligned_box_back`], with
+/// `gap = ‖back‖` and `inv = 1 / gap` (taken for many points at once, the
+/// square roots and divisions do not wait on each other).
+pub(crate) fn aligned_box_finish(
+    centre: Vec3,
+    clamped: Vec3,
+    back: Vec3,
+    gap: f64,
+    inv: f64,
+) -> Option<(f64, [f64; 3])> {
     if gap <= 1e-9 {
         return None;
     }
-    let normal = back * (1.0 / gap);
+    let normal = back * inv;
     let on_box = centre + clamped;
     Some((
         gap,

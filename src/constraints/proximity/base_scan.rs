@@ -10,7 +10,7 @@
 //! sensor, up to rounding.
 
 use crate::error::Result;
-use crate::geometry::{Aabb, aligned_box_row, point_distance};
+use crate::geometry::{Aabb, aligned_box_back, aligned_box_finish, point_distance};
 use crate::kinematics::Configuration;
 use crate::spatial::Vec3;
 use crate::stack::Rows;
@@ -82,14 +82,29 @@ impl ProximityConstraint {
             return Ok(reach);
         }
         self.base_candidates(view, &reach);
+        // The obstacle readings, and for each the way from its hit back to
+        // the chassis: their lengths and inverses are taken together.
+        self.back.clear();
         for k in 0..self.scan.len() {
             let (i, d, hit) = self.scan[k];
             if self.measured_in_base(config, view, i, d, hit) {
                 stats.self_hits += 1;
                 continue;
             }
+            let (clamped, back) = aligned_box_back(hit - centre, half);
+            self.back.push((k, clamped, back));
+        }
+        self.gaps.clear();
+        self.gaps
+            .extend(self.back.iter().map(|(_, _, b)| b.norm_squared().sqrt()));
+        self.inverses.clear();
+        self.inverses.extend(self.gaps.iter().map(|g| 1.0 / g));
+        for j in 0..self.back.len() {
+            let (k, clamped, back) = self.back[j];
+            let (i, d, _) = self.scan[k];
             // The chassis point nearest to the sensed point (eq. 8 on it).
-            let Some((gap, a)) = aligned_box_row(hit - centre, centre, half) else {
+            let Some((gap, a)) = aligned_box_finish(centre, clamped, back, self.gaps[j], self.inverses[j])
+            else {
                 // A hit inside the box: as any other sensor's.
                 let (origin, dir) = self.base_beams[i];
                 let (origin, dir) = (

@@ -133,6 +133,12 @@ pub struct ProximityConstraint {
     /// ([`ProximityConstraint::base_scan`]): beam, reading and the hit in
     /// the base's frame.
     scan: Vec<(usize, f64, Vec3)>,
+    /// Its obstacle readings (index into `scan`), each with the chassis
+    /// point nearest to the hit and the way back to it, the lengths of
+    /// those and their inverses.
+    back: Vec<(usize, Vec3, Vec3)>,
+    gaps: Vec<f64>,
+    inverses: Vec<f64>,
     /// Each beam's origin and direction in the base's frame, for the beams
     /// on frames fixed on the base (set with `beams_checked_for`).
     base_beams: Vec<(Vec3, Vec3)>,
@@ -217,6 +223,9 @@ impl ProximityConstraint {
             velocity: Vec::new(),
             seen: Vec::new(),
             scan: Vec::new(),
+            back: Vec::new(),
+            gaps: Vec::new(),
+            inverses: Vec::new(),
             base_beams: vec![(Vec3::ZERO, Vec3::ZERO); suite_beams],
             candidates: Vec::new(),
             base_rows: Vec::new(),
