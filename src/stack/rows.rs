@@ -242,7 +242,7 @@ impl Rows {
             self.n
         );
         let (n, first) = (self.n, self.lo.len());
-        self.a.extend(std::iter::repeat_n(0.0, count * n));
+        self.a.reserve(count * n);
         self.lo.reserve(count);
         self.hi.reserve(count);
         self.norm2.reserve(count);
@@ -250,7 +250,9 @@ impl Rows {
         self.redundant.resize(first + count, false);
         let offset = cols.start;
         for k in 0..count {
-            let start = (first + k) * n;
+            // Each row zeroed just before it is written, while it is in cache.
+            let start = self.a.len();
+            self.a.extend(std::iter::repeat_n(0.0, n));
             let a = &mut self.a[start + cols.start..start + cols.end];
             let (lo, hi) = fill(k, a);
             let note = RowNote::of(a);

@@ -72,20 +72,20 @@ impl Workspace {
                 let widened = r < lo || r > hi;
                 let (lo, hi) = (lo.min(r), hi.max(r));
                 let span = rows.span(i);
-                let a_norm = a_norm2.sqrt();
+                // `norm` holds ‖a‖² and `clear` the margin to the nearer
+                // bound until `close_chunk` takes the chunk's square roots
+                // and quotients together.
                 self.hard.rows.push(HardRow {
                     level: level as u32,
                     row: i as u32,
                     cols: (span.start as u32, span.end as u32),
                     lo,
                     hi,
-                    norm: a_norm,
+                    norm: a_norm2,
                     in_work: false,
                     widened,
                 });
-                // The distance to the nearer plane, made a path length by
-                // `close_chunk`.
-                self.hard.clear.push((r - lo).min(hi - r).max(0.0) / a_norm);
+                self.hard.clear.push((r - lo).min(hi - r).max(0.0));
                 cols = cols.start.min(span.start)..cols.end.max(span.end);
                 if self.hard.rows.len() - chunk_start == CHUNK {
                     self.close_chunk(chunk_start, cols);
@@ -166,7 +166,9 @@ impl Workspace {
     }
 
     /// Makes the hard rows from `start` on a chunk; outside `cols` their
-    /// coefficients are zero.
+    /// coefficients are zero. They come with `norm` holding `‖a‖²` and
+    /// `clear` their margin to the nearer bound; they leave with `‖a‖` and
+    /// the path length up to which they stay inside.
     pub(super) fn close_chunk(&mut self, start: usize, cols: Range<usize>) {
         let span = match self.hard.spans.iter().position(|r| *r == cols) {
             Some(k) => k,
@@ -178,8 +180,13 @@ impl Workspace {
         };
         let moved = self.hard.span_moved[span];
         let end = self.hard.rows.len();
+        // Each row's norm, and its distance to the nearer of its planes
+        // made a path length.
         let clear = &mut self.hard.clear[start..];
-        clear.iter_mut().for_each(|c| *c += moved);
+        for (h, c) in self.hard.rows[start..].iter_mut().zip(clear.iter_mut()) {
+            h.norm = h.norm.sqrt();
+            *c = *c / h.norm + moved;
+        }
         self.hard.chunks.push(HardChunk {
             end,
             span,
