@@ -98,34 +98,48 @@ fn readings(s: &Setup, dampers: &ProximityConstraint, config: &Configuration, rn
 }
 
 /// Asserts the same rows up to rounding (a hit a fraction of a millimetre
-/// off the chassis turns rounding into its normal tenfold and more);
-/// returns how many marks differ (a row implied by its neighbours with no
-/// room to spare, within the marking rule's 1e-12, may be marked one way
-/// and not the other).
+/// off the chassis turns rounding into its normal tenfold and more), in
+/// any order (the base-frame way pushes the held hits' rows after this
+/// fill's); returns how many marks differ (a row implied by its neighbours
+/// with no room to spare, within the marking rule's 1e-12, may be marked
+/// one way and not the other, and the held hits' rows are left unmarked).
 fn assert_same_rows(fast: &Rows, slow: &Rows, what: &str) -> usize {
     assert_eq!(fast.len(), slow.len(), "{what}: row counts");
+    let sorted = |rows: &Rows| {
+        let mut v: Vec<(f64, Vec<f64>, f64, bool)> = (0..rows.len())
+            .map(|i| {
+                let r = rows.row(i);
+                (r.lo, r.a.to_vec(), r.hi, rows.is_redundant(i))
+            })
+            .collect();
+        v.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1[14].total_cmp(&y.1[14])));
+        v
+    };
+    let (fast, slow) = (sorted(fast), sorted(slow));
     let mut marks_differ = 0;
-    for i in 0..fast.len() {
-        let (a, b) = (fast.row(i), slow.row(i));
-        marks_differ += usize::from(fast.is_redundant(i) != slow.is_redundant(i));
-        let scale = 1.0 + b.lo.abs();
+    for (i, (a, b)) in fast.iter().zip(&slow).enumerate() {
+        marks_differ += usize::from(a.3 != b.3);
+        let scale = 1.0 + b.0.abs();
         assert!(
-            (a.lo - b.lo).abs() <= 1e-9 * scale,
+            (a.0 - b.0).abs() <= 1e-9 * scale,
             "{what}: row {i} bound {} vs {}",
-            a.lo,
-            b.lo
+            a.0,
+            b.0
         );
-        assert_eq!(a.hi, b.hi, "{what}: row {i}");
-        for (x, y) in a.a.iter().zip(b.a) {
-            assert!((x - y).abs() <= 1e-9, "{what}: row {i}: {:?} vs {:?}", a.a, b.a);
+        assert_eq!(a.2, b.2, "{what}: row {i}");
+        for (x, y) in a.1.iter().zip(&b.1) {
+            assert!((x - y).abs() <= 1e-9, "{what}: row {i}: {:?} vs {:?}", a.1, b.1);
         }
     }
     marks_differ
 }
 
 fn assert_same_stats(fast: &ProximityStats, slow: &ProximityStats, what: &str) {
+    // (Two beams may share the smallest margin; the order of the rows
+    // decides which is named.)
     let strip = |s: &ProximityStats| ProximityStats {
         min_margin: 0.0,
+        min_margin_beam: 0,
         redundant: 0,
         ..*s
     };
@@ -137,7 +151,7 @@ fn assert_same_stats(fast: &ProximityStats, slow: &ProximityStats, what: &str) {
 fn the_base_frame_scan_gives_the_rows_of_the_world_frame_path() {
     let mut s = setup();
     let mut rng = Rng::new(2024);
-    let (mut self_hits, mut rows, mut held, mut marks_differ) = (0, 0, 0, 0);
+    let (mut self_hits, mut rows, mut held, mut marks_differ, mut rows_first) = (0, 0, 0, 0, 0);
     for case in 0..40 {
         let config = configuration(&s.model, &mut rng);
         // The probe: a capsule 0.8–1.5 m ahead of or behind the base, in
@@ -182,8 +196,11 @@ fn the_base_frame_scan_gives_the_rows_of_the_world_frame_path() {
                 d.fill(&config, out).unwrap();
             }
             let what = format!("case {case}, cycle {k}");
-            let m = assert_same_rows(&out[0], &out[1], &what);
-            marks_differ += m;
+            let differ = assert_same_rows(&out[0], &out[1], &what);
+            if k == 0 {
+                marks_differ += differ;
+                rows_first += out[0].len();
+            }
             let (f, w) = (s.dampers.stats(), slow.stats());
             assert_same_stats(&f, &w, &what);
             self_hits += f.self_hits;
@@ -191,15 +208,17 @@ fn the_base_frame_scan_gives_the_rows_of_the_world_frame_path() {
             held += f.held;
         }
     }
-    // The cases reached every branch. Marks differ only at the margin, about
-    // one in a scan (a flip also changes the row the next rows rest on);
-    // `lidar_marks.rs` checks that every mark holds.
+    // The cases reached every branch. Without held hits (the first cycle)
+    // marks differ only at the margin (a flip also changes the row the next
+    // rows rest on); with them, the base-frame way marks this fill's hits
+    // among themselves and leaves the held ones unmarked, so its marks
+    // differ more. `lidar_marks.rs` checks that every mark holds.
     assert!(
         self_hits > 100 && rows > 1000 && held > 100,
         "{self_hits} self hits, {rows} rows, {held} held"
     );
     assert!(
-        marks_differ * 100 <= rows,
-        "{marks_differ} marks differ over {rows} rows"
+        marks_differ * 100 <= rows_first,
+        "{marks_differ} marks differ over {rows_first} rows"
     );
 }

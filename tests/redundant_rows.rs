@@ -351,6 +351,92 @@ fn rows_reused_while_a_scan_repeats_are_those_a_fresh_fill_makes() {
     );
 }
 
+/// A repeated scan with lost updates: the hits held through them are points
+/// in the world, so their rows change as the base moves, while the rows of
+/// the scan's own hits do not. The hits' rows are reused and the held ones
+/// made anew: the rows equal, to rounding, those of a constraint that saw
+/// the first scan at the same pose and this one fresh now, and most cycles
+/// reuse.
+#[test]
+fn a_repeated_scan_with_held_hits_reuses_its_own_hits_rows() {
+    let (model, shapes, suite, speeds) = yumi();
+    let new_constraint = || {
+        let mut p = ProximityConstraint::new(suite.clone(), shapes.clone(), 2.0, speeds.clone()).unwrap();
+        let chassis = p.shapes_mut().find("chassis").unwrap();
+        p.set_transparent(taskstack::sensors::SensorKind::Lidar, &[chassis]);
+        p
+    };
+    let first = front_scan(&suite, 0.8, [0.5, 0.4]);
+    // The next scan loses every seventh beam that saw something.
+    let mut lost = first.clone();
+    let lidar = suite.sensors[suite.sensor("lidar_front").unwrap()].beams.clone();
+    let mut dropped = 0;
+    for i in lidar.clone().step_by(7) {
+        if first.distances[i] < suite.beams[i].range {
+            lost.distances[i] = f64::INFINITY;
+            dropped += 1;
+        }
+    }
+    assert!(dropped > 20, "{dropped} beams lost");
+    let home = home_q(&model, [0.0; 3]);
+    let at = |step: usize| {
+        let mut q = home.clone();
+        let base = model.base_columns();
+        q[base.start] = 0.004 * step as f64;
+        q[base.start + 2] = 0.002 * step as f64;
+        model.configure(&q).unwrap()
+    };
+    let period = 0.008;
+    let mut kept = new_constraint();
+    kept.set_time(0.0).unwrap();
+    kept.set_readings(&first).unwrap();
+    kept.fill(&at(0), &mut Rows::new(model.dof())).unwrap();
+    let (mut reused, mut held) = (0, 0);
+    for step in 1..10 {
+        let (now, config) = (period * step as f64, at(step));
+        kept.set_time(now).unwrap();
+        kept.set_readings(&lost).unwrap();
+        let mut rows = Rows::new(model.dof());
+        kept.fill(&config, &mut rows).unwrap();
+        let mut fresh = new_constraint();
+        fresh.set_time(0.0).unwrap();
+        fresh.set_readings(&first).unwrap();
+        fresh.fill(&at(0), &mut Rows::new(model.dof())).unwrap();
+        fresh.set_time(now).unwrap();
+        fresh.set_readings(&lost).unwrap();
+        let mut want = Rows::new(model.dof());
+        fresh.fill(&config, &mut want).unwrap();
+        let (got_stats, want_stats) = (kept.stats(), fresh.stats());
+        reused += got_stats.reused_sensors;
+        held += got_stats.held;
+        assert_eq!(counts(&got_stats), counts(&want_stats), "step {step}");
+        assert_eq!(got_stats.held, want_stats.held, "step {step}");
+        assert_eq!(rows.len(), want.len(), "step {step}");
+        for i in 0..rows.len() {
+            let (a, b) = (rows.row(i), want.row(i));
+            assert_eq!(rows.is_redundant(i), want.is_redundant(i), "step {step}, row {i}");
+            assert!(
+                (a.lo - b.lo).abs() < 1e-12,
+                "step {step}, row {i}: {} vs {}",
+                a.lo,
+                b.lo
+            );
+            for (x, y) in a.a.iter().zip(b.a) {
+                assert!(
+                    (x - y).abs() < 1e-12,
+                    "step {step}, row {i}: {:?} vs {:?}",
+                    a.a,
+                    b.a
+                );
+            }
+        }
+    }
+    // The first cycle of the lost scan is fresh; the rest reuse its hits
+    // (the rear lidar's empty scan too).
+    assert!(held >= 9 * 20, "{held} held hits");
+    assert!(reused >= 2 * 8, "{reused} sensor fills reused");
+}
+
 /// The counts of [`taskstack::constraints::ProximityStats`] a reuse must
 /// repeat exactly (all but whether it was a reuse).
 fn counts(s: &taskstack::constraints::ProximityStats) -> [usize; 8] {

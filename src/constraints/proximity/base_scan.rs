@@ -3,7 +3,10 @@
 //! turned into rows in the base's frame, where its beams do not move: a
 //! hit is `o + d u` with the beam's origin `o` and direction `u` in base
 //! axes, taken once per model, and its row follows from the box without
-//! passing through `{w}`. What it computes is what
+//! passing through `{w}`. This fill's hits and the hits held through lost
+//! updates are taken apart: the first depend on the scan alone and are
+//! reused while it repeats, the second on where the base is now. What it
+//! computes is what
 //! [`find_seen`](ProximityConstraint::find_seen),
 //! [`classify`](ProximityConstraint::classify) and
 //! [`obstacle_rows`](ProximityConstraint::obstacle_rows) compute for such a
@@ -28,35 +31,75 @@ impl ProximityConstraint {
         view.cone == 0.0 && view.planar && view.housing.is_some_and(|h| h.aligned.is_some())
     }
 
-    /// Sorts the sensor's readings and keeps the rows of its obstacle
-    /// readings in `base_rows` (`out` gets none: every row of such a sensor
-    /// is on the base), counting into `stats`; returns the box, in
-    /// the base's frame, that holds every point a reading came from. Only
-    /// for a sensor [`ProximityConstraint::cacheable`] and
-    /// [`ProximityConstraint::scans_in_base`].
-    pub(super) fn base_scan(
+    /// The readings that saw something (this fill's hits): sorts them and
+    /// keeps the rows of the obstacle readings in `base_rows` (`out` gets
+    /// none: every row of such a sensor is on the base), counting into
+    /// `stats`; returns the box, in the base's frame, that holds every
+    /// point they came from. These rows depend on the readings alone (and
+    /// on moving bodies near that box), so they can be reused while the
+    /// scan repeats. Only for a sensor [`ProximityConstraint::cacheable`]
+    /// and [`ProximityConstraint::scans_in_base`].
+    pub(super) fn scan_hits(
         &mut self,
         config: &Configuration,
         view: &SensorFill,
         stats: &mut ProximityStats,
         out: &mut Rows,
     ) -> Result<Aabb> {
-        let Some((centre, half)) = view.housing.and_then(|h| h.aligned) else {
-            return Ok(Aabb::EMPTY);
-        };
         let world_from_base = config.world_from_base();
+        let mut reach = Aabb::EMPTY;
+        self.scan.clear();
+        for i in view.beams.clone() {
+            let d = self.readings.distances[i];
+            if d.is_nan() || d < 0.0 {
+                stats.invalid += 1;
+                continue;
+            }
+            // Readings of nothing seen, and hits held from an earlier fill
+            // of these readings, are the hold's (`scan_held`).
+            if d >= self.ranges[i] || self.held[i] {
+                continue;
+            }
+            let (origin, dir) = self.base_beams[i];
+            let hit = origin + dir * d;
+            self.last_hit[i] = Some((
+                world_from_base.transform_point(hit),
+                self.now - self.readings.age[i],
+            ));
+            reach.add(origin, 0.0);
+            reach.add(hit, 0.0);
+            self.scan.push((i, d, hit));
+        }
+        self.scan_rows(config, view, &reach, stats, out, false)?;
+        Ok(reach)
+    }
+
+    /// The readings of nothing seen that hold their beam's last hit (see
+    /// [`ProximityConstraint::set_dropout_hold`]): sorts those hits and
+    /// keeps the obstacles' rows in `held_rows`, counting into `stats`.
+    /// They depend on where the base is (a held hit is a point in `{w}`),
+    /// so they are made anew at every fill.
+    pub(super) fn scan_held(
+        &mut self,
+        config: &Configuration,
+        view: &SensorFill,
+        stats: &mut ProximityStats,
+        out: &mut Rows,
+    ) -> Result<()> {
         let mut reach = Aabb::EMPTY;
         self.scan.clear();
         for i in view.beams.clone() {
             let mut d = self.readings.distances[i];
             if d.is_nan() || d < 0.0 {
-                stats.invalid += 1;
                 continue;
             }
-            let stamp = self.now - self.readings.age[i];
-            if d >= self.ranges[i] {
+            if !self.held[i] {
+                if d < self.ranges[i] {
+                    continue;
+                }
                 // A lost update, if the beam's last hit is recent and still
                 // in its view: that hit.
+                let stamp = self.now - self.readings.age[i];
                 let Some((held, _, _)) = self.held_hit(config, i, stamp, 0.0) else {
                     stats.nothing_seen += 1;
                     continue;
@@ -65,23 +108,35 @@ impl ProximityConstraint {
                 self.readings.distances[i] = held;
                 self.held[i] = true;
             }
+            stats.held += 1;
             let (origin, dir) = self.base_beams[i];
             let hit = origin + dir * d;
-            // (A hit held from an earlier fill of these readings is not a
-            // new hit.)
-            if self.held[i] {
-                stats.held += 1;
-            } else {
-                self.last_hit[i] = Some((world_from_base.transform_point(hit), stamp));
-            }
             reach.add(origin, 0.0);
             reach.add(hit, 0.0);
             self.scan.push((i, d, hit));
         }
+        self.scan_rows(config, view, &reach, stats, out, true)
+    }
+
+    /// The rows of the readings in `scan` (within `reach`) that are not
+    /// self-measurements, into `held_rows` if `held`, else `base_rows`.
+    fn scan_rows(
+        &mut self,
+        config: &Configuration,
+        view: &SensorFill,
+        reach: &Aabb,
+        stats: &mut ProximityStats,
+        out: &mut Rows,
+        held: bool,
+    ) -> Result<()> {
+        let Some((centre, half)) = view.housing.and_then(|h| h.aligned) else {
+            return Ok(());
+        };
         if self.scan.is_empty() {
-            return Ok(reach);
+            return Ok(());
         }
-        self.base_candidates(view, &reach);
+        let world_from_base = config.world_from_base();
+        self.base_candidates(view, reach);
         // The obstacle readings, and for each the way from its hit back to
         // the chassis: their lengths and inverses are taken together.
         self.back.clear();
@@ -105,13 +160,19 @@ impl ProximityConstraint {
             // The chassis point nearest to the sensed point (eq. 8 on it).
             let Some((gap, a)) = aligned_box_finish(centre, clamped, back, self.gaps[j], self.inverses[j])
             else {
-                // A hit inside the box: as any other sensor's.
+                // A hit inside the box: as any other sensor's (its row, if
+                // any, is on the base).
                 let (origin, dir) = self.base_beams[i];
                 let (origin, dir) = (
                     world_from_base.transform_point(origin),
                     world_from_base.transform_vector(dir),
                 );
+                let before = self.base_rows.len();
                 self.obstacle_rows(config, view, &Seen::new((i, origin, dir), d), stats, out)?;
+                if held && self.base_rows.len() > before {
+                    let row = self.base_rows.pop().expect("a row was pushed");
+                    self.held_rows.push(row);
+                }
                 continue;
             };
             let beam = &self.suite.beams[i];
@@ -122,14 +183,19 @@ impl ProximityConstraint {
                 stats.cannot_bind += 1;
                 continue;
             }
-            self.base_rows.push(BaseRow { a, bound });
+            let row = BaseRow { a, bound };
+            if held {
+                self.held_rows.push(row);
+            } else {
+                self.base_rows.push(row);
+            }
             stats.rows += 1;
             if gap - safety < stats.min_margin {
                 stats.min_margin = gap - safety;
                 stats.min_margin_beam = i;
             }
         }
-        Ok(reach)
+        Ok(())
     }
 
     /// [`ProximityConstraint::find_candidates`] with the spheres' centres in

@@ -146,6 +146,9 @@ pub struct ProximityConstraint {
     candidates: Vec<Candidate>,
     /// This sensor's rows on a point fixed on the base, in beam order.
     base_rows: Vec<BaseRow>,
+    /// The rows of its hits held through lost updates (a sensor read in
+    /// the base's frame).
+    held_rows: Vec<BaseRow>,
     /// The known objects (indices into `known`) this sensor ignores.
     known_here: Vec<usize>,
     /// Whether each of `base_rows` was marked redundant.
@@ -229,6 +232,7 @@ impl ProximityConstraint {
             base_beams: vec![(Vec3::ZERO, Vec3::ZERO); suite_beams],
             candidates: Vec::new(),
             base_rows: Vec::new(),
+            held_rows: Vec::new(),
             known_here: Vec::new(),
             base_marks: Vec::new(),
             sensor_frame,

@@ -96,32 +96,61 @@ impl ProximityConstraint {
     ) -> Result<ProximityStats> {
         let view = self.start_sensor(config, s, yaw_sc, out.n());
         let cacheable = self.cacheable(config, &view);
-        if cacheable && self.can_reuse(config, &view) {
+        let in_base = cacheable && self.scans_in_base(&view);
+        let mut stats = if cacheable && self.can_reuse(config, &view) {
             let cache = &self.caches[s];
             push_marked(&cache.rows, &cache.marks, view.base, yaw_sc, out);
-            return Ok(ProximityStats {
+            ProximityStats {
                 reused_sensors: 1,
                 ..cache.stats
-            });
+            }
+        } else {
+            self.fresh_rows(config, &view, in_base, cacheable, out)?
+        };
+        if in_base {
+            // The hits held through lost updates, anew (unmarked: the
+            // marks rest on this fill's hits alone).
+            let mut held = ProximityStats {
+                min_margin: f64::INFINITY,
+                ..Default::default()
+            };
+            self.held_rows.clear();
+            self.scan_held(config, &view, &mut held, out)?;
+            push_marked(&self.held_rows, &[], view.base, yaw_sc, out);
+            stats = stats.merged(&held);
         }
+        Ok(stats)
+    }
+
+    /// The sensor's rows made anew, kept for reuse if `cacheable`; for a
+    /// sensor read in the base's frame (`in_base`), those of this fill's
+    /// hits only.
+    fn fresh_rows(
+        &mut self,
+        config: &Configuration,
+        view: &SensorFill,
+        in_base: bool,
+        cacheable: bool,
+        out: &mut Rows,
+    ) -> Result<ProximityStats> {
         let mut stats = ProximityStats {
             min_margin: f64::INFINITY,
             ..Default::default()
         };
         self.base_rows.clear();
         self.base_marks.clear();
-        let reach = if cacheable && self.scans_in_base(&view) {
-            self.base_scan(config, &view, &mut stats, out)?
+        let reach = if in_base {
+            self.scan_hits(config, view, &mut stats, out)?
         } else {
-            let reach = self.find_seen(config, &view, &mut stats);
+            let reach = self.find_seen(config, view, &mut stats);
             if !self.seen.is_empty() {
-                self.find_candidates(&view, &reach);
+                self.find_candidates(view, &reach);
                 for k in 0..self.seen.len() {
                     let seen = Seen::new(self.seen[k], self.readings.distances[self.seen[k].0]);
-                    match self.classify(&view, &seen) {
+                    match self.classify(view, &seen) {
                         Reading::Own => stats.self_hits += 1,
                         Reading::Known => stats.known_object += 1,
-                        Reading::Obstacle => self.obstacle_rows(config, &view, &seen, &mut stats, out)?,
+                        Reading::Obstacle => self.obstacle_rows(config, view, &seen, &mut stats, out)?,
                     }
                 }
             }
@@ -133,12 +162,12 @@ impl ProximityConstraint {
                 &mut self.base_marks,
                 &self.speeds,
                 view.base,
-                yaw_sc,
+                view.yaw_sc,
                 out,
             );
         }
         if cacheable {
-            self.store_cache(&view, &reach, &stats);
+            self.store_cache(view, &reach, &stats);
         }
         Ok(stats)
     }
