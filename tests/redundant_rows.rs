@@ -324,25 +324,7 @@ fn rows_reused_while_a_scan_repeats_are_those_a_fresh_fill_makes() {
             (got_stats.min_margin - want_stats.min_margin).abs() < 1e-12,
             "step {step}"
         );
-        assert_eq!(rows.len(), want.len(), "step {step}");
-        for i in 0..rows.len() {
-            let (a, b) = (rows.row(i), want.row(i));
-            assert_eq!(rows.is_redundant(i), want.is_redundant(i), "step {step}, row {i}");
-            assert!(
-                (a.lo - b.lo).abs() < 1e-12,
-                "step {step}, row {i}: {} vs {}",
-                a.lo,
-                b.lo
-            );
-            for (x, y) in a.a.iter().zip(b.a) {
-                assert!(
-                    (x - y).abs() < 1e-12,
-                    "step {step}, row {i}: {:?} vs {:?}",
-                    a.a,
-                    b.a
-                );
-            }
-        }
+        assert_same_rows(&rows, &want, step);
     }
     println!("{reused} sensor fills reused in {fills} cycles");
     assert!(
@@ -411,30 +393,36 @@ fn a_repeated_scan_with_held_hits_reuses_its_own_hits_rows() {
         held += got_stats.held;
         assert_eq!(counts(&got_stats), counts(&want_stats), "step {step}");
         assert_eq!(got_stats.held, want_stats.held, "step {step}");
-        assert_eq!(rows.len(), want.len(), "step {step}");
-        for i in 0..rows.len() {
-            let (a, b) = (rows.row(i), want.row(i));
-            assert_eq!(rows.is_redundant(i), want.is_redundant(i), "step {step}, row {i}");
-            assert!(
-                (a.lo - b.lo).abs() < 1e-12,
-                "step {step}, row {i}: {} vs {}",
-                a.lo,
-                b.lo
-            );
-            for (x, y) in a.a.iter().zip(b.a) {
-                assert!(
-                    (x - y).abs() < 1e-12,
-                    "step {step}, row {i}: {:?} vs {:?}",
-                    a.a,
-                    b.a
-                );
-            }
-        }
+        assert_same_rows(&rows, &want, step);
     }
     // The first cycle of the lost scan is fresh; the rest reuse its hits
     // (the rear lidar's empty scan too).
     assert!(held >= 9 * 20, "{held} held hits");
     assert!(reused >= 2 * 8, "{reused} sensor fills reused");
+}
+
+/// Asserts the same rows, marks included, to 1e-12 (the reused rows were
+/// made at another pose of the base).
+fn assert_same_rows(rows: &Rows, want: &Rows, step: usize) {
+    assert_eq!(rows.len(), want.len(), "step {step}");
+    for i in 0..rows.len() {
+        let (a, b) = (rows.row(i), want.row(i));
+        assert_eq!(rows.is_redundant(i), want.is_redundant(i), "step {step}, row {i}");
+        assert!(
+            (a.lo - b.lo).abs() < 1e-12,
+            "step {step}, row {i}: {} vs {}",
+            a.lo,
+            b.lo
+        );
+        for (x, y) in a.a.iter().zip(b.a) {
+            assert!(
+                (x - y).abs() < 1e-12,
+                "step {step}, row {i}: {:?} vs {:?}",
+                a.a,
+                b.a
+            );
+        }
+    }
 }
 
 /// The counts of [`taskstack::constraints::ProximityStats`] a reuse must

@@ -19,7 +19,6 @@ use crate::spatial::Vec3;
 use crate::stack::Rows;
 
 use super::base_rows::BaseRow;
-use super::classify::Candidate;
 use super::sensor::{Seen, SensorFill};
 use super::{ProximityConstraint, ProximityStats};
 
@@ -136,7 +135,7 @@ impl ProximityConstraint {
             return Ok(());
         }
         let world_from_base = config.world_from_base();
-        self.base_candidates(view, reach);
+        self.find_candidates(view, reach, &view.base_from_world);
         // The obstacle readings, and for each the way from its hit back to
         // the chassis: their lengths and inverses are taken together.
         self.back.clear();
@@ -196,30 +195,6 @@ impl ProximityConstraint {
             }
         }
         Ok(())
-    }
-
-    /// [`ProximityConstraint::find_candidates`] with the spheres' centres in
-    /// the base's frame and `reach` there.
-    fn base_candidates(&mut self, view: &SensorFill, reach: &Aabb) {
-        let (kind, margin) = (view.kind, view.self_margin);
-        let transparent = &self.transparent;
-        let to_base = &view.base_from_world;
-        self.candidates.clear();
-        self.candidates.extend(
-            self.shapes
-                .bodies()
-                .iter()
-                .zip(&self.spheres)
-                .enumerate()
-                .filter(|(k, (b, _))| b.active && !transparent.contains(&(kind, super::BodyId(*k))))
-                .map(|(k, (b, &(centre, radius)))| Candidate {
-                    body: k,
-                    frame: b.frame,
-                    centre: to_base.transform_point(centre),
-                    reach_squared: (radius + margin).powi(2),
-                })
-                .filter(|c| reach.distance_squared(c.centre) <= c.reach_squared),
-        );
     }
 
     /// True if the reading `d` of beam `i`, at `hit` in the base's frame,

@@ -4,7 +4,7 @@
 
 use crate::geometry::{Aabb, cone_reaches, cone_reading, point_distance};
 use crate::kinematics::Configuration;
-use crate::spatial::Vec3;
+use crate::spatial::{Pose, Vec3};
 
 use super::super::shapes::BodyId;
 use super::sensor::{Seen, SensorFill};
@@ -144,7 +144,10 @@ impl ProximityConstraint {
     /// Collects into `candidates` the bodies a reading of the sensor can be
     /// a self-measurement of: active, visible to it (not transparent to its
     /// kind), and near enough to `reach`, the box holding what it reads.
-    pub(super) fn find_candidates(&mut self, view: &SensorFill, reach: &Aabb) {
+    /// Their spheres' centres are placed by `frame_from_world`, the frame
+    /// `reach` is in (`{w}` itself, or the base's for
+    /// [`base_scan`](super::base_scan)).
+    pub(super) fn find_candidates(&mut self, view: &SensorFill, reach: &Aabb, frame_from_world: &Pose) {
         let (kind, margin) = (view.kind, view.self_margin);
         let transparent = &self.transparent;
         self.candidates.clear();
@@ -154,17 +157,14 @@ impl ProximityConstraint {
                 .iter()
                 .zip(&self.spheres)
                 .enumerate()
-                .filter(|(k, (b, (centre, radius)))| {
-                    b.active
-                        && !transparent.contains(&(kind, BodyId(*k)))
-                        && reach.distance_squared(*centre) <= (radius + margin).powi(2)
-                })
+                .filter(|(k, (b, _))| b.active && !transparent.contains(&(kind, BodyId(*k))))
                 .map(|(k, (b, &(centre, radius)))| Candidate {
                     body: k,
                     frame: b.frame,
-                    centre,
+                    centre: frame_from_world.transform_point(centre),
                     reach_squared: (radius + margin).powi(2),
-                }),
+                })
+                .filter(|c| reach.distance_squared(c.centre) <= c.reach_squared),
         );
     }
 

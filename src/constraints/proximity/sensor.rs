@@ -144,7 +144,7 @@ impl ProximityConstraint {
         } else {
             let reach = self.find_seen(config, view, &mut stats);
             if !self.seen.is_empty() {
-                self.find_candidates(view, &reach);
+                self.find_candidates(view, &reach, &Pose::IDENTITY);
                 for k in 0..self.seen.len() {
                     let seen = Seen::new(self.seen[k], self.readings.distances[self.seen[k].0]);
                     match self.classify(view, &seen) {
