@@ -73,7 +73,8 @@ fn configuration(model: &Model, rng: &mut Rng) -> Configuration {
 }
 
 /// Readings of every lidar beam: the probe where a beam meets it, else an
-/// obstacle at a random range, a faulty reading or nothing seen.
+/// obstacle at a random range (zero included), a faulty reading or nothing
+/// seen.
 fn readings(s: &Setup, dampers: &ProximityConstraint, config: &Configuration, rng: &mut Rng) -> Readings {
     let mut r = Readings::empty(s.suite.beam_count());
     let mut placed = Vec::new();
@@ -88,6 +89,8 @@ fn readings(s: &Setup, dampers: &ProximityConstraint, config: &Configuration, rn
                 _ => match rng.uniform() {
                     u if u < 0.02 => f64::NAN,
                     u if u < 0.04 => -1.0,
+                    // A reading of zero is a hit at the sensor, not a fault.
+                    u if u < 0.05 => 0.0,
                     u if u < 0.35 => f64::INFINITY,
                     _ => rng.range(0.05, range),
                 },

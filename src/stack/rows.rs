@@ -632,6 +632,18 @@ mod tests {
         assert!(huge.validate("l").is_ok());
         // A block validated from its first row on ignores a bad row before.
         assert!(joined.validate_range(4, "l", None).is_ok());
+        // A block whose first row is bad, after others: found from the
+        // block's start.
+        let mut late = Rows::new(3);
+        for _ in 0..3 {
+            late.push(&[1.0, 0.0, 0.0], 0.0, 1.0).unwrap();
+        }
+        late.push_many_with(2, 0..2, |k, a| {
+            a[1] = if k == 0 { f64::INFINITY } else { 1.0 };
+            (0.0, 1.0)
+        });
+        let e = late.validate_range(3, "l", None).unwrap_err().to_string();
+        assert!(e.contains("row 3") && e.contains("coefficient 1 is inf"), "{e}");
     }
 
     #[test]

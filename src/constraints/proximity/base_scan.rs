@@ -23,7 +23,7 @@ use super::sensor::{Seen, SensorFill};
 use super::{ProximityConstraint, ProximityStats};
 
 impl ProximityConstraint {
-    /// True if sensor `view` is read by [`ProximityConstraint::base_scan`]:
+    /// True if sensor `view` is read in the base's frame (this file):
     /// a cacheable sensor (fixed on a planar base, looking out of an
     /// aligned box, no known object, no tracking) with ray beams.
     pub(super) fn scans_in_base(&self, view: &SensorFill) -> bool {

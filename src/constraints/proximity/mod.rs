@@ -130,7 +130,7 @@ pub struct ProximityConstraint {
     /// in `{w}`.
     seen: Vec<(usize, Vec3, Vec3)>,
     /// The same for a sensor read in the base's frame
-    /// ([`ProximityConstraint::base_scan`]): beam, reading and the hit in
+    /// ([`base_scan`](base_scan)): beam, reading and the hit in
     /// the base's frame.
     scan: Vec<(usize, f64, Vec3)>,
     /// Its obstacle readings (index into `scan`), each with the chassis
