@@ -248,7 +248,6 @@ impl Rows {
         self.norm2.reserve(count);
         self.span.reserve(count);
         self.redundant.resize(first + count, false);
-        let offset = cols.start;
         for k in 0..count {
             // Each row zeroed just before it is written, while it is in cache.
             let start = self.a.len();
@@ -256,12 +255,7 @@ impl Rows {
             let a = &mut self.a[start + cols.start..start + cols.end];
             let (lo, hi) = fill(k, a);
             let note = RowNote::of(a);
-            if !note.finite {
-                self.last_nonfinite = Some(first + k);
-            }
-            self.norm2.push(note.norm2);
-            let (start, end) = note.nonzero;
-            self.span.push(((offset + start) as u32, (offset + end) as u32));
+            self.record(note, cols.start);
             self.lo.push(lo);
             self.hi.push(hi);
         }

@@ -135,7 +135,7 @@ impl ProximityConstraint {
             return Ok(());
         }
         let world_from_base = config.world_from_base();
-        self.find_candidates(view, reach, &view.base_from_world);
+        self.find_candidates(view, reach, Some(&view.base_from_world));
         // The obstacle readings, and for each the way from its hit back to
         // the chassis: their lengths and inverses are taken together.
         self.back.clear();

@@ -144,10 +144,14 @@ impl ProximityConstraint {
     /// Collects into `candidates` the bodies a reading of the sensor can be
     /// a self-measurement of: active, visible to it (not transparent to its
     /// kind), and near enough to `reach`, the box holding what it reads.
-    /// Their spheres' centres are placed by `frame_from_world`, the frame
-    /// `reach` is in (`{w}` itself, or the base's for
-    /// [`base_scan`](super::base_scan)).
-    pub(super) fn find_candidates(&mut self, view: &SensorFill, reach: &Aabb, frame_from_world: &Pose) {
+    /// `reach` is in `{w}`, or in the frame `frame_from_world` places the
+    /// spheres' centres in (the base's for [`base_scan`](super::base_scan)).
+    pub(super) fn find_candidates(
+        &mut self,
+        view: &SensorFill,
+        reach: &Aabb,
+        frame_from_world: Option<&Pose>,
+    ) {
         let (kind, margin) = (view.kind, view.self_margin);
         let transparent = &self.transparent;
         self.candidates.clear();
@@ -161,7 +165,7 @@ impl ProximityConstraint {
                 .map(|(k, (b, &(centre, radius)))| Candidate {
                     body: k,
                     frame: b.frame,
-                    centre: frame_from_world.transform_point(centre),
+                    centre: frame_from_world.map_or(centre, |p| p.transform_point(centre)),
                     reach_squared: (radius + margin).powi(2),
                 })
                 .filter(|c| reach.distance_squared(c.centre) <= c.reach_squared),

@@ -463,8 +463,7 @@ impl Constraint<Configuration> for ProximityConstraint {
         let yaw_sc = yaw.sin_cos();
         let mut stats = ProximityStats {
             readings: self.suite.beam_count(),
-            min_margin: f64::INFINITY,
-            ..Default::default()
+            ..ProximityStats::none()
         };
         for s in 0..self.suite.sensors.len() {
             let share = self.fill_sensor(config, s, yaw_sc, out)?;

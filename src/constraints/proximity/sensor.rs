@@ -110,10 +110,7 @@ impl ProximityConstraint {
         if in_base {
             // The hits held through lost updates, anew (unmarked: the
             // marks rest on this fill's hits alone).
-            let mut held = ProximityStats {
-                min_margin: f64::INFINITY,
-                ..Default::default()
-            };
+            let mut held = ProximityStats::none();
             self.held_rows.clear();
             self.scan_held(config, &view, &mut held, out)?;
             push_marked(&self.held_rows, &[], view.base, yaw_sc, out);
@@ -133,10 +130,7 @@ impl ProximityConstraint {
         cacheable: bool,
         out: &mut Rows,
     ) -> Result<ProximityStats> {
-        let mut stats = ProximityStats {
-            min_margin: f64::INFINITY,
-            ..Default::default()
-        };
+        let mut stats = ProximityStats::none();
         self.base_rows.clear();
         self.base_marks.clear();
         let reach = if in_base {
@@ -144,7 +138,7 @@ impl ProximityConstraint {
         } else {
             let reach = self.find_seen(config, view, &mut stats);
             if !self.seen.is_empty() {
-                self.find_candidates(view, &reach, &Pose::IDENTITY);
+                self.find_candidates(view, &reach, None);
                 for k in 0..self.seen.len() {
                     let seen = Seen::new(self.seen[k], self.readings.distances[self.seen[k].0]);
                     match self.classify(view, &seen) {

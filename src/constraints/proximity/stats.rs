@@ -44,6 +44,14 @@ pub struct ProximityStats {
 }
 
 impl ProximityStats {
+    /// Nothing counted yet (no margin seen).
+    pub(super) fn none() -> ProximityStats {
+        ProximityStats {
+            min_margin: f64::INFINITY,
+            ..Default::default()
+        }
+    }
+
     /// These statistics and a sensor's share `more` (made with
     /// `min_margin = +∞`) together.
     pub(super) fn merged(&self, more: &ProximityStats) -> ProximityStats {
