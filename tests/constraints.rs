@@ -849,6 +849,39 @@ fn filter_invalid_readings_and_nothing_seen_add_no_row() {
     assert!(px.set_readings(&Readings::empty(3)).is_err());
 }
 
+#[test]
+fn a_reading_without_a_valid_age_is_faulty_and_ages_of_the_wrong_length_are_refused() {
+    let r = robot();
+    let config = home(&r);
+    let mut px = r.proximity(r.shapes.clone());
+    let beams = [r.beam("f1_r"), r.beam("f2_r"), r.beam("f3_r"), r.beam("f5_r")];
+    // Four near hits, each a row with a valid age.
+    let mut readings = Readings::empty(r.suite.beam_count());
+    for &b in &beams {
+        readings.distances[b] = 0.2;
+    }
+    px.set_readings(&readings).unwrap();
+    fill(&mut px, &config);
+    let (rows, invalid) = (px.stats().rows, px.stats().invalid);
+    assert_eq!((rows, invalid), (4, 0), "{:?}", px.stats());
+    // Three of them without a time stamp to go by; the fourth is old but valid.
+    for (&b, age) in beams.iter().zip([f64::NAN, -0.01, f64::INFINITY, 0.5]) {
+        readings.age[b] = age;
+    }
+    px.set_readings(&readings).unwrap();
+    let out = fill(&mut px, &config);
+    let s = px.stats();
+    assert_counts_add_up(&s);
+    assert_eq!((s.invalid, s.rows, out.len()), (3, 1, 1), "{s:?}");
+    // Ages of the wrong length: refused, naming them.
+    let mut short = Readings::empty(r.suite.beam_count());
+    short.age.pop();
+    let err = px.set_readings(&short).unwrap_err().to_string();
+    assert!(err.contains("readings.age"), "{err}");
+    let err = px.set_readings(&Readings::empty(3)).unwrap_err().to_string();
+    assert!(err.contains("readings.distances"), "{err}");
+}
+
 // ---------------------------------------------------------------------------
 // 3. The home pose.
 // ---------------------------------------------------------------------------

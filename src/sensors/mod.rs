@@ -233,7 +233,8 @@ impl SensorSuite {
 ///
 /// `+∞` (or any value ≥ the beam's range) means nothing was seen; `NaN`, a
 /// negative value or `−∞` is a faulty reading, rejected and counted by the
-/// proximity constraint.
+/// proximity constraint, as is a reading whose age is NaN, infinite or
+/// negative.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Readings {
     /// Distance per beam `[m]`.

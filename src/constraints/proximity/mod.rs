@@ -243,21 +243,35 @@ impl ProximityConstraint {
         })
     }
 
-    /// Sets this cycle's readings.
+    /// Sets this cycle's readings. A beam whose age is not finite and
+    /// non-negative has no time stamp to go by: its reading is faulty,
+    /// rejected and counted like a faulty distance.
     ///
     /// # Errors
-    /// [`Error::DimensionMismatch`] unless there is one distance per beam.
+    /// [`Error::DimensionMismatch`] unless there is one distance and one
+    /// age per beam.
     pub fn set_readings(&mut self, readings: &Readings) -> Result<()> {
-        if readings.distances.len() != self.suite.beam_count() {
-            return Err(Error::DimensionMismatch {
-                what: "readings".into(),
-                expected: self.suite.beam_count(),
-                got: readings.distances.len(),
-            });
+        let beams = self.suite.beam_count();
+        for (what, got) in [
+            ("readings.distances", readings.distances.len()),
+            ("readings.age", readings.age.len()),
+        ] {
+            if got != beams {
+                return Err(Error::DimensionMismatch {
+                    what: what.into(),
+                    expected: beams,
+                    got,
+                });
+            }
         }
         self.readings.distances.clone_from(&readings.distances);
         self.readings.age.clone_from(&readings.age);
-        self.held.iter_mut().for_each(|h| *h = false);
+        for (d, age) in self.readings.distances.iter_mut().zip(&readings.age) {
+            if !(age.is_finite() && *age >= 0.0) {
+                *d = f64::NAN;
+            }
+        }
+        self.held.fill(false);
         Ok(())
     }
 
