@@ -864,7 +864,19 @@ fn a_reading_without_a_valid_age_is_faulty_and_ages_of_the_wrong_length_are_refu
     fill(&mut px, &config);
     let (rows, invalid) = (px.stats().rows, px.stats().invalid);
     assert_eq!((rows, invalid), (4, 0), "{:?}", px.stats());
-    // Three of them without a time stamp to go by; the fourth is old but valid.
+    // Each bad age alone, on one beam, then three at once; old ages and
+    // −0.0 are valid.
+    let bad = [f64::NAN, -0.01, f64::INFINITY, f64::NEG_INFINITY, -f64::NAN];
+    for (k, &age) in bad.iter().enumerate() {
+        let mut r = readings.clone();
+        r.age[beams[k % 4]] = age;
+        r.age[beams[(k + 1) % 4]] = if k % 2 == 0 { 0.5 } else { -0.0 };
+        px.set_readings(&r).unwrap();
+        let out = fill(&mut px, &config);
+        let s = px.stats();
+        assert_counts_add_up(&s);
+        assert_eq!((s.invalid, s.rows, out.len()), (1, 3, 3), "age {age}: {s:?}");
+    }
     for (&b, age) in beams.iter().zip([f64::NAN, -0.01, f64::INFINITY, 0.5]) {
         readings.age[b] = age;
     }

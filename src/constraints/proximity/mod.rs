@@ -266,9 +266,12 @@ impl ProximityConstraint {
         }
         self.readings.distances.clone_from(&readings.distances);
         self.readings.age.clone_from(&readings.age);
-        for (d, age) in self.readings.distances.iter_mut().zip(&readings.age) {
-            if !(age.is_finite() && *age >= 0.0) {
-                *d = f64::NAN;
+        let valid = |age: f64| age.is_finite() && age >= 0.0;
+        if !all_valid_ages(&readings.age) {
+            for (d, &age) in self.readings.distances.iter_mut().zip(&readings.age) {
+                if !valid(age) {
+                    *d = f64::NAN;
+                }
             }
         }
         self.held.fill(false);
@@ -522,4 +525,23 @@ impl ProximityConstraint {
             }
         }
     }
+}
+
+/// True if every age is finite and ≥ 0, in a loop without branches: the
+/// smallest age (a NaN never compares smaller) and a sum of `age · 0`
+/// (NaN for a NaN or an infinite one), in four lanes each.
+fn all_valid_ages(ages: &[f64]) -> bool {
+    let (mut low, mut poison) = ([f64::INFINITY; 4], [0.0f64; 4]);
+    let chunks = ages.chunks_exact(4);
+    for &age in chunks.remainder() {
+        low[0] = if age < low[0] { age } else { low[0] };
+        poison[0] += age * 0.0;
+    }
+    for c in chunks {
+        for k in 0..4 {
+            low[k] = if c[k] < low[k] { c[k] } else { low[k] };
+            poison[k] += c[k] * 0.0;
+        }
+    }
+    low.iter().all(|&l| l >= 0.0) && poison.iter().sum::<f64>() == 0.0
 }
