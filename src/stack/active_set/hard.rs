@@ -36,8 +36,20 @@ pub(super) struct HardRow {
 
 impl HardRow {
     /// The coefficients.
+    #[inline]
     pub(super) fn a<'a>(&self, levels: &[LevelInput<'a>]) -> &'a [f64] {
-        levels[self.level as usize].rows.row(self.row as usize).a
+        self.a_in(
+            levels[self.level as usize].rows.coefficients(),
+            levels[0].rows.n(),
+        )
+    }
+    /// The coefficients, out of its level's coefficient matrix
+    /// ([`Rows::coefficients`](super::super::rows::Rows::coefficients),
+    /// `n` columns).
+    #[inline]
+    pub(super) fn a_in<'a>(&self, coefficients: &'a [f64], n: usize) -> &'a [f64] {
+        let start = self.row as usize * n;
+        &coefficients[start..start + n]
     }
     /// The columns outside which its coefficients are zero.
     pub(super) fn cols(&self) -> std::ops::Range<usize> {
@@ -49,11 +61,11 @@ impl HardRow {
 /// nearest row is farther than a step reaches is passed over whole.
 pub(super) const CHUNK: usize = 32;
 
-/// A chunk of consecutive hard rows, up to `end`, whose coefficients are
-/// zero outside the columns of `spans[span]` (so only the path's part in
-/// those columns moves them), and the smallest of its rows'
-/// [`HardSet::clear`](super::HardSet) (a working row counts as on its
-/// bound when last seen).
+/// A chunk of consecutive hard rows of one level, up to `end`, whose
+/// coefficients are zero outside the columns of `spans[span]` (so only the
+/// path's part in those columns moves them), and the smallest of its rows'
+/// [`HardSet::clear`](super::HardSet) (a working row counts as on its bound
+/// when last seen).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct HardChunk {
     pub(super) end: usize,

@@ -157,6 +157,8 @@ impl Workspace {
             // columns) stays strictly inside over the step.
             let mut reach = moved + t * speed;
             let mut nearest = f64::INFINITY;
+            // A chunk's rows are of one level.
+            let coefficients = earlier[rows[start].level as usize].rows.coefficients();
             for j in start..chunk.end {
                 if clear[j] > reach {
                     if clear[j] < nearest {
@@ -172,7 +174,7 @@ impl Workspace {
                 }
                 // Over the row's own columns, inside the chunk's.
                 let cols = h.cols();
-                let a = &h.a(earlier)[cols.clone()];
+                let a = &h.a_in(coefficients, self.n)[cols.clone()];
                 let (alpha, beta) = dot2(a, &self.x[cols.clone()], &self.step.dx[cols]);
                 let (lo, hi, a_norm) = (h.lo, h.hi, h.norm);
                 clear[j] = moved + (alpha - lo).min(hi - alpha).max(0.0) / a_norm;
