@@ -877,6 +877,20 @@ fn a_reading_without_a_valid_age_is_faulty_and_ages_of_the_wrong_length_are_refu
         assert_counts_add_up(&s);
         assert_eq!((s.invalid, s.rows, out.len()), (1, 3, 3), "age {age}: {s:?}");
     }
+    // The same on the suite's last beam (the ages are screened four at a
+    // time; the last few apart).
+    let last = r.suite.beam_count() - 1;
+    for &age in &bad {
+        let mut r = readings.clone();
+        r.distances[last] = 1.0;
+        px.set_readings(&r).unwrap();
+        fill(&mut px, &config);
+        assert_eq!(px.stats().invalid, 0, "{:?}", px.stats());
+        r.age[last] = age;
+        px.set_readings(&r).unwrap();
+        fill(&mut px, &config);
+        assert_eq!(px.stats().invalid, 1, "age {age} on the last beam: {:?}", px.stats());
+    }
     for (&b, age) in beams.iter().zip([f64::NAN, -0.01, f64::INFINITY, 0.5]) {
         readings.age[b] = age;
     }
