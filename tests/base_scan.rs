@@ -225,3 +225,87 @@ fn the_base_frame_scan_gives_the_rows_of_the_world_frame_path() {
         "{marks_differ} marks differ over {rows_first} rows"
     );
 }
+
+/// A time-of-flight sensor (a cone) fixed in the chassis, looking out of
+/// its front face, with the chassis transparent to it: cacheable like the
+/// lidars, but its readings are cones, so it takes the `{w}` way. Filled
+/// beside a copy sent that way by a known object out of reach, with a ball
+/// in its cone off the axis (a reading beyond where the ball enters the
+/// cone is a self-measurement, which the axis ray alone would not see), the
+/// two give the same rows and counts.
+#[test]
+fn a_cone_sensor_in_the_chassis_is_read_as_a_cone() {
+    let mut s = setup();
+    let (shapes, bodies) = robot_shapes(&s.model).unwrap();
+    let chassis_frame = shapes.body(bodies.chassis).frame;
+    // 1 cm inside the chassis's front face (x = 0.48 m), looking along +x.
+    let mut suite = s.suite.clone();
+    let look_x = Pose {
+        rotation: taskstack::spatial::Mat3::rot_y(std::f64::consts::FRAC_PI_2),
+        translation: Vec3::new(0.47, 0.0, 0.2),
+    };
+    let cone = suite
+        .add_time_of_flight("front_tof", chassis_frame, look_x, 0.5, 0.1, 0.04)
+        .unwrap();
+    let beam = suite.sensors[cone].beams.start;
+    let speeds = JointLimits::new(soft_limits(&s.model), 0.5)
+        .unwrap()
+        .with_planar_base(s.model.base_columns(), BASE_VELOCITY_LIMITS)
+        .unwrap()
+        .velocity_box();
+    let mut fast = ProximityConstraint::new(suite.clone(), s.dampers.shapes().clone(), 2.0, speeds).unwrap();
+    fast.set_transparent(SensorKind::Lidar, &[bodies.chassis]);
+    fast.set_transparent(SensorKind::TimeOfFlight, &[bodies.chassis]);
+    s.suite = suite;
+    let mut rng = Rng::new(77);
+    let tan_half = taskstack::sensors::TOF_CONE_HALF_ANGLE.tan();
+    let (mut own, mut rows) = (0, 0);
+    for case in 0..200 {
+        let config = configuration(&s.model, &mut rng);
+        let (origin, dir) = fast.beam_in_world(&config, beam).unwrap();
+        // A 2 cm ball in the cone, off its axis by more than its radius
+        // and the self-margin (so that no point of the axis is within the
+        // margin of it).
+        let depth = rng.range(0.2, 0.45);
+        let side = dir.cross(Vec3::Z).try_normalize().unwrap();
+        let up = dir.cross(side);
+        let angle = rng.range(0.0, std::f64::consts::TAU);
+        let off = rng.range(0.032, 0.9 * depth * tan_half);
+        let centre = origin + dir * depth + (side * angle.cos() + up * angle.sin()) * off;
+        let at = config
+            .world_from(s.probe_frame)
+            .unwrap()
+            .inverse()
+            .transform_point(centre);
+        let ball = Shape::Capsule(Capsule::new(at, at, 0.02).unwrap());
+        fast.shapes_mut().set_shape(s.probe, s.probe_frame, ball);
+        let mut slow = fast.clone();
+        let far = Cuboid::new(
+            Pose::from_translation(Vec3::new(1e3, 1e3, 0.0)),
+            Vec3::new(0.1, 0.1, 0.1),
+        )
+        .unwrap();
+        slow.set_known_objects(vec![KnownObject {
+            shape: Shape::Cuboid(far),
+            margin: 0.01,
+            sensors: vec![cone],
+            whole_cone: false,
+        }]);
+        let mut r = Readings::empty(s.suite.beam_count());
+        r.distances[beam] = rng.range(0.02, 0.5);
+        let mut out = [Rows::new(s.model.nv()), Rows::new(s.model.nv())];
+        for (d, out) in [&mut fast, &mut slow].into_iter().zip(&mut out) {
+            d.set_time(0.01 * case as f64).unwrap();
+            d.set_readings(&r).unwrap();
+            d.fill(&config, out).unwrap();
+        }
+        let what = format!("case {case}: reading {}", r.distances[beam]);
+        assert_same_rows(&out[0], &out[1], &what);
+        let (f, w) = (fast.stats(), slow.stats());
+        assert_same_stats(&f, &w, &what);
+        own += f.self_hits;
+        rows += f.rows;
+    }
+    // Both outcomes came up often.
+    assert!(own > 40 && rows > 40, "{own} self-measurements, {rows} rows");
+}

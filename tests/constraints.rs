@@ -889,7 +889,12 @@ fn a_reading_without_a_valid_age_is_faulty_and_ages_of_the_wrong_length_are_refu
         r.age[last] = age;
         px.set_readings(&r).unwrap();
         fill(&mut px, &config);
-        assert_eq!(px.stats().invalid, 1, "age {age} on the last beam: {:?}", px.stats());
+        assert_eq!(
+            px.stats().invalid,
+            1,
+            "age {age} on the last beam: {:?}",
+            px.stats()
+        );
     }
     for (&b, age) in beams.iter().zip([f64::NAN, -0.01, f64::INFINITY, 0.5]) {
         readings.age[b] = age;
