@@ -150,6 +150,24 @@ fn assert_same_stats(fast: &ProximityStats, slow: &ProximityStats, what: &str) {
     assert!((fast.min_margin - slow.min_margin).abs() <= 1e-9 || fast.min_margin == slow.min_margin);
 }
 
+/// A copy of `dampers` whose `sensors` take the `{w}` way: a known object
+/// for them, far out of their reach.
+fn sent_through_the_world(dampers: &ProximityConstraint, sensors: Vec<usize>) -> ProximityConstraint {
+    let mut slow = dampers.clone();
+    let far = Cuboid::new(
+        Pose::from_translation(Vec3::new(1e3, 1e3, 0.0)),
+        Vec3::new(0.1, 0.1, 0.1),
+    )
+    .unwrap();
+    slow.set_known_objects(vec![KnownObject {
+        shape: Shape::Cuboid(far),
+        margin: 0.01,
+        sensors,
+        whole_cone: false,
+    }]);
+    slow
+}
+
 #[test]
 fn the_base_frame_scan_gives_the_rows_of_the_world_frame_path() {
     let mut s = setup();
@@ -167,20 +185,7 @@ fn the_base_frame_scan_gives_the_rows_of_the_world_frame_path() {
         let [p0, p1] = ends.map(|p| tool_from_world.transform_point(world_from_base.transform_point(p)));
         let probe = Shape::Capsule(Capsule::new(p0, p1, 0.05).unwrap());
         s.dampers.shapes_mut().set_shape(s.probe, s.probe_frame, probe);
-        let mut slow = s.dampers.clone();
-        // A known object for the lidars, far out of their reach, sends
-        // them the `{w}` way.
-        let far = Cuboid::new(
-            Pose::from_translation(Vec3::new(1e3, 1e3, 0.0)),
-            Vec3::new(0.1, 0.1, 0.1),
-        )
-        .unwrap();
-        slow.set_known_objects(vec![KnownObject {
-            shape: Shape::Cuboid(far),
-            margin: 0.01,
-            sensors: s.lidars.clone(),
-            whole_cone: false,
-        }]);
+        let mut slow = sent_through_the_world(&s.dampers, s.lidars.clone());
         let first = readings(&s, &s.dampers, &config, &mut rng);
         // A second cycle 10 ms later in which a third of the beams lose
         // their update (read nothing): their hits are held.
@@ -279,18 +284,7 @@ fn a_cone_sensor_in_the_chassis_is_read_as_a_cone() {
             .transform_point(centre);
         let ball = Shape::Capsule(Capsule::new(at, at, 0.02).unwrap());
         fast.shapes_mut().set_shape(s.probe, s.probe_frame, ball);
-        let mut slow = fast.clone();
-        let far = Cuboid::new(
-            Pose::from_translation(Vec3::new(1e3, 1e3, 0.0)),
-            Vec3::new(0.1, 0.1, 0.1),
-        )
-        .unwrap();
-        slow.set_known_objects(vec![KnownObject {
-            shape: Shape::Cuboid(far),
-            margin: 0.01,
-            sensors: vec![cone],
-            whole_cone: false,
-        }]);
+        let mut slow = sent_through_the_world(&fast, vec![cone]);
         let mut r = Readings::empty(s.suite.beam_count());
         r.distances[beam] = rng.range(0.02, 0.5);
         let mut out = [Rows::new(s.model.nv()), Rows::new(s.model.nv())];
