@@ -913,6 +913,25 @@ fn a_reading_without_a_valid_age_is_faulty_and_ages_of_the_wrong_length_are_refu
     assert!(err.contains("readings.distances"), "{err}");
 }
 
+#[test]
+fn a_velocity_of_the_wrong_length_fails_the_fill_naming_it() {
+    let r = robot();
+    let config = home(&r);
+    let mut px = r.proximity(r.shapes.clone());
+    px.set_readings(&one_reading(&r.suite, r.beam("f1_r"), 0.2))
+        .unwrap();
+    let n = config.nv();
+    px.set_velocity(&vec![0.1; n - 1]).unwrap();
+    let mut rows = Rows::new(n);
+    let err = px.fill(&config, &mut rows).unwrap_err().to_string();
+    assert!(err.contains("proximity velocity"), "{err}");
+    assert!(rows.is_empty());
+    // One per variable: filled.
+    px.set_velocity(&vec![0.1; n]).unwrap();
+    px.fill(&config, &mut rows).unwrap();
+    assert_eq!(px.stats().rows, 1);
+}
+
 // ---------------------------------------------------------------------------
 // 3. The home pose.
 // ---------------------------------------------------------------------------

@@ -400,7 +400,9 @@ impl ProximityConstraint {
     /// set).
     ///
     /// # Errors
-    /// [`Error::NonFinite`] for a non-finite velocity.
+    /// [`Error::NonFinite`] for a non-finite velocity; a fill after a
+    /// velocity of another length than the model's velocities fails with
+    /// [`Error::DimensionMismatch`].
     pub fn set_velocity(&mut self, qdot: &[f64]) -> Result<()> {
         crate::error::ensure_finite(qdot, || "proximity velocity".into())?;
         self.velocity.clear();
@@ -467,6 +469,13 @@ impl ProximityConstraint {
 impl Constraint<Configuration> for ProximityConstraint {
     fn fill(&mut self, config: &Configuration, out: &mut Rows) -> Result<()> {
         self.check_beams(config)?;
+        if !self.velocity.is_empty() && self.velocity.len() != out.n() {
+            return Err(Error::DimensionMismatch {
+                what: "proximity velocity (set_velocity)".into(),
+                expected: out.n(),
+                got: self.velocity.len(),
+            });
+        }
         self.shapes.in_world(config, &mut self.placed)?;
         // Bounding spheres, so the self-measurement test rarely needs an
         // exact point-to-shape distance.
