@@ -87,6 +87,8 @@ impl ProximityConstraint {
     ) -> Result<()> {
         let mut reach = Aabb::EMPTY;
         self.scan.clear();
+        // (Counted here, added once: most of the beams read nothing.)
+        let mut nothing_seen = 0;
         for i in view.beams.clone() {
             let mut d = self.readings.distances[i];
             if d.is_nan() || d < 0.0 {
@@ -100,7 +102,7 @@ impl ProximityConstraint {
                 // in its view: that hit.
                 let stamp = self.now - self.readings.age[i];
                 let Some((held, _, _)) = self.held_hit(config, i, stamp, 0.0) else {
-                    stats.nothing_seen += 1;
+                    nothing_seen += 1;
                     continue;
                 };
                 d = held;
@@ -114,6 +116,7 @@ impl ProximityConstraint {
             reach.add(hit, 0.0);
             self.scan.push((i, d, hit));
         }
+        stats.nothing_seen += nothing_seen;
         self.scan_rows(config, view, &reach, stats, out, true)
     }
 

@@ -111,7 +111,9 @@ impl ProximityConstraint {
     /// dropout hold at `stamp` and still in the beam's view: ahead of it,
     /// within range, and no farther off its axis than its cone's spread
     /// (at least [`HOLD_LATERAL`]). The reading is the hit's depth along the
-    /// beam.
+    /// beam. (Inlined: most beams that read nothing have no recent hit, and
+    /// a scan asks for each of them.)
+    #[inline]
     pub(super) fn held_hit(
         &self,
         config: &Configuration,
@@ -126,6 +128,19 @@ impl ProximityConstraint {
         if !(stamp >= at && stamp - at <= self.dropout_hold) {
             return None;
         }
+        self.hit_in_view(config, i, point, cone)
+    }
+
+    /// [`ProximityConstraint::held_hit`]'s reading of a recent hit at
+    /// `point`, if it is still in the beam's view.
+    #[inline(never)]
+    fn hit_in_view(
+        &self,
+        config: &Configuration,
+        i: usize,
+        point: Vec3,
+        cone: f64,
+    ) -> Option<(f64, Vec3, Vec3)> {
         let beam = &self.suite.beams[i];
         let pose = config.world_pose(beam.frame);
         let (origin, dir) = (
