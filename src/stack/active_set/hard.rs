@@ -38,10 +38,8 @@ impl HardRow {
     /// The coefficients.
     #[inline]
     pub(super) fn a<'a>(&self, levels: &[LevelInput<'a>]) -> &'a [f64] {
-        self.a_in(
-            levels[self.level as usize].rows.coefficients(),
-            levels[0].rows.n(),
-        )
+        let rows = levels[self.level as usize].rows;
+        self.a_in(rows.coefficients(), rows.n())
     }
     /// The coefficients, out of its level's coefficient matrix
     /// ([`Rows::coefficients`](super::super::rows::Rows::coefficients),
