@@ -8,7 +8,9 @@
 //! right arm into the lidars' plane (self-measurements), and lost updates
 //! held from the cycle before.
 
-use taskstack::constraints::{BodyId, JointLimits, KnownObject, ProximityConstraint, ProximityStats};
+use taskstack::constraints::{
+    BodyId, JointLimits, KnownObject, ProximityConstraint, ProximityStats, RobotShapes,
+};
 use taskstack::geometry::{Capsule, Cuboid, Shape, ray_shape};
 use taskstack::kinematics::{Configuration, Model};
 use taskstack::rng::Rng;
@@ -25,7 +27,21 @@ struct Setup {
     dampers: ProximityConstraint,
     probe: BodyId,
     probe_frame: taskstack::kinematics::FrameId,
+    chassis: BodyId,
     lidars: Vec<usize>,
+}
+
+/// The dampers of `suite` over `shapes`, within the YuMi's speed box, the
+/// chassis transparent to the lidars.
+fn dampers(model: &Model, suite: SensorSuite, shapes: RobotShapes, chassis: BodyId) -> ProximityConstraint {
+    let speeds = JointLimits::new(soft_limits(model), 0.5)
+        .unwrap()
+        .with_planar_base(model.base_columns(), BASE_VELOCITY_LIMITS)
+        .unwrap()
+        .velocity_box();
+    let mut dampers = ProximityConstraint::new(suite, shapes, 2.0, speeds).unwrap();
+    dampers.set_transparent(SensorKind::Lidar, &[chassis]);
+    dampers
 }
 
 fn setup() -> Setup {
@@ -39,13 +55,7 @@ fn setup() -> Setup {
         Shape::Capsule(Capsule::new(Vec3::ZERO, Vec3::ZERO, 0.0).unwrap()),
     );
     let suite = sensor_suite(&model).unwrap();
-    let speeds = JointLimits::new(soft_limits(&model), 0.5)
-        .unwrap()
-        .with_planar_base(model.base_columns(), BASE_VELOCITY_LIMITS)
-        .unwrap()
-        .velocity_box();
-    let mut dampers = ProximityConstraint::new(suite.clone(), shapes, 2.0, speeds).unwrap();
-    dampers.set_transparent(SensorKind::Lidar, &[bodies.chassis]);
+    let dampers = dampers(&model, suite.clone(), shapes, bodies.chassis);
     let lidars = (0..suite.sensors.len())
         .filter(|&s| suite.sensors[s].kind == SensorKind::Lidar)
         .collect();
@@ -55,6 +65,7 @@ fn setup() -> Setup {
         dampers,
         probe,
         probe_frame: frames.tcp_r,
+        chassis: bodies.chassis,
         lidars,
     }
 }
@@ -241,8 +252,7 @@ fn the_base_frame_scan_gives_the_rows_of_the_world_frame_path() {
 #[test]
 fn a_cone_sensor_in_the_chassis_is_read_as_a_cone() {
     let mut s = setup();
-    let (shapes, bodies) = robot_shapes(&s.model).unwrap();
-    let chassis_frame = shapes.body(bodies.chassis).frame;
+    let chassis_frame = s.dampers.shapes().body(s.chassis).frame;
     // 1 cm inside the chassis's front face (x = 0.48 m), looking along +x.
     let mut suite = s.suite.clone();
     let look_x = Pose {
@@ -253,14 +263,8 @@ fn a_cone_sensor_in_the_chassis_is_read_as_a_cone() {
         .add_time_of_flight("front_tof", chassis_frame, look_x, 0.5, 0.1, 0.04)
         .unwrap();
     let beam = suite.sensors[cone].beams.start;
-    let speeds = JointLimits::new(soft_limits(&s.model), 0.5)
-        .unwrap()
-        .with_planar_base(s.model.base_columns(), BASE_VELOCITY_LIMITS)
-        .unwrap()
-        .velocity_box();
-    let mut fast = ProximityConstraint::new(suite.clone(), s.dampers.shapes().clone(), 2.0, speeds).unwrap();
-    fast.set_transparent(SensorKind::Lidar, &[bodies.chassis]);
-    fast.set_transparent(SensorKind::TimeOfFlight, &[bodies.chassis]);
+    let mut fast = dampers(&s.model, suite.clone(), s.dampers.shapes().clone(), s.chassis);
+    fast.set_transparent(SensorKind::TimeOfFlight, &[s.chassis]);
     s.suite = suite;
     let mut rng = Rng::new(77);
     let tan_half = taskstack::sensors::TOF_CONE_HALF_ANGLE.tan();

@@ -868,10 +868,10 @@ fn a_reading_without_a_valid_age_is_faulty_and_ages_of_the_wrong_length_are_refu
     // −0.0 are valid.
     let bad = [f64::NAN, -0.01, f64::INFINITY, f64::NEG_INFINITY, -f64::NAN];
     for (k, &age) in bad.iter().enumerate() {
-        let mut r = readings.clone();
-        r.age[beams[k % 4]] = age;
-        r.age[beams[(k + 1) % 4]] = if k % 2 == 0 { 0.5 } else { -0.0 };
-        px.set_readings(&r).unwrap();
+        let mut one_bad = readings.clone();
+        one_bad.age[beams[k % 4]] = age;
+        one_bad.age[beams[(k + 1) % 4]] = if k % 2 == 0 { 0.5 } else { -0.0 };
+        px.set_readings(&one_bad).unwrap();
         let out = fill(&mut px, &config);
         let s = px.stats();
         assert_counts_add_up(&s);
@@ -881,13 +881,13 @@ fn a_reading_without_a_valid_age_is_faulty_and_ages_of_the_wrong_length_are_refu
     // time; the last few apart).
     let last = r.suite.beam_count() - 1;
     for &age in &bad {
-        let mut r = readings.clone();
-        r.distances[last] = 1.0;
-        px.set_readings(&r).unwrap();
+        let mut last_seen = readings.clone();
+        last_seen.distances[last] = 1.0;
+        px.set_readings(&last_seen).unwrap();
         fill(&mut px, &config);
         assert_eq!(px.stats().invalid, 0, "{:?}", px.stats());
-        r.age[last] = age;
-        px.set_readings(&r).unwrap();
+        last_seen.age[last] = age;
+        px.set_readings(&last_seen).unwrap();
         fill(&mut px, &config);
         assert_eq!(
             px.stats().invalid,
