@@ -266,10 +266,9 @@ impl ProximityConstraint {
         }
         self.readings.distances.clone_from(&readings.distances);
         self.readings.age.clone_from(&readings.age);
-        let valid = |age: f64| age.is_finite() && age >= 0.0;
         if !all_valid_ages(&readings.age) {
             for (d, &age) in self.readings.distances.iter_mut().zip(&readings.age) {
-                if !valid(age) {
+                if !valid_age(age) {
                     *d = f64::NAN;
                 }
             }
@@ -536,7 +535,12 @@ impl ProximityConstraint {
     }
 }
 
-/// True if every age is finite and ≥ 0, in a loop without branches: the
+/// True if a reading's age gives it a time stamp: finite and ≥ 0.
+fn valid_age(age: f64) -> bool {
+    age.is_finite() && age >= 0.0
+}
+
+/// True if every age is [`valid_age`], in a loop without branches: the
 /// smallest age (a NaN never compares smaller) and a sum of `age · 0`
 /// (NaN for a NaN or an infinite one), in four lanes each.
 fn all_valid_ages(ages: &[f64]) -> bool {
