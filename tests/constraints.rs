@@ -1091,6 +1091,107 @@ fn finite_difference_nearest_body_rows_predict_the_body_distance() {
     assert!(checked >= 20, "{checked}");
 }
 
+/// A lidar in the chassis keeps the chassis off what it reads: the row of a
+/// reading is the rate of the chassis's signed distance to the (fixed)
+/// sensed point (central differences), outside the chassis and inside it —
+/// a reading shorter than the way out of the chassis, a person already
+/// within the footprint or lidar noise. Inside, the row must drive the
+/// chassis off the point, out through its nearest face: it once drove the
+/// chassis deeper, fighting the rows of the same person's other beams.
+#[test]
+fn finite_difference_lidar_rows_predict_the_chassis_distance_inside_and_out() {
+    let r = robot();
+    let mut px = r.proximity(r.shapes.clone());
+    // As the controller has it: the lidars look out through the chassis,
+    // which their rows keep off what they read.
+    px.set_transparent(SensorKind::Lidar, &[r.bodies.chassis]);
+    let mut rng = Rng::new(57);
+    let lidars: Vec<_> = r
+        .suite
+        .sensors
+        .iter()
+        .filter(|s| s.kind == SensorKind::Lidar)
+        .collect();
+    let chassis = |c: &Configuration| {
+        let mut placed = Vec::new();
+        r.shapes.in_world(c, &mut placed).unwrap();
+        placed[r.bodies.chassis.0].clone()
+    };
+    let (mut inside, mut outside) = (0, 0);
+    for sample in 0..60 {
+        let q = random_q(&r.model, &mut rng);
+        let dir = unit_direction(q.len(), &mut rng);
+        let config = r.model.configure(&q).unwrap();
+        let minus = r.model.configure(&step(&q, &dir, -H)).unwrap();
+        let plus = r.model.configure(&step(&q, &dir, H)).unwrap();
+        let (at, at_minus, at_plus) = (chassis(&config), chassis(&minus), chassis(&plus));
+        for l in &lidars {
+            let beam = l.beams.start + (rng.uniform() * l.beams.len() as f64) as usize;
+            let b = &r.suite.beams[beam];
+            // Up to 0.4 m beyond where the beam leaves the chassis.
+            let d = rng.range(0.0, b.outline + 0.4);
+            let pose = config.world_from(b.frame).unwrap();
+            let hit = pose.transform_point(b.origin + b.direction * d);
+            let gap = point_distance(hit, &at);
+            // Inside, where two faces are (nearly) equally deep, the
+            // distance has a kink: no derivative to compare with.
+            let Shape::Cuboid(c) = &at else {
+                panic!("the chassis is a box")
+            };
+            let local = c.frame_from_box.inverse().transform_point(hit);
+            let h = c.half_extents;
+            let mut depths = [h.x - local.x.abs(), h.y - local.y.abs(), h.z - local.z.abs()];
+            depths.sort_by(f64::total_cmp);
+            let kinked = gap < 0.0 && depths[1] - depths[0] < 1e-4;
+            if gap.abs() < 1e-6 || kinked {
+                continue;
+            }
+            px.set_readings(&one_reading(&r.suite, beam, d)).unwrap();
+            let rows = fill(&mut px, &config);
+            let stats = px.stats();
+            assert_counts_add_up(&stats);
+            if stats.rows == 0 {
+                assert_eq!(
+                    stats.cannot_bind + stats.self_hits,
+                    1,
+                    "sample {sample}: {stats:?}"
+                );
+                continue;
+            }
+            assert_eq!(
+                (stats.rows, rows.len()),
+                (1, 1),
+                "sample {sample}, {}: {stats:?}",
+                b.name
+            );
+            let row = rows.row(0);
+            assert!(
+                (row.lo + 2.0 * (gap + b.outline - b.safety_distance)).abs() < 1e-9,
+                "sample {sample}, {}: bound {} at gap {gap}",
+                b.name,
+                row.lo
+            );
+            let observed = (point_distance(hit, &at_plus) - point_distance(hit, &at_minus)) / (2.0 * H);
+            let predicted = row.dot(&dir);
+            assert!(
+                close(predicted, observed),
+                "sample {sample}, {} (gap {gap:.4}): a·δq = {predicted:.12}, finite difference {observed:.12}",
+                b.name
+            );
+            if gap < 0.0 {
+                inside += 1;
+            } else {
+                outside += 1;
+            }
+        }
+    }
+    println!("lidar rows checked: {inside} inside the chassis, {outside} outside");
+    assert!(
+        inside >= 20 && outside >= 40,
+        "{inside} inside, {outside} outside"
+    );
+}
+
 /// The YuMi's torso on a fixed base: its lidars sit in a chassis that
 /// nothing moves, so their readings make no row (the chassis-box rows of a
 /// planar base are not made: there are no base columns to make them on),

@@ -157,11 +157,15 @@ impl ProximityConstraint {
                     Some((b, box_from_world)) => nearest_on_box_from(hit, b, box_from_world),
                     None => nearest_point(hit, &self.placed[h.body.0]),
                 };
-                // Outside the body the gap is the length of the way back.
+                // The way the body's point must move to open the gap: away
+                // from the sensed point outside the body (the gap is the
+                // length of the way back), toward it inside (the point
+                // leaves through the nearest face), back along the beam on
+                // the surface.
                 let normal = if gap > 1e-9 {
                     (on_body - hit) * (1.0 / gap)
                 } else {
-                    (on_body - hit).try_normalize().unwrap_or(-dir)
+                    (hit - on_body).try_normalize().unwrap_or(-dir)
                 };
                 (
                     self.shapes.body(h.body).frame,
