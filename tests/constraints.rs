@@ -1092,12 +1092,14 @@ fn finite_difference_nearest_body_rows_predict_the_body_distance() {
 }
 
 /// A lidar in the chassis keeps the chassis off what it reads: the row of a
-/// reading is the rate of the chassis's signed distance to the (fixed)
-/// sensed point (central differences), outside the chassis and inside it —
-/// a reading shorter than the way out of the chassis, a person already
-/// within the footprint or lidar noise. Inside, the row must drive the
-/// chassis off the point, out through its nearest face: it once drove the
-/// chassis deeper, fighting the rows of the same person's other beams.
+/// reading is the rate of the chassis footprint's signed distance to the
+/// (fixed) sensed point in the plane the base moves in (central
+/// differences), outside the chassis and inside it — a reading shorter than
+/// the way out of the chassis, a person already within the footprint or
+/// lidar noise. Inside, the row must slide the chassis off the point
+/// through its nearer side face: it once drove the chassis deeper, fighting
+/// the rows of the same person's other beams, and a point nearer the top
+/// face than a side got a row of zeros.
 #[test]
 fn finite_difference_lidar_rows_predict_the_chassis_distance_inside_and_out() {
     let r = robot();
@@ -1115,7 +1117,24 @@ fn finite_difference_lidar_rows_predict_the_chassis_distance_inside_and_out() {
     let chassis = |c: &Configuration| {
         let mut placed = Vec::new();
         r.shapes.in_world(c, &mut placed).unwrap();
-        placed[r.bodies.chassis.0].clone()
+        let Shape::Cuboid(b) = placed[r.bodies.chassis.0].clone() else {
+            panic!("the chassis is a box")
+        };
+        b
+    };
+    // The signed distance from the chassis's footprint to `p` at the
+    // chassis's height, and whether it has a kink there (inside, two side
+    // faces nearly equally deep).
+    let footprint = |b: &Cuboid, p: Vec3| {
+        let local = b.frame_from_box.inverse().transform_point(p);
+        let h = b.half_extents;
+        assert!(local.z.abs() < h.z, "{local:?} outside the chassis's height");
+        let (dx, dy) = (h.x - local.x.abs(), h.y - local.y.abs());
+        if dx > 0.0 && dy > 0.0 {
+            (-dx.min(dy), (dx - dy).abs() < 1e-4)
+        } else {
+            (dx.min(0.0).hypot(dy.min(0.0)), false)
+        }
     };
     let (mut inside, mut outside) = (0, 0);
     for sample in 0..60 {
@@ -1132,17 +1151,7 @@ fn finite_difference_lidar_rows_predict_the_chassis_distance_inside_and_out() {
             let d = rng.range(0.0, b.outline + 0.4);
             let pose = config.world_from(b.frame).unwrap();
             let hit = pose.transform_point(b.origin + b.direction * d);
-            let gap = point_distance(hit, &at);
-            // Inside, where two faces are (nearly) equally deep, the
-            // distance has a kink: no derivative to compare with.
-            let Shape::Cuboid(c) = &at else {
-                panic!("the chassis is a box")
-            };
-            let local = c.frame_from_box.inverse().transform_point(hit);
-            let h = c.half_extents;
-            let mut depths = [h.x - local.x.abs(), h.y - local.y.abs(), h.z - local.z.abs()];
-            depths.sort_by(f64::total_cmp);
-            let kinked = gap < 0.0 && depths[1] - depths[0] < 1e-4;
+            let (gap, kinked) = footprint(&at, hit);
             if gap.abs() < 1e-6 || kinked {
                 continue;
             }
@@ -1171,7 +1180,7 @@ fn finite_difference_lidar_rows_predict_the_chassis_distance_inside_and_out() {
                 b.name,
                 row.lo
             );
-            let observed = (point_distance(hit, &at_plus) - point_distance(hit, &at_minus)) / (2.0 * H);
+            let observed = (footprint(&at_plus, hit).0 - footprint(&at_minus, hit).0) / (2.0 * H);
             let predicted = row.dot(&dir);
             assert!(
                 close(predicted, observed),

@@ -71,14 +71,30 @@ pub(crate) fn unit(k: usize) -> Vec3 {
 
 /// For a point at `local` from the centre `centre` of a box fixed on a
 /// planar base with the base's axes and half extents `half` (all in the
-/// base's frame), outside the box: its distance to the box and the base
-/// columns `(n_u, n_w, n·(ẑ × p))` of the rate of the box's nearest point
-/// `p` along the unit vector `n` from the point to it, all in base axes;
-/// `None` inside.
+/// base's frame): its signed distance to the box and the base columns
+/// `(n_u, n_w, n·(ẑ × p))` of the distance's rate, all in base axes.
+/// Outside the box, `p` is the box's point nearest to the point and `n`
+/// the unit vector from the point to it. Inside (within the box's height),
+/// the distance is minus the depth of the nearer side face — a planar base
+/// cannot lift the box off the point, only slide it out sideways — `p` is
+/// the point's projection onto that face and `n` the unit vector from `p`
+/// to the point. `None` on the surface.
 pub(crate) fn aligned_box_row(local: Vec3, centre: Vec3, half: Vec3) -> Option<(f64, [f64; 3])> {
     let (clamped, back) = aligned_box_back(local, half);
     let gap = back.norm();
-    aligned_box_finish(centre, clamped, back, gap, 1.0 / gap)
+    if gap > 1e-9 {
+        return aligned_box_finish(centre, clamped, back, gap, 1.0 / gap);
+    }
+    let (dx, dy) = (half.x - local.x.abs(), half.y - local.y.abs());
+    let (depth, on_face) = if dx <= dy {
+        (dx, Vec3::new(half.x.copysign(local.x), local.y, local.z))
+    } else {
+        (dy, Vec3::new(local.x, half.y.copysign(local.y), local.z))
+    };
+    if !(depth > 1e-9 && half.z - local.z.abs() > 1e-9) {
+        return None;
+    }
+    aligned_box_finish(centre, on_face, local - on_face, depth, 1.0 / depth).map(|(d, row)| (-d, row))
 }
 
 /// The first part of [`aligned_box_row`]: the box point nearest to `local`

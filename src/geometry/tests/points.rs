@@ -116,9 +116,19 @@ fn aligned_box_row_is_the_gap_and_the_base_columns_of_the_nearest_point() {
     for (got, want) in row.iter().zip([-0.5 / g, -0.2 / g, 0.06 / g]) {
         assert!((got - want).abs() < 1e-12, "{row:?}");
     }
-    // Inside or on the surface: no row.
-    assert_eq!(aligned_box_row(Vec3::new(0.1, -0.2, 0.0), centre, half), None);
+    // Inside, nearer the −y face (depth 0.2) than the +x face (0.4) and
+    // nearer still the top (0.3 − 0.25): minus the depth of the side face,
+    // the normal from the face's point (0.1, −0.4) to the point, +y.
+    let (gap, row) = aligned_box_row(Vec3::new(0.1, -0.2, 0.25), centre, half).unwrap();
+    assert!((gap + 0.2).abs() < 1e-15, "{gap}");
+    assert_eq!(row, [0.0, 1.0, 0.2 + 0.1]);
+    // Nearer the +x face: the normal −x, through the face's point (0.45, 0.3).
+    let (gap, row) = aligned_box_row(Vec3::new(0.45, 0.3, 0.0), centre, half).unwrap();
+    assert!((gap + 0.05).abs() < 1e-15, "{gap}");
+    assert_eq!(row, [-1.0, 0.0, 0.3]);
+    // On the surface: no row.
     assert_eq!(aligned_box_row(Vec3::new(0.5, 0.0, 0.0), centre, half), None);
+    assert_eq!(aligned_box_row(Vec3::new(0.1, -0.2, 0.3), centre, half), None);
     assert_eq!([unit(0), unit(1), unit(2)], [Vec3::X, Vec3::Y, Vec3::Z]);
 }
 
