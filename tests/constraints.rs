@@ -1099,29 +1099,16 @@ fn finite_difference_nearest_body_rows_predict_the_body_distance() {
 /// lidar noise. Inside, the row must slide the chassis off the point
 /// through its nearer side face: it once drove the chassis deeper, fighting
 /// the rows of the same person's other beams, and a point nearer the top
-/// face than a side got a row of zeros.
+/// face than a side got a row of zeros. Both with the chassis box along the
+/// base's axes (its rows made in the base's frame) and turned about the
+/// vertical (made through `{w}`).
 #[test]
 fn finite_difference_lidar_rows_predict_the_chassis_distance_inside_and_out() {
     let r = robot();
-    let mut px = r.proximity(r.shapes.clone());
-    // As the controller has it: the lidars look out through the chassis,
-    // which their rows keep off what they read.
-    px.set_transparent(SensorKind::Lidar, &[r.bodies.chassis]);
-    let mut rng = Rng::new(57);
-    let lidars: Vec<_> = r
-        .suite
-        .sensors
-        .iter()
-        .filter(|s| s.kind == SensorKind::Lidar)
-        .collect();
-    let chassis = |c: &Configuration| {
-        let mut placed = Vec::new();
-        r.shapes.in_world(c, &mut placed).unwrap();
-        let Shape::Cuboid(b) = placed[r.bodies.chassis.0].clone() else {
-            panic!("the chassis is a box")
-        };
-        b
+    let Shape::Cuboid(as_built) = r.shapes.body(r.bodies.chassis).shape.clone() else {
+        panic!("the chassis is a box")
     };
+    let chassis_frame = r.shapes.body(r.bodies.chassis).frame;
     // The signed distance from the chassis's footprint to `p` at the
     // chassis's height, and whether it has a kink there (inside, two side
     // faces nearly equally deep).
@@ -1136,69 +1123,102 @@ fn finite_difference_lidar_rows_predict_the_chassis_distance_inside_and_out() {
             (dx.min(0.0).hypot(dy.min(0.0)), false)
         }
     };
-    let (mut inside, mut outside) = (0, 0);
-    for sample in 0..60 {
-        let q = random_q(&r.model, &mut rng);
-        let dir = unit_direction(q.len(), &mut rng);
-        let config = r.model.configure(&q).unwrap();
-        let minus = r.model.configure(&step(&q, &dir, -H)).unwrap();
-        let plus = r.model.configure(&step(&q, &dir, H)).unwrap();
-        let (at, at_minus, at_plus) = (chassis(&config), chassis(&minus), chassis(&plus));
-        for l in &lidars {
-            let beam = l.beams.start + (rng.uniform() * l.beams.len() as f64) as usize;
-            let b = &r.suite.beams[beam];
-            // Up to 0.4 m beyond where the beam leaves the chassis.
-            let d = rng.range(0.0, b.outline + 0.4);
-            let pose = config.world_from(b.frame).unwrap();
-            let hit = pose.transform_point(b.origin + b.direction * d);
-            let (gap, kinked) = footprint(&at, hit);
-            if gap.abs() < 1e-6 || kinked {
-                continue;
-            }
-            px.set_readings(&one_reading(&r.suite, beam, d)).unwrap();
-            let rows = fill(&mut px, &config);
-            let stats = px.stats();
-            assert_counts_add_up(&stats);
-            if stats.rows == 0 {
+    let lidars: Vec<_> = r
+        .suite
+        .sensors
+        .iter()
+        .filter(|s| s.kind == SensorKind::Lidar)
+        .collect();
+    let mut rng = Rng::new(57);
+    for turn in [0.0, 0.07] {
+        let mut shapes = r.shapes.clone();
+        let turned = Pose {
+            rotation: as_built.frame_from_box.rotation * Mat3::rot_z(turn),
+            ..as_built.frame_from_box
+        };
+        let turned = Cuboid::new(turned, as_built.half_extents).unwrap();
+        shapes.set_shape(r.bodies.chassis, chassis_frame, Shape::Cuboid(turned));
+        let mut px = r.proximity(shapes.clone());
+        // As the controller has it: the lidars look out through the
+        // chassis, which their rows keep off what they read.
+        px.set_transparent(SensorKind::Lidar, &[r.bodies.chassis]);
+        let chassis = |c: &Configuration| {
+            let mut placed = Vec::new();
+            shapes.in_world(c, &mut placed).unwrap();
+            let Shape::Cuboid(b) = placed[r.bodies.chassis.0].clone() else {
+                panic!("the chassis is a box")
+            };
+            b
+        };
+        let (mut inside, mut outside) = (0, 0);
+        for sample in 0..60 {
+            let q = random_q(&r.model, &mut rng);
+            let dir = unit_direction(q.len(), &mut rng);
+            let config = r.model.configure(&q).unwrap();
+            let minus = r.model.configure(&step(&q, &dir, -H)).unwrap();
+            let plus = r.model.configure(&step(&q, &dir, H)).unwrap();
+            let (at, at_minus, at_plus) = (chassis(&config), chassis(&minus), chassis(&plus));
+            for l in &lidars {
+                let beam = l.beams.start + (rng.uniform() * l.beams.len() as f64) as usize;
+                let b = &r.suite.beams[beam];
+                // Up to 0.4 m beyond where the beam leaves the chassis.
+                let d = rng.range(0.0, b.outline + 0.4);
+                let pose = config.world_from(b.frame).unwrap();
+                let hit = pose.transform_point(b.origin + b.direction * d);
+                let (gap, kinked) = footprint(&at, hit);
+                if gap.abs() < 1e-6 || kinked {
+                    continue;
+                }
+                px.set_readings(&one_reading(&r.suite, beam, d)).unwrap();
+                let rows = fill(&mut px, &config);
+                let stats = px.stats();
+                assert_counts_add_up(&stats);
+                if stats.rows == 0 {
+                    // A hit on another of the robot's bodies is its own;
+                    // only one outside may ask for less than the speed box
+                    // can give: one inside always binds.
+                    assert!(
+                        stats.cannot_bind + stats.self_hits == 1 && (stats.cannot_bind == 0 || gap > 0.0),
+                        "turn {turn}, sample {sample}, {} (gap {gap:.4}): {stats:?}",
+                        b.name
+                    );
+                    continue;
+                }
                 assert_eq!(
-                    stats.cannot_bind + stats.self_hits,
-                    1,
-                    "sample {sample}: {stats:?}"
+                    (stats.rows, rows.len()),
+                    (1, 1),
+                    "sample {sample}, {}: {stats:?}",
+                    b.name
                 );
-                continue;
-            }
-            assert_eq!(
-                (stats.rows, rows.len()),
-                (1, 1),
-                "sample {sample}, {}: {stats:?}",
-                b.name
-            );
-            let row = rows.row(0);
-            assert!(
-                (row.lo + 2.0 * (gap + b.outline - b.safety_distance)).abs() < 1e-9,
-                "sample {sample}, {}: bound {} at gap {gap}",
-                b.name,
-                row.lo
-            );
-            let observed = (footprint(&at_plus, hit).0 - footprint(&at_minus, hit).0) / (2.0 * H);
-            let predicted = row.dot(&dir);
-            assert!(
-                close(predicted, observed),
-                "sample {sample}, {} (gap {gap:.4}): a·δq = {predicted:.12}, finite difference {observed:.12}",
-                b.name
-            );
-            if gap < 0.0 {
-                inside += 1;
-            } else {
-                outside += 1;
+                let row = rows.row(0);
+                assert!(
+                    (row.lo + 2.0 * (gap + b.outline - b.safety_distance)).abs() < 1e-9,
+                    "turn {turn}, sample {sample}, {}: bound {} at gap {gap}",
+                    b.name,
+                    row.lo
+                );
+                let observed = (footprint(&at_plus, hit).0 - footprint(&at_minus, hit).0) / (2.0 * H);
+                let predicted = row.dot(&dir);
+                assert!(
+                    close(predicted, observed),
+                    "turn {turn}, sample {sample}, {} (gap {gap:.4}): a·δq = {predicted:.12}, finite difference {observed:.12}",
+                    b.name
+                );
+                if gap < 0.0 {
+                    inside += 1;
+                } else {
+                    outside += 1;
+                }
             }
         }
+        println!(
+            "chassis turned {turn} rad: lidar rows checked {inside} inside the chassis, {outside} outside"
+        );
+        assert!(
+            inside >= 20 && outside >= 40,
+            "turn {turn}: {inside} inside, {outside} outside"
+        );
     }
-    println!("lidar rows checked: {inside} inside the chassis, {outside} outside");
-    assert!(
-        inside >= 20 && outside >= 40,
-        "{inside} inside, {outside} outside"
-    );
 }
 
 /// The YuMi's torso on a fixed base: its lidars sit in a chassis that

@@ -34,8 +34,8 @@ pub use segment::{SegmentClosest, capsule_capsule, segment_closest_points};
 pub(crate) use bounds::{Aabb, bounding_sphere};
 pub(crate) use cone::{cone_reaches, cone_reading};
 pub(crate) use points::{
-    aligned_box_back, aligned_box_finish, aligned_box_row, nearest_on_box_from, nearest_point,
-    point_distance, unit,
+    aligned_box_back, aligned_box_finish, aligned_box_row, nearest_on_box_from, nearest_on_box_sides_from,
+    nearest_point, point_distance, unit,
 };
 
 use crate::error::{Error, Result};

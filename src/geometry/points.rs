@@ -36,6 +36,28 @@ pub(crate) fn nearest_on_box(p: Vec3, b: &Cuboid) -> (Vec3, f64) {
 /// (one inverse for many points).
 #[inline]
 pub(crate) fn nearest_on_box_from(p: Vec3, b: &Cuboid, box_from_frame: &Pose) -> (Vec3, f64) {
+    nearest_on_box_through(p, b, box_from_frame, |_| true)
+}
+
+/// [`nearest_on_box_from`] for a box that can only slide at right angles
+/// to `up` (a box on a planar base, `up` its vertical): a point inside
+/// leaves through the nearest face whose normal is not (nearly) along `up`
+/// — the base cannot lift the box off it.
+pub(crate) fn nearest_on_box_sides_from(p: Vec3, b: &Cuboid, box_from_frame: &Pose, up: Vec3) -> (Vec3, f64) {
+    let r = b.frame_from_box.rotation;
+    // At most one axis of a rotation is this near a unit vector.
+    nearest_on_box_through(p, b, box_from_frame, |k| r.col(k).dot(up).abs() < 0.9)
+}
+
+/// The box's point nearest to `p` and the signed distance; inside, through
+/// the nearest face among the axes `through` admits (all if it admits none).
+#[inline]
+fn nearest_on_box_through(
+    p: Vec3,
+    b: &Cuboid,
+    box_from_frame: &Pose,
+    through: impl Fn(usize) -> bool,
+) -> (Vec3, f64) {
     let local = box_from_frame.transform_point(p);
     let h = b.half_extents;
     let clamped = Vec3::new(
@@ -49,7 +71,10 @@ pub(crate) fn nearest_on_box_from(p: Vec3, b: &Cuboid, box_from_frame: &Pose) ->
     }
     // Inside: the face with the smallest depth.
     let depth = [h.x - local.x.abs(), h.y - local.y.abs(), h.z - local.z.abs()];
-    let axis = (0..3).min_by(|&i, &j| depth[i].total_cmp(&depth[j])).unwrap_or(0);
+    let nearest = |axes: &mut dyn Iterator<Item = usize>| axes.min_by(|&i, &j| depth[i].total_cmp(&depth[j]));
+    let axis = nearest(&mut (0..3).filter(|&k| through(k)))
+        .or_else(|| nearest(&mut (0..3)))
+        .unwrap_or(0);
     let mut on_face = local.to_array();
     let half = h.to_array();
     on_face[axis] = half[axis].copysign(on_face[axis]);
@@ -80,6 +105,9 @@ pub(crate) fn unit(k: usize) -> Vec3 {
 /// the point's projection onto that face and `n` the unit vector from `p`
 /// to the point. `None` on the surface.
 pub(crate) fn aligned_box_row(local: Vec3, centre: Vec3, half: Vec3) -> Option<(f64, [f64; 3])> {
+    if !local.is_finite() {
+        return None;
+    }
     let (clamped, back) = aligned_box_back(local, half);
     let gap = back.norm();
     if gap > 1e-9 {

@@ -5,7 +5,9 @@
 //! sensed point.
 
 use crate::error::Result;
-use crate::geometry::{Cuboid, Shape, aligned_box_row, nearest_on_box_from, nearest_point, unit};
+use crate::geometry::{
+    Cuboid, Shape, aligned_box_row, nearest_on_box_from, nearest_on_box_sides_from, nearest_point, unit,
+};
 use crate::kinematics::{Configuration, FrameId};
 use crate::spatial::{Pose, Vec3};
 use crate::stack::Rows;
@@ -128,7 +130,11 @@ impl ProximityConstraint {
         }
         self.row.clear();
         self.row.resize(view.n, 0.0);
-        let (frame, point, normal, gap) = self.moved_point(view, seen);
+        let sideways = view.planar
+            && view
+                .housing
+                .is_some_and(|h| !config.moves(self.shapes.body(h.body).frame));
+        let (frame, point, normal, gap) = self.moved_point(view, seen, sideways);
         if view.planar && !config.moves(frame) {
             // A point fixed on the base (a lidar's chassis point): only the
             // base columns, in closed form — x, y translate it, yaw turns it
@@ -143,8 +149,10 @@ impl ProximityConstraint {
     }
 
     /// The robot point the damper moves: its frame, the point and the unit
-    /// normal along which it keeps the gap, in `{w}`, and the gap.
-    fn moved_point(&self, view: &SensorFill, seen: &Seen) -> (FrameId, Vec3, Vec3, f64) {
+    /// normal along which it keeps the gap, in `{w}`, and the gap. With
+    /// `sideways` (a housing on a planar base, which the base moves only in
+    /// its plane) a point inside a box housing leaves it through a side.
+    fn moved_point(&self, view: &SensorFill, seen: &Seen, sideways: bool) -> (FrameId, Vec3, Vec3, f64) {
         let beam = &self.suite.beams[seen.beam];
         let (hit, dir) = (seen.hit, seen.dir);
         match view.housing {
@@ -154,6 +162,11 @@ impl ProximityConstraint {
             // grazing angle; the gap is measured from the body.
             Some(h) => {
                 let (on_body, gap) = match &h.as_box {
+                    // On a planar base a point inside leaves the box through
+                    // a side: the base cannot lift the box off it.
+                    Some((b, box_from_world)) if sideways => {
+                        nearest_on_box_sides_from(hit, b, box_from_world, Vec3::Z)
+                    }
                     Some((b, box_from_world)) => nearest_on_box_from(hit, b, box_from_world),
                     None => nearest_point(hit, &self.placed[h.body.0]),
                 };
@@ -165,7 +178,8 @@ impl ProximityConstraint {
                 let normal = if gap > 1e-9 {
                     (on_body - hit) * (1.0 / gap)
                 } else {
-                    (hit - on_body).try_normalize().unwrap_or(-dir)
+                    let way = if gap < 0.0 { hit - on_body } else { on_body - hit };
+                    way.try_normalize().unwrap_or(-dir)
                 };
                 (
                     self.shapes.body(h.body).frame,
@@ -233,10 +247,11 @@ impl ProximityConstraint {
         };
         let safety = self.suite.beams[seen.beam].safety_distance;
         // The direction in which the body's point must move to open the
-        // gap: toward the sensed point from outside the body, away from it
-        // when the point lies inside (a sensor looking out through the body
-        // it sits in reads a point in it).
-        let normal = match body_gap < -1e-9 {
+        // gap: away from the sensed point outside the body, toward it when
+        // the point lies inside (a sensor looking out through the body it
+        // sits in reads a point in it), so that it leaves through the
+        // nearest face.
+        let normal = match body_gap < 0.0 {
             true => (seen.hit - on_body).try_normalize(),
             false => (on_body - seen.hit).try_normalize(),
         }
