@@ -1105,7 +1105,7 @@ fn finite_difference_nearest_body_rows_predict_the_body_distance() {
 #[test]
 fn finite_difference_lidar_rows_predict_the_chassis_distance_inside_and_out() {
     let r = robot();
-    let Shape::Cuboid(as_built) = r.shapes.body(r.bodies.chassis).shape.clone() else {
+    let Shape::Cuboid(as_built) = r.shapes.body(r.bodies.chassis).shape else {
         panic!("the chassis is a box")
     };
     let chassis_frame = r.shapes.body(r.bodies.chassis).frame;
@@ -1145,7 +1145,7 @@ fn finite_difference_lidar_rows_predict_the_chassis_distance_inside_and_out() {
         let chassis = |c: &Configuration| {
             let mut placed = Vec::new();
             shapes.in_world(c, &mut placed).unwrap();
-            let Shape::Cuboid(b) = placed[r.bodies.chassis.0].clone() else {
+            let Shape::Cuboid(b) = placed[r.bodies.chassis.0] else {
                 panic!("the chassis is a box")
             };
             b
