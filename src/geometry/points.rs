@@ -69,19 +69,28 @@ fn nearest_on_box_through(
     if outside.norm_squared() > 0.0 {
         return (b.frame_from_box.transform_point(clamped), outside.norm());
     }
-    // Inside: the face with the smallest depth.
-    let depth = [h.x - local.x.abs(), h.y - local.y.abs(), h.z - local.z.abs()];
+    let (depth, on_face) = nearest_face_inside(local, h, through);
+    (b.frame_from_box.transform_point(on_face), -depth)
+}
+
+/// For a point `local` inside a box of half extents `half` (in the box's
+/// axes, from its centre): the depth of the nearest face among the axes
+/// `through` admits (all if it admits none; the first on a tie) and the
+/// point's projection onto that face.
+#[inline]
+fn nearest_face_inside(local: Vec3, half: Vec3, through: impl Fn(usize) -> bool) -> (f64, Vec3) {
+    let depth = [
+        half.x - local.x.abs(),
+        half.y - local.y.abs(),
+        half.z - local.z.abs(),
+    ];
     let nearest = |axes: &mut dyn Iterator<Item = usize>| axes.min_by(|&i, &j| depth[i].total_cmp(&depth[j]));
     let axis = nearest(&mut (0..3).filter(|&k| through(k)))
         .or_else(|| nearest(&mut (0..3)))
         .unwrap_or(0);
     let mut on_face = local.to_array();
-    let half = h.to_array();
-    on_face[axis] = half[axis].copysign(on_face[axis]);
-    (
-        b.frame_from_box.transform_point(Vec3::from_array(on_face)),
-        -depth[axis],
-    )
+    on_face[axis] = half.to_array()[axis].copysign(on_face[axis]);
+    (depth[axis], Vec3::from_array(on_face))
 }
 
 /// Signed distance from a point to a shape (negative inside) `[m]`.
@@ -113,12 +122,8 @@ pub(crate) fn aligned_box_row(local: Vec3, centre: Vec3, half: Vec3) -> Option<(
     if gap > 1e-9 {
         return aligned_box_finish(centre, clamped, back, gap, 1.0 / gap);
     }
-    let (dx, dy) = (half.x - local.x.abs(), half.y - local.y.abs());
-    let (depth, on_face) = if dx <= dy {
-        (dx, Vec3::new(half.x.copysign(local.x), local.y, local.z))
-    } else {
-        (dy, Vec3::new(local.x, half.y.copysign(local.y), local.z))
-    };
+    // Through the side faces, x and y.
+    let (depth, on_face) = nearest_face_inside(local, half, |k| k < 2);
     if !(depth > 1e-9 && half.z - local.z.abs() > 1e-9) {
         return None;
     }

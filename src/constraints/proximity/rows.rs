@@ -32,6 +32,9 @@ pub(super) struct Housing {
     /// chassis): its centre and half extents in the base's frame, where
     /// neither it nor a sensor fixed on the base moves.
     pub(super) aligned: Option<(Vec3, Vec3)>,
+    /// Only a planar base moves it, in its plane: a point inside it leaves
+    /// through a side.
+    sideways: bool,
 }
 
 impl ProximityConstraint {
@@ -52,8 +55,9 @@ impl ProximityConstraint {
             Shape::Capsule(_) => None,
         };
         let fixed = self.shapes.body(body);
+        let sideways = config.model().base().is_planar() && !config.moves(fixed.frame);
         let aligned = match &fixed.shape {
-            Shape::Cuboid(b) if config.model().base().is_planar() && !config.moves(fixed.frame) => {
+            Shape::Cuboid(b) if sideways => {
                 let base_from_box = config.base_pose(fixed.frame) * b.frame_from_box;
                 let axes_along =
                     (0..3).all(|k| (base_from_box.rotation.col(k) - unit(k)).norm_squared() < 1e-24);
@@ -65,6 +69,7 @@ impl ProximityConstraint {
             body,
             as_box,
             aligned,
+            sideways,
         })
     }
 
@@ -130,11 +135,7 @@ impl ProximityConstraint {
         }
         self.row.clear();
         self.row.resize(view.n, 0.0);
-        let sideways = view.planar
-            && view
-                .housing
-                .is_some_and(|h| !config.moves(self.shapes.body(h.body).frame));
-        let (frame, point, normal, gap) = self.moved_point(view, seen, sideways);
+        let (frame, point, normal, gap) = self.moved_point(view, seen);
         if view.planar && !config.moves(frame) {
             // A point fixed on the base (a lidar's chassis point): only the
             // base columns, in closed form — x, y translate it, yaw turns it
@@ -149,10 +150,8 @@ impl ProximityConstraint {
     }
 
     /// The robot point the damper moves: its frame, the point and the unit
-    /// normal along which it keeps the gap, in `{w}`, and the gap. With
-    /// `sideways` (a housing on a planar base, which the base moves only in
-    /// its plane) a point inside a box housing leaves it through a side.
-    fn moved_point(&self, view: &SensorFill, seen: &Seen, sideways: bool) -> (FrameId, Vec3, Vec3, f64) {
+    /// normal along which it keeps the gap, in `{w}`, and the gap.
+    fn moved_point(&self, view: &SensorFill, seen: &Seen) -> (FrameId, Vec3, Vec3, f64) {
         let beam = &self.suite.beams[seen.beam];
         let (hit, dir) = (seen.hit, seen.dir);
         match view.housing {
@@ -164,7 +163,7 @@ impl ProximityConstraint {
                 let (on_body, gap) = match &h.as_box {
                     // On a planar base a point inside leaves the box through
                     // a side: the base cannot lift the box off it.
-                    Some((b, box_from_world)) if sideways => {
+                    Some((b, box_from_world)) if h.sideways => {
                         nearest_on_box_sides_from(hit, b, box_from_world, Vec3::Z)
                     }
                     Some((b, box_from_world)) => nearest_on_box_from(hit, b, box_from_world),
