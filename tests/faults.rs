@@ -649,7 +649,15 @@ const PROBLEM: &str = r#"{"n": 3,
                                {"a": [0, 1, -1], "lo": null, "hi": 0.5}]}]}"#;
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, failure_persistence: None, ..ProptestConfig::default() })]
+    // A fixed seed, so that a run is repeatable; other seeds are tried
+    // by raising the cases or changing the seed.
+    #![proptest_config(ProptestConfig {
+        cases: 96,
+        failure_persistence: None,
+        rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0xfa17_5eed),
+        ..ProptestConfig::default()
+    })]
 
     /// Mutated and truncated YuMi URDF text never panics the parser.
     #[test]

@@ -363,7 +363,15 @@ fn composed(joints: &[JointSpec], q: &[f64]) -> Pose {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+    // A fixed seed, so that a run is repeatable; other seeds are tried
+    // by raising the cases or changing the seed.
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        failure_persistence: None,
+        rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x0dd_5eed),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn composing_joint_poses_gives_the_tip_pose(

@@ -356,7 +356,15 @@ fn vec3() -> impl Strategy<Value = Vec3> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 512, failure_persistence: None, ..ProptestConfig::default() })]
+    // A fixed seed, so that a run is repeatable; other seeds are tried
+    // by raising the cases or changing the seed.
+    #![proptest_config(ProptestConfig {
+        cases: 512,
+        failure_persistence: None,
+        rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x6e0_5eed),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn closest_points_are_no_farther_than_any_sampled_pair(
