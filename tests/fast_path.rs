@@ -337,3 +337,86 @@ fn the_fast_path_agrees_with_the_cascade_on_paper_shaped_stacks() {
         }
     }
 }
+
+/// A base driven into a scan whose rows are nearly dependent: three of them
+/// (two neighbouring beams on one surface and a third nearly in their
+/// plane) make a working set with `R` conditioned about 4·10⁵. The drive's
+/// rows then keep a rounding part of about 10⁻¹⁰ in the computed free
+/// directions; taken for a direction, it sent q̇'s two untouched columns
+/// to 10⁹ and back and left the answer 4·10⁻⁶ off. The answer is checked
+/// against the minimiser of the drive on each single row's face (or none),
+/// the one that is feasible with a non-negative multiplier: the optimum of
+/// this strictly convex problem.
+#[test]
+fn a_vertex_of_nearly_dependent_rows_gives_the_exact_answer() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/degenerate_scan.json"
+    ))
+    .unwrap();
+    let p = Problem::from_json(&text).unwrap();
+    let (fast, reference) = solve_both(&p);
+    assert!(
+        fast.levels.iter().all(|l| l.method == Method::ActiveSet),
+        "{:?}",
+        fast.levels
+    );
+    // Columns 2..5 are the base's; the lidar and drive rows touch only them.
+    let base = |a: &[f64]| [a[2], a[3], a[4]];
+    let drive: Vec<f64> = p.levels[2].rows.iter().map(|r| r.lo.unwrap()).collect();
+    let hard: Vec<([f64; 3], f64, f64)> = p.levels[..2]
+        .iter()
+        .flat_map(|l| &l.rows)
+        .map(|r| {
+            (
+                base(&r.a),
+                r.lo.unwrap_or(f64::NEG_INFINITY),
+                r.hi.unwrap_or(f64::INFINITY),
+            )
+        })
+        .collect();
+    let feasible = |v: &[f64; 3]| {
+        hard.iter().all(|(a, lo, hi)| {
+            let r = a[0] * v[0] + a[1] * v[1] + a[2] * v[2];
+            r >= lo - 1e-12 && r <= hi + 1e-12
+        })
+    };
+    let mut optimum = None;
+    let free = [drive[0], drive[1], drive[2]];
+    if feasible(&free) {
+        optimum = Some(free);
+    }
+    for (a, lo, hi) in &hard {
+        let (ad, aa) = (
+            a[0] * drive[0] + a[1] * drive[1] + a[2] * drive[2],
+            a[0] * a[0] + a[1] * a[1] + a[2] * a[2],
+        );
+        // Onto the bound the drive violates; its multiplier is then positive.
+        let target = if ad < *lo {
+            *lo
+        } else if ad > *hi {
+            *hi
+        } else {
+            continue;
+        };
+        let v = [0, 1, 2].map(|k| drive[k] + (target - ad) / aa * a[k]);
+        if feasible(&v) {
+            assert!(optimum.is_none(), "two single-row optima: {optimum:?} and {v:?}");
+            optimum = Some(v);
+        }
+    }
+    let optimum = optimum.expect("the optimum rests on one row");
+    for k in 0..3 {
+        assert!(
+            (fast.qdot[2 + k] - optimum[k]).abs() < 1e-12,
+            "q̇ {:?}, optimum {optimum:?}",
+            fast.qdot
+        );
+    }
+    assert!(
+        fast.qdot[0].abs() < 1e-12 && fast.qdot[1].abs() < 1e-12,
+        "q̇ {:?}",
+        fast.qdot
+    );
+    assert_agree(&p, &fast, &reference, 1e-6).unwrap();
+}

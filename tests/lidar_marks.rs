@@ -462,9 +462,9 @@ fn random_scene(seed: u64) -> Scene {
 }
 
 proptest! {
-    // A fixed seed: over 1,500 random cases, a few drives go to the cascade
-    // (allowed, below) and one scene's answer differs (the ignored test
-    // below), so a random seed would fail now and then.
+    // A fixed seed, so that a run is repeatable. Over 1,500 cases on each
+    // of four seeds every answer agrees; a few drives go to the cascade
+    // (allowed, below).
     #![proptest_config(ProptestConfig {
         cases: 48,
         failure_persistence: None,
@@ -503,15 +503,30 @@ fn a_drive_along_a_cloud_beyond_the_iteration_limit_goes_to_the_cascade() {
     assert!(slow >= 1, "every drive solved by the active set");
 }
 
-/// Open: on this random scene the active set solves the stack without the
-/// marks 4e-5 m/s away from its answer with them; the Clarabel cascade
-/// agrees with the answer with the marks (within 1e-7). Many nearly parallel rows of one
-/// surface leave the drive level at a degenerate vertex, where the solve
-/// stops short (42 iterations).
+/// A random scene (found by the test above) whose scan, without the marks,
+/// gives the drive level a working set of nearly dependent rows (`R`
+/// conditioned about 4·10⁵). The active set once took the rounding of the
+/// drive's projection onto its free directions for a direction and ended
+/// 4e-5 m/s away from the answer with the marks; the answers must agree.
+/// `tests/fixtures/degenerate_scan.json` holds the rows that matter.
 #[test]
-#[ignore = "open: the active set stops 4e-5 short on a degenerate scan without the marks"]
 fn marks_do_not_change_the_answer_on_a_degenerate_scan() {
     let (seed, yaw) = (15_483_301_949_637_636_243, 0.0);
+    let mut r = robot(true);
+    let scene = random_scene(seed);
+    let (rows, _) = check_marks(&mut r, &scene, 0.0, yaw, seed);
+    check_solves(&r, &rows, yaw, &scene, 0);
+}
+
+/// A random scene (found by the property above with another seed) whose
+/// scan cannot be met: the level pins all three of the base's directions
+/// with nearly dependent rows, and the drive's rows keep a rounding part in
+/// the free directions the pins leave. Taken for a direction, it moved the
+/// columns no row touches by 10⁹ and left them 1.4e-6 (with the marks) and
+/// 2e-8 (without) from zero; the answers must agree.
+#[test]
+fn marks_do_not_change_the_answer_when_the_scan_pins_the_base() {
+    let (seed, yaw) = (6_045_011_227_393_337_615, 0.0);
     let mut r = robot(true);
     let scene = random_scene(seed);
     let (rows, _) = check_marks(&mut r, &scene, 0.0, yaw, seed);

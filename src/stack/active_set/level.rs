@@ -7,7 +7,7 @@ use super::super::dense::{min_norm_least_squares, min_norm_least_squares_by_rows
 use super::super::levels::{LevelInput, SATISFIED_TOL, out_of_time};
 use super::super::rows::{Rows, violation};
 use super::super::solution::WarmStart;
-use super::{LS_RANK_TOL, LevelEnd, STEP_TOL, Workspace};
+use super::{LS_RANK_TOL, LevelEnd, PROJECTION_NOISE, STEP_TOL, Workspace};
 
 impl Workspace {
     /// Solves one level (its rows are soft, everything earlier is fixed),
@@ -221,7 +221,13 @@ impl Workspace {
                 self.step.rhs[i] = target - alpha;
                 scale2 += self.level.norm2[k];
             }
-            let (tol, ls) = (LS_RANK_TOL * scale2.sqrt(), &mut self.step.ls);
+            // A row in the span of the pinned and working rows keeps a
+            // part of about ε·cond of its norm in the computed free
+            // directions (cond of the pins' and of the working set's R):
+            // below that, a part is rounding, not a direction to move in.
+            let cond = self.pins.diagonal_ratio() + self.work.qr.diagonal_ratio();
+            let noise = PROJECTION_NOISE * cond;
+            let (tol, ls) = (LS_RANK_TOL.max(noise) * scale2.sqrt(), &mut self.step.ls);
             let (b, rhs, z) = (&mut self.step.bmat, &self.step.rhs, &mut self.step.zsol);
             if by_rows {
                 min_norm_least_squares_by_rows(b, r, s, rhs, z, tol, ls);

@@ -69,6 +69,11 @@ const RANK_TOL: f64 = 1e-9;
 /// Rank threshold of the least-squares problems, relative to the norm of
 /// their rows before projection onto the free directions.
 const LS_RANK_TOL: f64 = 1e-11;
+/// The rounding of a projection onto the working set's free directions,
+/// per unit of the condition of its `R` (see [`LS_RANK_TOL`]'s use in the
+/// Newton direction): the least-squares rank threshold is at least this
+/// times that condition.
+const PROJECTION_NOISE: f64 = 64.0 * f64::EPSILON;
 /// A working-set row is kept after new pins only if its projection onto the
 /// free directions keeps this much of its norm (after removing the other
 /// working rows' directions).
@@ -126,6 +131,24 @@ struct Pins {
     p: usize,
     /// True while nothing is pinned (`Z = I`, projections are copies).
     identity: bool,
+}
+
+impl Pins {
+    /// The ratio of the largest to the smallest `|R[j, j]|` of the pinned
+    /// directions' QR (1 with none pinned): a lower bound on its condition
+    /// number, and so on how far the computed free directions may lean
+    /// into the pinned ones.
+    fn diagonal_ratio(&self) -> f64 {
+        // `qr` holds `count` columns of length n.
+        let n = self.qr.len().checked_div(self.count).unwrap_or(0);
+        let (mut big, mut small) = (0.0f64, f64::INFINITY);
+        for j in 0..self.count {
+            let d = self.qr[j * n + j].abs();
+            big = big.max(d);
+            small = small.min(d);
+        }
+        if self.count == 0 { 1.0 } else { big / small }
+    }
 }
 
 /// The earlier levels' rows kept as hard inequalities, and what screens

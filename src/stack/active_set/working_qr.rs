@@ -71,6 +71,19 @@ impl WorkingQr {
         self.reflectors > factor * self.h.max(4)
     }
 
+    /// The ratio of the largest to the smallest `|R[j, j]|` (1 without
+    /// columns): a lower bound on `R`'s condition number, and so on how far
+    /// the computed free directions may lean into the working rows' span.
+    pub(super) fn diagonal_ratio(&self) -> f64 {
+        let (mut big, mut small) = (0.0f64, f64::INFINITY);
+        for j in 0..self.h {
+            let d = self.r(j, j).abs();
+            big = big.max(d);
+            small = small.min(d);
+        }
+        if self.h == 0 { 1.0 } else { big / small }
+    }
+
     /// `R[i, j]`.
     pub(super) fn r(&self, i: usize, j: usize) -> f64 {
         self.r[j * self.p + i]
