@@ -15,7 +15,7 @@ use taskstack::robots::yumi_ridgeback::{
     self, BASE_VELOCITY_LIMITS, home_q, robot_shapes, sensor_suite, soft_limits,
 };
 use taskstack::sensors::{Readings, SensorSuite};
-use taskstack::stack::{Constraint, Method, Rows, SolveOptions, Stack};
+use taskstack::stack::{Constraint, Method, Problem, Rows, SolveOptions, Stack};
 
 /// A stack over `n` variables: a speed box `|q̇ⱼ| ≤ Vⱼ`; an inequality level
 /// of random rows `a·q̇ ≥ b` and of rows implied by two of them inside the
@@ -119,6 +119,39 @@ fn marks_change_nothing_whether_or_not_the_level_can_be_met() {
     }
     println!("levels met {met}, not met {unmet}");
     assert!(met > 150 && unmet > 50, "met {met}, not met {unmet}");
+}
+
+/// A stack dumped as JSON ([`Stack::problem`]) keeps its marks: the
+/// replay from the text solves the same rows the same way, bit for bit and
+/// iteration for iteration. Without the marks the solves go other ways.
+#[test]
+fn a_dumped_stack_keeps_its_marks_and_replays_the_same_solve() {
+    let mut other_path = 0;
+    for seed in 0..100u64 {
+        let mut s = stack(seed, true, seed.is_multiple_of(4));
+        let solution = s.solve(&(), &SolveOptions::default()).unwrap();
+        let marked: usize = s.assembled().map(|(_, rows)| rows.redundant_count()).sum();
+        let text = s.problem(&()).unwrap().to_json();
+        let mut problem = Problem::from_json(&text).unwrap();
+        let rows = || problem.levels.iter().flat_map(|l| &l.rows);
+        assert_eq!(rows().filter(|r| r.redundant).count(), marked, "seed {seed}");
+        let replay = problem.solve(&SolveOptions::default()).unwrap();
+        assert_eq!(replay.qdot, solution.qdot, "seed {seed}");
+        let iterations =
+            |s: &taskstack::stack::Solution| s.levels.iter().map(|l| l.iterations).collect::<Vec<_>>();
+        assert_eq!(iterations(&replay), iterations(&solution), "seed {seed}");
+        problem
+            .levels
+            .iter_mut()
+            .flat_map(|l| &mut l.rows)
+            .for_each(|r| r.redundant = false);
+        let plain = problem.solve(&SolveOptions::default()).unwrap();
+        other_path += usize::from(iterations(&plain) != iterations(&solution));
+    }
+    assert!(
+        other_path > 10,
+        "only {other_path} of 100 solves change without the marks"
+    );
 }
 
 /// The slack the active set reports for each level (it skips the products

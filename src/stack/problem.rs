@@ -2,7 +2,7 @@
 //! cycle and replayed by the `solve_stack` example.
 //!
 //! JSON form (`lo`/`hi` may be `null` for an open side, `weights` may be
-//! omitted):
+//! omitted; a row may carry `"weight"` and `"redundant": true`):
 //!
 //! ```text
 //! {"n": 3,
@@ -62,6 +62,12 @@ pub struct ProblemRow {
     /// Weight of the row's squared violation in its level (`None`: 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub weight: Option<f64>,
+    /// Marked redundant by its writer ([`Rows::mark_redundant`]): implied
+    /// by the level's unmarked rows inside the joint speed limits. A dump
+    /// of a stack keeps the marks, so that it replays the same solve; an
+    /// equality is never redundant and its mark is ignored.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub redundant: bool,
 }
 
 impl ProblemRow {
@@ -72,12 +78,20 @@ impl ProblemRow {
             lo: (lo != f64::NEG_INFINITY).then_some(lo),
             hi: (hi != f64::INFINITY).then_some(hi),
             weight: None,
+            redundant: false,
         }
     }
 
     /// The same row with weight `weight` in its level.
     pub fn with_weight(mut self, weight: f64) -> Self {
         self.weight = Some(weight);
+        self
+    }
+
+    /// The same row, marked redundant if `redundant` (see
+    /// [`ProblemRow::redundant`]).
+    pub fn with_redundant(mut self, redundant: bool) -> Self {
+        self.redundant = redundant;
         self
     }
     fn bounds(&self) -> (f64, f64) {
@@ -175,9 +189,12 @@ impl Problem {
                 let k = a.len().min(row.a.len());
                 a[..k].copy_from_slice(&row.a[..k]);
             });
+            let last = rows.len() - 1;
             if let Some(w) = row.weight.filter(|w| *w != 1.0 && w.is_finite() && *w > 0.0) {
-                let last = rows.len() - 1;
                 rows.scale(last..last + 1, w.sqrt());
+            }
+            if row.redundant {
+                rows.mark_redundant(last);
             }
         }
         rows

@@ -482,7 +482,10 @@ impl<C: 'static> Stack<C> {
                     rows: l
                         .rows
                         .iter()
-                        .map(|r| ProblemRow::new(r.a.to_vec(), r.lo, r.hi))
+                        .enumerate()
+                        .map(|(i, r)| {
+                            ProblemRow::new(r.a.to_vec(), r.lo, r.hi).with_redundant(l.rows.is_redundant(i))
+                        })
                         .collect(),
                 })
                 .collect(),
