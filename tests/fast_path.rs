@@ -420,3 +420,33 @@ fn a_vertex_of_nearly_dependent_rows_gives_the_exact_answer() {
     );
     assert_agree(&p, &fast, &reference, 1e-6).unwrap();
 }
+
+/// A random stack (found by the brute-force property on another seed)
+/// whose second level's Newton direction takes every violated row out of
+/// violation, the last one 1.9·10⁴ along it. Past that breakpoint the
+/// curvature is rounding-zero while the slope rounds slightly negative:
+/// the line search took an infinite step, q̇ turned non-finite and the
+/// solve went to the cascade. It now stops at the last breakpoint.
+#[test]
+fn a_step_past_every_breakpoint_stops_at_the_last_one() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/past_every_breakpoint.json"
+    ))
+    .unwrap();
+    let p = Problem::from_json(&text).unwrap();
+    let (fast, reference) = solve_both(&p);
+    assert!(
+        fast.levels.iter().all(|l| l.method == Method::ActiveSet),
+        "{:?}",
+        fast.levels
+    );
+    assert!(fast.complete && fast.qdot.iter().all(|v| v.is_finite()));
+    // Both levels can be met.
+    assert!(
+        fast.levels.iter().all(|l| l.slack_norm < 1e-9),
+        "{:?}",
+        fast.levels
+    );
+    assert_agree(&p, &fast, &reference, 1e-5).unwrap();
+}

@@ -105,11 +105,12 @@ impl Workspace {
             lo = hi;
             chunk *= 4;
         }
-        let t_soft = step.unwrap_or(if curv > 0.0 {
-            t_cur - slope / curv
-        } else {
-            f64::INFINITY
-        });
+        // Past every breakpoint: the minimum of the last piece, or, where
+        // no curvature is left, the last breakpoint. A piece without
+        // curvature has no violated row changing along the step and so no
+        // slope: what is left of it is rounding, not a descent to follow
+        // without end.
+        let t_soft = step.unwrap_or(if curv > 0.0 { t_cur - slope / curv } else { t_cur });
         Some((t_soft, crossed))
     }
 
