@@ -158,6 +158,8 @@ mod brute {
 
     struct Candidate {
         objective: f64,
+        /// Each level row's signed residual `a·y − clamp(a·y, lo, hi)`.
+        residuals: Vec<f64>,
         norm2: f64,
         y: Vec<f64>,
     }
@@ -239,15 +241,28 @@ mod brute {
             &mut active,
             &mut found,
         );
-        let best = found.iter().map(|c| c.objective).fold(f64::INFINITY, f64::min);
-        assert!(best.is_finite(), "brute force: no feasible candidate");
-        let tie = 1e-10 + 1e-8 * best;
+        let best = found
+            .iter()
+            .min_by(|a, b| a.objective.total_cmp(&b.objective))
+            .expect("brute force: no feasible candidate");
+        // The minimisers of a level share their residuals (the objective
+        // is strictly convex in them): a tie is a candidate with the best
+        // one's residuals up to rounding. A nearly equal objective is not
+        // enough — near the optimum it changes with the square of the
+        // distance, and a candidate 1e-4 away can be within 1e-8 of it.
+        let tied = |c: &Candidate| {
+            c.residuals
+                .iter()
+                .zip(&best.residuals)
+                .all(|(r, b)| (r - b).abs() <= 1e-9 * (1.0 + b.abs()))
+        };
         found
-            .into_iter()
-            .filter(|c| c.objective <= best + tie)
+            .iter()
+            .filter(|c| tied(c))
             .min_by(|a, b| a.norm2.total_cmp(&b.norm2))
             .unwrap()
             .y
+            .clone()
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -323,12 +338,17 @@ mod brute {
                 y
             };
             if poly.contains(&y) {
-                let objective = rows
+                let residuals: Vec<f64> = rows
                     .iter()
-                    .map(|r| violation(dot(&r.a, &y), r.lo, r.hi).powi(2))
-                    .sum();
+                    .map(|r| {
+                        let v = dot(&r.a, &y);
+                        v - v.clamp(r.lo, r.hi)
+                    })
+                    .collect();
+                let objective = residuals.iter().map(|r| r * r).sum();
                 found.push(Candidate {
                     objective,
+                    residuals,
                     norm2: dot(&y, &y),
                     y,
                 });
@@ -727,6 +747,25 @@ fn brute_force_solves_hand_worked_cases() {
     let b = brute_solve(&p);
     assert_vec_close(&b.x, &[4.0 / 3.0, 4.0 / 3.0], 1e-12);
     assert!((b.level_optimum[0] - 3f64.sqrt() / 3.0).abs() < 1e-12);
+    // Two candidates 9e-5 apart with objectives within 2e-9 of each other
+    // (found by the property on another seed): the one that assumes
+    // a₂x ≥ 0.2750 violated lies where it holds; the optimum is the
+    // least-squares point of the other rows, x = (a₁b₁ + a₃b₃)/(a₁² + a₃²).
+    let (a1, b1) = (0.8270214154978356, 0.04391231517587222);
+    let (a2, b2) = (0.607377936241608, 0.2749660422581269);
+    let (a3, b3) = (-0.14127228502718078, -2.0);
+    let p = problem(
+        1,
+        vec![vec![
+            eq(&[a1], b1),
+            ineq(&[a2], b2, INF),
+            eq(&[a3], b3),
+            ineq(&[a1], 0.0, INF),
+        ]],
+    );
+    let x = (a1 * b1 + a3 * b3) / (a1 * a1 + a3 * a3);
+    assert!(a2 * x > b2);
+    assert_vec_close(&brute_x(&p), &[x], 1e-12);
 }
 
 proptest! {
