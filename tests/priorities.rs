@@ -868,7 +868,17 @@ proptest! {
         prop_assert_eq!(s.levels.len(), p.levels.len());
         for (report, level) in s.levels.iter().zip(&p.levels) {
             let v = violation_norm(&level.rows, &s.qdot);
-            prop_assert!((report.slack_norm - v).abs() <= 1e-12 * (1.0 + v),
+            // Each row's value a·q̇ rounds differently in another order of
+            // summation, by up to n·ε·Σ|aⱼ q̇ⱼ| each way.
+            let rounding: f64 = level
+                .rows
+                .iter()
+                .map(|r| {
+                    let terms: f64 = r.a.iter().zip(&s.qdot).map(|(a, x)| (a * x).abs()).sum();
+                    2.0 * p.n as f64 * f64::EPSILON * terms * r.weight.unwrap_or(1.0).sqrt()
+                })
+                .sum();
+            prop_assert!((report.slack_norm - v).abs() <= 1e-12 * (1.0 + v) + rounding,
                 "{}: reported {} recomputed {v}: {}", report.name, report.slack_norm, json(&p));
             prop_assert_eq!(report.rows, level.rows.len());
             prop_assert_eq!(&report.name, &level.name);
