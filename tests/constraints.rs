@@ -5,7 +5,7 @@
 
 use taskstack::constraints::{
     Body, BodyId, JointLimits, KnownObject, ProximityConstraint, ProximityStats, RobotShapes, SelfCollision,
-    VelocityBox, point_distance,
+    Tracking, VelocityBox, point_distance,
 };
 use taskstack::geometry::{Capsule, Cuboid, Shape};
 use taskstack::kinematics::{Configuration, Model};
@@ -1219,6 +1219,145 @@ fn finite_difference_lidar_rows_predict_the_chassis_distance_inside_and_out() {
             "turn {turn}: {inside} inside, {outside} outside"
         );
     }
+}
+
+/// With nearest-body rows and tracking, a lidar reading of an approaching
+/// obstacle beside an arm held out beyond the chassis adds a row on that
+/// arm: the person whose legs the lidar sees stands up from there, and
+/// meets the arm first. The row is the rate of the arm's horizontal
+/// distance to the vertical line through the (fixed) sensed point —
+/// computed here as the distance to a 100 m upright segment (central
+/// differences) — and its bound is the damper's at that distance plus the
+/// approach fed forward. Only bodies whose bounding sphere leaves the
+/// chassis's outline seen from above get such rows, and none for an
+/// obstacle at rest (furniture may be reached over).
+#[test]
+fn finite_difference_lidar_body_rows_predict_the_arm_distance_to_the_vertical() {
+    let r = robot();
+    let mut px = r.proximity(r.shapes.clone());
+    px.set_transparent(SensorKind::Lidar, &[r.bodies.chassis]);
+    px.set_nearest_body_rows(true);
+    // Each beam's approach is played from the clock's start: no hit of
+    // another beam is held over.
+    px.set_dropout_hold(0.0).unwrap();
+    let lidars: Vec<_> = r
+        .suite
+        .sensors
+        .iter()
+        .filter(|s| s.kind == SensorKind::Lidar)
+        .collect();
+    let placed = |c: &Configuration| {
+        let mut out = Vec::new();
+        r.shapes.in_world(c, &mut out).unwrap();
+        out
+    };
+    let upright = |p: Vec3| {
+        Shape::Capsule(Capsule::new(Vec3::new(p.x, p.y, -50.0), Vec3::new(p.x, p.y, 50.0), 0.0).unwrap())
+    };
+    // The bodies reaching beyond the chassis's outline, by their bounding
+    // spheres, and each one's distance to the vertical through `hit`.
+    let reaching = |shapes: &[Shape], hit: Vec3| -> Vec<(usize, f64)> {
+        let Shape::Cuboid(chassis) = shapes[r.bodies.chassis.0] else {
+            panic!("the chassis is a box")
+        };
+        let local = chassis.frame_from_box.inverse();
+        let h = chassis.half_extents;
+        shapes
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| *k != r.bodies.chassis.0 && r.shapes.bodies()[*k].active)
+            .filter(|(_, s)| {
+                let (centre, radius) = match s {
+                    Shape::Capsule(c) => ((c.p0 + c.p1) * 0.5, 0.5 * (c.p1 - c.p0).norm() + c.radius),
+                    Shape::Cuboid(b) => (b.frame_from_box.translation, b.half_extents.norm()),
+                };
+                let c = local.transform_point(centre);
+                c.x.abs() + radius > h.x || c.y.abs() + radius > h.y
+            })
+            .map(|(k, s)| (k, taskstack::geometry::distance(s, &upright(hit)).distance))
+            .collect()
+    };
+    let mut rng = Rng::new(83);
+    let (mut checked, mut none) = (0, 0);
+    for sample in 0..60 {
+        let q = random_q(&r.model, &mut rng);
+        let dir = unit_direction(q.len(), &mut rng);
+        let config = r.model.configure(&q).unwrap();
+        let minus = r.model.configure(&step(&q, &dir, -H)).unwrap();
+        let plus = r.model.configure(&step(&q, &dir, H)).unwrap();
+        let (at, at_minus, at_plus) = (placed(&config), placed(&minus), placed(&plus));
+        for l in &lidars {
+            for _ in 0..30 {
+                let beam = l.beams.start + (rng.uniform() * l.beams.len() as f64) as usize;
+                let b = &r.suite.beams[beam];
+                let d = b.outline + rng.range(0.02, 0.6);
+                let pose = config.world_from(b.frame).unwrap();
+                let hit = pose.transform_point(b.origin + b.direction * d);
+                // Without tracking, and at rest with it: no such row.
+                px.set_tracking(None).unwrap();
+                px.set_readings(&one_reading(&r.suite, beam, d)).unwrap();
+                fill(&mut px, &config);
+                assert_eq!(px.stats().body_rows, 0, "{:?}", px.stats());
+                px.set_tracking(Some(Tracking::default())).unwrap();
+                for k in 0..13 {
+                    px.set_time(0.025 * k as f64).unwrap();
+                    fill(&mut px, &config);
+                    assert_eq!(px.stats().body_rows, 0, "at rest, scan {k}: {:?}", px.stats());
+                }
+                // Approaching at 0.8 m/s, a scan every 25 ms, up to `d`.
+                px.set_tracking(Some(Tracking::default())).unwrap();
+                for k in 0..12 {
+                    px.set_time(0.025 * k as f64).unwrap();
+                    px.set_readings(&one_reading(&r.suite, beam, d + 0.02 * (12 - k) as f64))
+                        .unwrap();
+                    fill(&mut px, &config);
+                }
+                px.set_time(0.3).unwrap();
+                px.set_readings(&one_reading(&r.suite, beam, d)).unwrap();
+                let rows = fill(&mut px, &config);
+                let stats = px.stats();
+                assert_counts_add_up(&stats);
+                let near = reaching(&at, hit);
+                let Some(&(body, gap)) = near.iter().min_by(|a, b| a.1.total_cmp(&b.1)) else {
+                    assert_eq!(
+                        stats.body_rows, 0,
+                        "sample {sample}: no body reaches out, {stats:?}"
+                    );
+                    continue;
+                };
+                if stats.body_rows == 0 {
+                    none += 1;
+                    continue;
+                }
+                // Two bodies nearly as near: the nearest may change with δq.
+                if near.iter().any(|&(k, g)| k != body && (g - gap).abs() < 1e-4) {
+                    continue;
+                }
+                assert_eq!(stats.body_rows, 1, "{stats:?}");
+                // The body's row goes first; the chassis's, if it binds, after.
+                let row = rows.row(0);
+                let fed_forward = row.lo + 2.0 * (gap - b.safety_distance);
+                assert!(
+                    fed_forward > 0.0 && fed_forward <= Tracking::default().max_speed,
+                    "sample {sample}, {}: bound {} at the body's distance {gap}",
+                    b.name,
+                    row.lo
+                );
+                let of =
+                    |shapes: &[Shape]| taskstack::geometry::distance(&shapes[body], &upright(hit)).distance;
+                let observed = (of(&at_plus) - of(&at_minus)) / (2.0 * H);
+                let predicted = row.dot(&dir);
+                assert!(
+                    close(predicted, observed),
+                    "sample {sample}, {} (body {body}, {gap:.4} m): a·δq = {predicted:.12}, finite difference {observed:.12}",
+                    b.name
+                );
+                checked += 1;
+            }
+        }
+    }
+    println!("lidar body rows checked: {checked}; readings beside a reaching body without one: {none}");
+    assert!(checked >= 30, "{checked}");
 }
 
 /// The YuMi's torso on a fixed base: its lidars sit in a chassis that
