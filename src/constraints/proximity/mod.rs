@@ -151,9 +151,6 @@ pub struct ProximityConstraint {
     held_rows: Vec<BaseRow>,
     /// The known objects (indices into `known`) this sensor ignores.
     known_here: Vec<usize>,
-    /// With nearest-body rows, the bodies reaching beyond the housing of
-    /// the sensor being filled ([`ProximityConstraint::find_reaching`]).
-    reaching: Vec<usize>,
     /// Whether each of `base_rows` was marked redundant.
     base_marks: Vec<bool>,
     /// Each sensor's frame, if all its beams share one.
@@ -238,7 +235,6 @@ impl ProximityConstraint {
             held_rows: Vec::new(),
             known_here: Vec::new(),
             base_marks: Vec::new(),
-            reaching: Vec::new(),
             sensor_frame,
             caches: vec![SensorCache::default(); sensor_count],
             generation: 0,
@@ -385,20 +381,14 @@ impl ProximityConstraint {
         Ok(())
     }
 
-    /// With `on`, a sensor on a link's surface also keeps the robot body
-    /// nearest to each sensed point off it, when that body is nearer to it
-    /// than the sensor by more than 1 cm: a second row
-    /// `nᵀ J(p_body) q̇ ≥ −ε_r (‖p_body − p_hit‖ − d_si)` (plus the
-    /// sector's approach with tracking), `n` from the sensed point to the
-    /// body. Eq. (8) keeps only the sensor off the sensed point; a person
-    /// beside a wrist seen by a forearm sensor touches the wrist first. A
-    /// sensor that looks out of a housing (a lidar in the chassis) keeps
-    /// the body reaching beyond the housing nearest to the *vertical line*
-    /// through each sensed point it sees approach (tracking feeds a speed
-    /// forward) off that line, by the horizontal distance
-    /// (`docs/DESIGN.md#nearest-body`): an arm held out over the chassis's
-    /// edge meets a person whose legs the lidar sees, while furniture at
-    /// rest may be reached over. Off by default (the paper's rows).
+    /// With `on`, a sensor on a link's surface (not a lidar inside the
+    /// chassis) also keeps the robot body nearest to each sensed point off
+    /// it, when that body is nearer to it than the sensor by more than 1 cm:
+    /// a second row `nᵀ J(p_body) q̇ ≥ −ε_r (‖p_body − p_hit‖ − d_si)` (plus
+    /// the sector's approach with tracking), `n` from the sensed point to
+    /// the body. Eq. (8) keeps only the sensor off the sensed point; a
+    /// person beside a wrist seen by a forearm sensor touches the wrist
+    /// first. Off by default (the paper's rows).
     pub fn set_nearest_body_rows(&mut self, on: bool) {
         self.body_rows = on;
         self.generation += 1;

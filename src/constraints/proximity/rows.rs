@@ -89,16 +89,10 @@ impl ProximityConstraint {
         let (gap, approach) = self.tracked(view, seen.beam, gap, base_row);
         let safety = self.suite.beams[seen.beam].safety_distance;
         let bound = -self.gain * (gap - safety) + approach;
-        let body_row = match (self.body_rows, view.housing) {
-            (false, _) => false,
-            (true, None) => self.nearest_body_row(config, view, seen, gap, approach, stats, out)?,
-            // An obstacle a lidar sees approach (tracking feeds its speed
-            // forward) is taken for a person standing up from the scan
-            // plane; furniture, at rest, may be reached over.
-            (true, Some(_)) if approach > 0.0 => {
-                self.column_body_row(config, view, seen, gap, approach, stats, out)?
-            }
-            (true, Some(_)) => false,
+        let body_row = if self.body_rows && view.housing.is_none() {
+            self.nearest_body_row(config, view, seen, gap, approach, stats, out)?
+        } else {
+            false
         };
         if self.max_rate(view, base_row) < -bound {
             if body_row {
@@ -277,88 +271,6 @@ impl ProximityConstraint {
         Ok(pushed)
     }
 
-    /// With nearest-body rows, for a sensor that looks out of a housing (a
-    /// lidar scanning a plane from inside the chassis): the bodies that
-    /// reach beyond the housing (an arm over the chassis's edge), into
-    /// `reaching` (with tracking only, see [`Self::column_body_row`]). A box housing is taken upright (its third axis
-    /// vertical): a body reaches beyond it if its bounding sphere leaves
-    /// the box's outline seen from above. With a housing of another shape,
-    /// every active body but the housing counts.
-    pub(super) fn find_reaching(&mut self, view: &SensorFill) {
-        self.reaching.clear();
-        // Without tracking nothing is seen approach: no such row.
-        let Some(housing) = view.housing.filter(|_| self.body_rows && self.tracking.is_some()) else {
-            return;
-        };
-        for (k, (body, &(centre, radius))) in self.shapes.bodies().iter().zip(&self.spheres).enumerate() {
-            if !body.active || k == housing.body.0 {
-                continue;
-            }
-            let beyond = housing.as_box.is_none_or(|(b, box_from_world)| {
-                let local = box_from_world.transform_point(centre);
-                let half = b.half_extents;
-                local.x.abs() + radius > half.x || local.y.abs() + radius > half.y
-            });
-            if beyond {
-                self.reaching.push(k);
-            }
-        }
-    }
-
-    /// The row of the body reaching beyond the housing (see
-    /// [`ProximityConstraint::find_reaching`]) nearest to the vertical line
-    /// through the sensed point of an approaching obstacle (the caller
-    /// checks the approach), when it is nearer to that line than the
-    /// housing's damper point is to the point by more than [`NEARER`]: a
-    /// lidar sees a person's legs in its plane, and the person stands up
-    /// from there, so an arm held out over the chassis's edge meets them
-    /// before the chassis does. `nᵀ J(p_body) q̇ ≥ −ε_r (d − d_si)` (plus
-    /// the sector's approach), `d` the horizontal distance of the body to
-    /// the line and `n` horizontal, away from it. Returns whether it
-    /// pushed a row.
-    #[allow(clippy::too_many_arguments)]
-    fn column_body_row(
-        &mut self,
-        config: &Configuration,
-        view: &SensorFill,
-        seen: &Seen,
-        gap: f64,
-        approach: f64,
-        stats: &mut ProximityStats,
-        out: &mut Rows,
-    ) -> Result<bool> {
-        let hit = seen.hit;
-        let mut best: Option<(usize, Vec3, Vec3, f64)> = None;
-        for &k in &self.reaching {
-            let (centre, radius) = self.spheres[k];
-            let near = best.map_or(gap - NEARER, |b| b.3);
-            if (centre.x - hit.x).hypot(centre.y - hit.y) - radius >= near {
-                continue;
-            }
-            let (on_body, normal, d) = nearest_to_vertical(hit, &self.placed[k], -seen.dir);
-            if d < near {
-                best = Some((k, on_body, normal, d));
-            }
-        }
-        let Some((k, on_body, normal, body_gap)) = best else {
-            return Ok(false);
-        };
-        let safety = self.suite.beams[seen.beam].safety_distance;
-        self.body_row.resize(view.n, 0.0);
-        config.rate_world(self.shapes.bodies()[k].frame, on_body, normal, &mut self.body_row)?;
-        let body_bound = -self.gain * (body_gap - safety) + approach;
-        if self.speeds.max_rate_at(&self.body_row, view.yaw_sc) < -body_bound {
-            return Ok(false);
-        }
-        out.push(&self.body_row, body_bound, f64::INFINITY)?;
-        stats.body_rows += 1;
-        if body_gap - safety < stats.min_margin {
-            stats.min_margin = body_gap - safety;
-            stats.min_margin_beam = seen.beam;
-        }
-        Ok(true)
-    }
-
     /// The largest rate of the damper's row inside the velocity limits.
     pub(super) fn max_rate(&self, view: &SensorFill, base_row: Option<[f64; 3]>) -> f64 {
         let b = view.base;
@@ -372,40 +284,6 @@ impl ProximityConstraint {
                     .sum()
             }),
             None => self.speeds.max_rate_at(&self.row, view.yaw_sc),
-        }
-    }
-}
-
-/// The point of `shape` nearest to the vertical line through `p`, the
-/// horizontal unit vector along which moving it opens the distance, and
-/// that distance (negative where the line passes through the shape). A
-/// capsule exactly; a box at its centre's height (exact for an upright
-/// box). `fallback` gives the direction when the line meets the shape's
-/// axis or centre.
-pub(super) fn nearest_to_vertical(p: Vec3, shape: &Shape, fallback: Vec3) -> (Vec3, Vec3, f64) {
-    let flat = |v: Vec3| Vec3::new(v.x, v.y, 0.0);
-    let fallback = flat(fallback).try_normalize().unwrap_or(Vec3::X);
-    match shape {
-        Shape::Capsule(c) => {
-            let axis = c.p1 - c.p0;
-            let (along, len2) = (flat(axis), flat(axis).norm_squared());
-            let t = if len2 > 0.0 {
-                (flat(p - c.p0).dot(along) / len2).clamp(0.0, 1.0)
-            } else {
-                0.5
-            };
-            let on_axis = c.p0 + axis * t;
-            let away = flat(on_axis - p);
-            let normal = away.try_normalize().unwrap_or(fallback);
-            (on_axis - normal * c.radius, normal, away.norm() - c.radius)
-        }
-        Shape::Cuboid(b) => {
-            // Inside, out through a side: the line runs through the top
-            // and bottom faces.
-            let q = Vec3::new(p.x, p.y, b.frame_from_box.translation.z);
-            let (on_body, d) = nearest_on_box_sides_from(q, b, &b.frame_from_box.inverse(), Vec3::Z);
-            let out = if d < 0.0 { q - on_body } else { on_body - q };
-            (on_body, flat(out).try_normalize().unwrap_or(fallback), d)
         }
     }
 }

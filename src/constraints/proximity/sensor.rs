@@ -95,7 +95,6 @@ impl ProximityConstraint {
         out: &mut Rows,
     ) -> Result<ProximityStats> {
         let view = self.start_sensor(config, s, yaw_sc, out.n());
-        self.find_reaching(&view);
         let cacheable = self.cacheable(config, &view);
         let in_base = cacheable && self.scans_in_base(&view);
         let mut stats = if cacheable && self.can_reuse(config, &view) {

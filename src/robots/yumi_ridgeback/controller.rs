@@ -67,9 +67,7 @@ pub struct ControllerParams {
     /// faster than the arms can follow.
     pub tracking: Option<Tracking>,
     /// Rows on the robot body nearest each sensed point as well as on the
-    /// sensor, and on an arm reaching beyond the chassis nearest the
-    /// vertical through a lidar hit
-    /// ([`ProximityConstraint::set_nearest_body_rows`]). Default
+    /// sensor ([`ProximityConstraint::set_nearest_body_rows`]). Default
     /// false (the paper's rows); the safety campaign turns it on.
     pub nearest_body_rows: bool,
     /// The stack's solver: [`Method::ActiveSet`] (default) or the reference
