@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use super::super::dense::{min_norm_least_squares, min_norm_least_squares_by_rows, norm};
+use super::super::dense::{Qr, min_norm_least_squares, min_norm_least_squares_by_rows, norm};
 use super::super::levels::{LevelInput, SATISFIED_TOL, out_of_time};
 use super::super::rows::{Rows, violation};
 use super::super::solution::WarmStart;
@@ -205,29 +205,37 @@ impl Workspace {
             let by_rows = s < r;
             self.step.bmat.resize(s * r, 0.0);
             self.step.rhs.resize(s, 0.0);
+            // A row in the span of the pinned and working rows keeps a
+            // part of its rounding in the computed free directions: about
+            // ε times its coefficients on those rows (scaled to unit
+            // length). Taken for a direction, it gives a long step that
+            // moves what no row constrains. Such rounding can only exceed
+            // the rank threshold where the pinned or the working rows
+            // nearly depend on each other.
+            let (kp, kw) = (self.pins.dependence(), self.work.qr.dependence());
+            let refine = PROJECTION_NOISE * (kp + kw) > LS_RANK_TOL;
             let mut scale2 = 0.0;
             for i in 0..s {
                 let (k, target) = self.level.model[i];
                 let alpha = self.level.alpha[k];
                 let o = self.ensure_working_qt(rows, k);
+                let rounding = refine && self.only_rounding_is_free(rows, k, o, h, kp);
                 let u = &self.level.qt[o + h..o + p];
                 if by_rows {
-                    self.step.bmat[i * r..(i + 1) * r].copy_from_slice(u);
+                    let row = &mut self.step.bmat[i * r..(i + 1) * r];
+                    match rounding {
+                        true => row.fill(0.0),
+                        false => row.copy_from_slice(u),
+                    }
                 } else {
                     for (j, v) in u.iter().enumerate() {
-                        self.step.bmat[j * s + i] = *v;
+                        self.step.bmat[j * s + i] = if rounding { 0.0 } else { *v };
                     }
                 }
                 self.step.rhs[i] = target - alpha;
                 scale2 += self.level.norm2[k];
             }
-            // A row in the span of the pinned and working rows keeps a
-            // part of about ε·cond of its norm in the computed free
-            // directions (cond of the pins' and of the working set's R):
-            // below that, a part is rounding, not a direction to move in.
-            let cond = self.pins.diagonal_ratio() + self.work.qr.diagonal_ratio();
-            let noise = PROJECTION_NOISE * cond;
-            let (tol, ls) = (LS_RANK_TOL.max(noise) * scale2.sqrt(), &mut self.step.ls);
+            let (tol, ls) = (LS_RANK_TOL * scale2.sqrt(), &mut self.step.ls);
             let (b, rhs, z) = (&mut self.step.bmat, &self.step.rhs, &mut self.step.zsol);
             if by_rows {
                 min_norm_least_squares_by_rows(b, r, s, rhs, z, tol, ls);
@@ -238,5 +246,46 @@ impl Workspace {
             self.work.qr.apply_q(&mut self.step.dy[..p]);
         }
         self.lift();
+    }
+
+    /// True if model row `k`'s part in the free directions (its cached
+    /// `Qᵀ u` at `o`, `h` working rows) is no larger than the rounding its
+    /// part in the span of the pinned and working rows leaves there:
+    /// `PROJECTION_NOISE` times the norm of its coefficients on those rows,
+    /// each scaled to unit length (the pins' by back substitution in their
+    /// `R`, when `kp`, their dependence, makes it matter).
+    fn only_rounding_is_free(&mut self, rows: &Rows, k: usize, o: usize, h: usize, kp: f64) -> bool {
+        let (n, p) = (self.n, self.pins.p);
+        let free = norm(&self.level.qt[o + h..o + p]);
+        let tmp = &mut self.step.coefficients;
+        tmp.clear();
+        tmp.extend_from_slice(&self.level.qt[o..o + h]);
+        self.work.qr.solve_r(tmp);
+        let mut coefficients2: f64 = (0..h)
+            .map(|j| (tmp[j] * self.work.qr.column_norm(j)).powi(2))
+            .sum();
+        let count = self.pins.count;
+        if count > 0 && PROJECTION_NOISE * kp > LS_RANK_TOL {
+            let qp = Qr {
+                a: &self.pins.qr,
+                m: n,
+                tau: &self.pins.tau,
+            };
+            tmp.clear();
+            tmp.extend_from_slice(rows.row(self.level.rows[k]).a);
+            qp.apply_qt(tmp, count);
+            for i in (0..count).rev() {
+                let mut v = tmp[i];
+                for j in i + 1..count {
+                    v -= qp.r(i, j) * tmp[j];
+                }
+                tmp[i] = v / qp.r(i, i);
+            }
+            coefficients2 += tmp[..count].iter().map(|c| c * c).sum::<f64>();
+        }
+        // NaN coefficients (an exactly dependent working row) tell
+        // nothing: the free part is then taken for rounding too.
+        let noise = PROJECTION_NOISE * coefficients2.sqrt();
+        noise.is_nan() || free <= noise
     }
 }

@@ -134,20 +134,24 @@ struct Pins {
 }
 
 impl Pins {
-    /// The ratio of the largest to the smallest `|R[j, j]|` of the pinned
-    /// directions' QR (1 with none pinned): a lower bound on its condition
-    /// number, and so on how far the computed free directions may lean
-    /// into the pinned ones.
-    fn diagonal_ratio(&self) -> f64 {
+    /// `1 / minⱼ |R[j, j]|` of the pinned directions' QR (1 with none
+    /// pinned; their rows are unit vectors, so each column of `R` has norm
+    /// 1): as [`WorkingQr::dependence`] for the pins.
+    fn dependence(&self) -> f64 {
         // `qr` holds `count` columns of length n.
         let n = self.qr.len().checked_div(self.count).unwrap_or(0);
-        let (mut big, mut small) = (0.0f64, f64::INFINITY);
+        let mut worst = 1.0f64;
         for j in 0..self.count {
-            let d = self.qr[j * n + j].abs();
-            big = big.max(d);
-            small = small.min(d);
+            let ratio = 1.0 / self.qr[j * n + j].abs();
+            worst = if ratio >= worst {
+                ratio
+            } else if ratio.is_nan() {
+                f64::INFINITY
+            } else {
+                worst
+            };
         }
-        if self.count == 0 { 1.0 } else { big / small }
+        worst
     }
 }
 
@@ -242,6 +246,9 @@ struct Step {
     /// The gradient's part not yet under `Qᵀ` (`check_multipliers`).
     g: Vec<f64>,
     tmp: Vec<f64>,
+    /// A model row's coefficients on the pinned and working rows
+    /// (`only_rounding_is_free`).
+    coefficients: Vec<f64>,
     ls: LsScratch,
     /// Breakpoints of the line search: step length and change of
     /// curvature.

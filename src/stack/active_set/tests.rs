@@ -592,3 +592,56 @@ fn every_screening_number_bounds_the_distance_to_its_rows_planes() {
     }
     assert!(checked > 20 * 40, "{checked} hard rows checked");
 }
+
+/// Working rows of very different scales (1e4 and 1e-4), orthogonal: they
+/// do not depend on each other, and a model row with a genuine free part
+/// of 1e-3 keeps it. A rounding threshold from the raw diagonal of the
+/// working set's `R` (ratio 1e8) once took that part for rounding and left
+/// q̇₂ at 0.
+#[test]
+fn working_rows_of_very_different_scales_leave_a_small_free_part() {
+    let p = problem(
+        3,
+        vec![
+            (0..3)
+                .map(|j| {
+                    let mut a = vec![0.0; 3];
+                    a[j] = 1.0;
+                    ProblemRow::new(a, -10.0, 10.0)
+                })
+                .collect(),
+            vec![
+                ProblemRow::new(vec![1e4, 0.0, 0.0], f64::NEG_INFINITY, 0.0),
+                ProblemRow::new(vec![0.0, 1e-4, 0.0], f64::NEG_INFINITY, 0.0),
+            ],
+            vec![
+                ProblemRow::new(vec![1e4, 0.0, 0.0], 1e4, 1e4),
+                ProblemRow::new(vec![0.0, 1.0, 1e-3], 1e-3, 1e-3),
+            ],
+        ],
+    );
+    let s = solve(&p);
+    assert_close(&s.qdot, &[0.0, 0.0, 1.0]);
+}
+
+/// Two pins that nearly depend on each other (x₀ = 0 and x₀ + 2·10⁻⁹ x₁ =
+/// 0), then a row `x₀ + 10⁻⁶ x₂ = 10⁻⁶`: its part in the pins' span lies
+/// along the well-determined x₀, so its rounding there is about ε, and its
+/// free part of 10⁻⁶ is a direction. A threshold from the pins' worst
+/// dependence alone (ε·5·10⁸) once dropped it and left q̇₂ at 0.
+#[test]
+fn a_row_along_a_well_determined_pin_keeps_its_small_free_part() {
+    let p = problem(
+        3,
+        vec![
+            vec![
+                ProblemRow::new(vec![1.0, 0.0, 0.0], 0.0, 0.0),
+                ProblemRow::new(vec![1.0, 2e-9, 0.0], 0.0, 0.0),
+            ],
+            vec![ProblemRow::new(vec![1.0, 0.0, 1e-6], 1e-6, 1e-6)],
+        ],
+    );
+    let s = solve(&p);
+    assert!((s.qdot[2] - 1.0).abs() < 1e-9, "{:?}", s.qdot);
+    assert!(s.levels[1].slack_norm < 1e-15, "{:?}", s.levels);
+}

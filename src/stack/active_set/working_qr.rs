@@ -71,17 +71,33 @@ impl WorkingQr {
         self.reflectors > factor * self.h.max(4)
     }
 
-    /// The ratio of the largest to the smallest `|R[j, j]|` (1 without
-    /// columns): a lower bound on `R`'s condition number, and so on how far
-    /// the computed free directions may lean into the working rows' span.
-    pub(super) fn diagonal_ratio(&self) -> f64 {
-        let (mut big, mut small) = (0.0f64, f64::INFINITY);
+    /// The largest ratio of a column's norm to its diagonal entry,
+    /// `maxⱼ ‖R[..=j, j]‖ / |R[j, j]|` (1 without columns; at least 1): how
+    /// nearly each working row lies in the span of the rows before it,
+    /// whatever the rows' scales — an estimate of the condition of the
+    /// working rows scaled to unit length. A row of the span keeps a part
+    /// of about ε times it of its norm in the computed free directions.
+    pub(super) fn dependence(&self) -> f64 {
+        let mut worst = 1.0f64;
         for j in 0..self.h {
-            let d = self.r(j, j).abs();
-            big = big.max(d);
-            small = small.min(d);
+            let col = &self.r[j * self.p..j * self.p + j + 1];
+            let ratio = norm(col) / col[j].abs();
+            // An exactly dependent column (0) or a NaN: no direction can be
+            // told from rounding.
+            worst = if ratio >= worst {
+                ratio
+            } else if ratio.is_nan() {
+                f64::INFINITY
+            } else {
+                worst
+            };
         }
-        if self.h == 0 { 1.0 } else { big / small }
+        worst
+    }
+
+    /// `‖R[..=j, j]‖`: the norm of working row `j`'s projection.
+    pub(super) fn column_norm(&self, j: usize) -> f64 {
+        norm(&self.r[j * self.p..j * self.p + j + 1])
     }
 
     /// `R[i, j]`.
