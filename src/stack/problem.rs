@@ -65,7 +65,8 @@ pub struct ProblemRow {
     /// Marked redundant by its writer ([`Rows::mark_redundant`]): implied
     /// by the level's unmarked rows inside the joint speed limits. A dump
     /// of a stack keeps the marks, so that it replays the same solve; an
-    /// equality is never redundant and its mark is ignored.
+    /// equality is never redundant and its mark is ignored. The mark is
+    /// trusted: on a row the others do not imply it can change the answer.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub redundant: bool,
 }

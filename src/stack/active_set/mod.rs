@@ -69,10 +69,10 @@ const RANK_TOL: f64 = 1e-9;
 /// Rank threshold of the least-squares problems, relative to the norm of
 /// their rows before projection onto the free directions.
 const LS_RANK_TOL: f64 = 1e-11;
-/// The rounding of a projection onto the working set's free directions,
-/// per unit of the condition of its `R` (see [`LS_RANK_TOL`]'s use in the
-/// Newton direction): the least-squares rank threshold is at least this
-/// times that condition.
+/// The rounding a row of the span of the pinned and working rows leaves in
+/// the computed free directions, per unit of the norm of its coefficients
+/// on those rows (each scaled to unit length): a model row whose free part
+/// is no larger is taken to have none (the Newton direction).
 const PROJECTION_NOISE: f64 = 64.0 * f64::EPSILON;
 /// A working-set row is kept after new pins only if its projection onto the
 /// free directions keeps this much of its norm (after removing the other

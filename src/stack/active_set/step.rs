@@ -106,10 +106,9 @@ impl Workspace {
             chunk *= 4;
         }
         // Past every breakpoint: the minimum of the last piece, or, where
-        // no curvature is left, the last breakpoint. A piece without
-        // curvature has no violated row changing along the step and so no
-        // slope: what is left of it is rounding, not a descent to follow
-        // without end.
+        // no curvature is left (none, or less than rounding's share of the
+        // largest met), the last breakpoint: a step without end would
+        // follow a slope of the same size, not a descent.
         let t_soft = step.unwrap_or(if curv > 0.0 { t_cur - slope / curv } else { t_cur });
         Some((t_soft, crossed))
     }
