@@ -338,6 +338,20 @@ fn the_fast_path_agrees_with_the_cascade_on_paper_shaped_stacks() {
     }
 }
 
+/// The problem of `tests/fixtures/NAME.json`, solved by both solvers; the
+/// fast path must not have gone to the cascade.
+fn solve_fixture(name: &str) -> (Problem, Solution, Solution) {
+    let path = format!("{}/tests/fixtures/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let p = Problem::from_file(&path).unwrap();
+    let (fast, reference) = solve_both(&p);
+    assert!(
+        fast.levels.iter().all(|l| l.method == Method::ActiveSet),
+        "{name}: {:?}",
+        fast.levels
+    );
+    (p, fast, reference)
+}
+
 /// A base driven into a scan whose rows are nearly dependent: three of them
 /// (two neighbouring beams on one surface and a third nearly in their
 /// plane) make a working set with `R` conditioned about 4·10⁵. The drive's
@@ -349,18 +363,7 @@ fn the_fast_path_agrees_with_the_cascade_on_paper_shaped_stacks() {
 /// this strictly convex problem.
 #[test]
 fn a_vertex_of_nearly_dependent_rows_gives_the_exact_answer() {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/fixtures/degenerate_scan.json"
-    ))
-    .unwrap();
-    let p = Problem::from_json(&text).unwrap();
-    let (fast, reference) = solve_both(&p);
-    assert!(
-        fast.levels.iter().all(|l| l.method == Method::ActiveSet),
-        "{:?}",
-        fast.levels
-    );
+    let (p, fast, reference) = solve_fixture("degenerate_scan");
     // Columns 2..5 are the base's; the lidar and drive rows touch only them.
     let base = |a: &[f64]| [a[2], a[3], a[4]];
     let drive: Vec<f64> = p.levels[2].rows.iter().map(|r| r.lo.unwrap()).collect();
@@ -429,18 +432,7 @@ fn a_vertex_of_nearly_dependent_rows_gives_the_exact_answer() {
 /// solve went to the cascade. It now stops at the last breakpoint.
 #[test]
 fn a_step_past_every_breakpoint_stops_at_the_last_one() {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/fixtures/past_every_breakpoint.json"
-    ))
-    .unwrap();
-    let p = Problem::from_json(&text).unwrap();
-    let (fast, reference) = solve_both(&p);
-    assert!(
-        fast.levels.iter().all(|l| l.method == Method::ActiveSet),
-        "{:?}",
-        fast.levels
-    );
+    let (p, fast, reference) = solve_fixture("past_every_breakpoint");
     assert!(fast.complete && fast.qdot.iter().all(|v| v.is_finite()));
     // Both levels can be met.
     assert!(

@@ -140,19 +140,20 @@ impl Pins {
     fn dependence(&self) -> f64 {
         // `qr` holds `count` columns of length n.
         let n = self.qr.len().checked_div(self.count).unwrap_or(0);
-        let mut worst = 1.0f64;
-        for j in 0..self.count {
-            let ratio = 1.0 / self.qr[j * n + j].abs();
-            worst = if ratio >= worst {
-                ratio
-            } else if ratio.is_nan() {
-                f64::INFINITY
-            } else {
-                worst
-            };
-        }
-        worst
+        worst_dependence((0..self.count).map(|j| 1.0 / self.qr[j * n + j].abs()))
     }
+}
+
+/// The largest of `ratios` and 1; infinite if one is NaN (an exactly
+/// dependent row: no direction can be told from rounding).
+fn worst_dependence(ratios: impl Iterator<Item = f64>) -> f64 {
+    ratios.fold(1.0f64, |worst, ratio| {
+        if ratio.is_nan() {
+            f64::INFINITY
+        } else {
+            worst.max(ratio)
+        }
+    })
 }
 
 /// The earlier levels' rows kept as hard inequalities, and what screens

@@ -78,21 +78,7 @@ impl WorkingQr {
     /// working rows scaled to unit length. A row of the span keeps a part
     /// of about ε times it of its norm in the computed free directions.
     pub(super) fn dependence(&self) -> f64 {
-        let mut worst = 1.0f64;
-        for j in 0..self.h {
-            let col = &self.r[j * self.p..j * self.p + j + 1];
-            let ratio = norm(col) / col[j].abs();
-            // An exactly dependent column (0) or a NaN: no direction can be
-            // told from rounding.
-            worst = if ratio >= worst {
-                ratio
-            } else if ratio.is_nan() {
-                f64::INFINITY
-            } else {
-                worst
-            };
-        }
-        worst
+        super::worst_dependence((0..self.h).map(|j| self.column_norm(j) / self.r(j, j).abs()))
     }
 
     /// `‖R[..=j, j]‖`: the norm of working row `j`'s projection.
