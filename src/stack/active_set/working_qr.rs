@@ -27,6 +27,9 @@ pub(super) struct WorkingQr {
     /// `R`, `h` columns of length `p` (column `j` holds `R[..=j, j]`, zeros
     /// below).
     r: Vec<f64>,
+    /// Each column's norm `‖R[..=j, j]‖`, the norm of the working row's
+    /// projection (the rotations that keep `R` triangular keep it).
+    norms: Vec<f64>,
     h: usize,
     ops: Vec<Op>,
     reflectors: usize,
@@ -39,6 +42,7 @@ impl WorkingQr {
     pub(super) fn clear(&mut self, p: usize) {
         self.p = p;
         self.r.clear();
+        self.norms.clear();
         self.h = 0;
         self.ops.clear();
         self.reflectors = 0;
@@ -81,9 +85,10 @@ impl WorkingQr {
         super::worst_dependence((0..self.h).map(|j| self.column_norm(j) / self.r(j, j).abs()))
     }
 
-    /// `‖R[..=j, j]‖`: the norm of working row `j`'s projection.
+    /// `‖R[..=j, j]‖`: the norm of working row `j`'s projection, kept as
+    /// columns join and leave.
     pub(super) fn column_norm(&self, j: usize) -> f64 {
-        norm(&self.r[j * self.p..j * self.p + j + 1])
+        self.norms[j]
     }
 
     /// `R[i, j]`.
@@ -107,6 +112,7 @@ impl WorkingQr {
         self.reflectors += 1;
         v[(h + 1).min(p)..].iter_mut().for_each(|x| *x = 0.0);
         self.r.extend_from_slice(&v);
+        self.norms.push(norm(&w[..p]));
         self.h += 1;
         self.scratch = v;
         outside
@@ -121,6 +127,7 @@ impl WorkingQr {
             self.tails.truncate(at);
             self.h -= 1;
             self.r.truncate(self.h * self.p);
+            self.norms.truncate(self.h);
         }
     }
 
@@ -129,6 +136,7 @@ impl WorkingQr {
     pub(super) fn remove(&mut self, i: usize) {
         let (p, h) = (self.p, self.h);
         self.r.copy_within((i + 1) * p..h * p, i * p);
+        self.norms.remove(i);
         self.r.truncate((h - 1) * p);
         self.h = h - 1;
         for j in i..h - 1 {
@@ -221,6 +229,10 @@ mod tests {
                     v[i]
                 );
             }
+            // The kept column norm is the column's, and R's.
+            let r_norm = (0..=j).map(|i| qr.r(i, j).powi(2)).sum::<f64>().sqrt();
+            let w_norm = w.iter().map(|x| x * x).sum::<f64>().sqrt();
+            assert!((qr.column_norm(j) - w_norm).abs() < 1e-12 && (r_norm - w_norm).abs() < 1e-12);
         }
         let y = column(99, p);
         let mut z = y.clone();
