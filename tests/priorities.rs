@@ -171,19 +171,22 @@ mod brute {
         bands: Vec<BRow>,
     }
 
-    /// Feasibility tolerance of a candidate against a bound `b`.
-    fn feas_tol(b: f64) -> f64 {
-        1e-9 * (1.0 + b.abs())
+    /// Feasibility tolerance of `a·y` against a bound `b`: relative to the
+    /// bound and to the terms of the product, whose rounding is about ε
+    /// times `Σ |aᵢ yᵢ|` (large where a tiny row fixes a large `y`).
+    fn feas_tol(b: f64, a: &[f64], y: &[f64]) -> f64 {
+        let terms: f64 = a.iter().zip(y).map(|(a, y)| (a * y).abs()).sum();
+        1e-9 * (1.0 + b.abs() + terms)
     }
 
     impl Polytope {
         fn contains(&self, y: &[f64]) -> bool {
             self.fixed
                 .iter()
-                .all(|(a, c)| (dot(a, y) - c).abs() <= feas_tol(*c))
+                .all(|(a, c)| (dot(a, y) - c).abs() <= feas_tol(*c, a, y))
                 && self.bands.iter().all(|r| {
                     let v = dot(&r.a, y);
-                    v >= r.lo - feas_tol(r.lo) && v <= r.hi + feas_tol(r.hi)
+                    v >= r.lo - feas_tol(r.lo, &r.a, y) && v <= r.hi + feas_tol(r.hi, &r.a, y)
                 })
         }
     }
@@ -766,6 +769,41 @@ fn brute_force_solves_hand_worked_cases() {
     let x = (a1 * b1 + a3 * b3) / (a1 * a1 + a3 * a3);
     assert!(a2 * x > b2);
     assert_vec_close(&brute_x(&p), &[x], 1e-12);
+    // A tiny row fixing a large q̇ (found by the property on another seed):
+    // `a x₀ = 0` and `a x₀ = b` (a = 2.6e-5) meet halfway, x₀ = b / 2a ≈
+    // −1.3e4; `c x₀ + d x₁ = 0` fixes x₁; `2 x₁ − e x₂ ≥ 0` caps x₂ at
+    // 2 x₁ / e, where level 2 (which wants x₂ ≈ −7e4) holds it. Rounding
+    // in `a·y` there is ε times its terms (1e5), not ε times its bounds.
+    let (a, b) = (2.5601884833113674e-5, -0.6897322659890205);
+    let (c, d, e) = (0.6420138599564511, -0.1439701011520735, 0.4855406131873507);
+    let top = [0.843140923227357, -1.2181603254555562, 0.8721160887021072];
+    let p = problem(
+        3,
+        vec![
+            vec![
+                eq(&[a, 0.0, 0.0], 0.0),
+                eq(&[c, d, 0.0], 0.0),
+                ineq(&[0.0, 2.0, -e], 0.0, INF),
+                eq(&[a, 0.0, 0.0], b),
+            ],
+            vec![eq(&top, 0.0), eq(&top, 0.0), eq(&[0.0; 3], 0.0)],
+        ],
+    );
+    let x0 = b / (2.0 * a);
+    let x1 = -c * x0 / d;
+    let x2 = 2.0 * x1 / e;
+    assert!(
+        top[0] * x0 + top[1] * x1 + top[2] * x2 < 0.0,
+        "level 2 presses on the cap"
+    );
+    let got = brute_x(&p);
+    for (g, want) in got.iter().zip([x0, x1, x2]) {
+        assert!(
+            (g - want).abs() <= 1e-7 * want.abs(),
+            "got {got:?}, expected {:?}",
+            [x0, x1, x2]
+        );
+    }
 }
 
 proptest! {
