@@ -442,3 +442,60 @@ fn a_step_past_every_breakpoint_stops_at_the_last_one() {
     );
     assert_agree(&p, &fast, &reference, 1e-5).unwrap();
 }
+
+/// Two TIAGo-sized stacks (51 variables: box, a 6-row pose task whose
+/// target lies out of reach, a posture) at a stretched arm. After the pose
+/// level's pins, a box row at its bound lies all but 3·10⁻¹⁰ (in the
+/// second, 1.2·10⁻⁹) of it in the span of the working rows: taken in, its
+/// multiplier was rounding and dropped it, and the next step, which moved
+/// it by rounding too, blocked on it again — 600 iterations, then the
+/// cascade, which does not converge on the posture either. A step that
+/// does not move, blocked by the row just dropped, now ends the level. The
+/// cascade's posture slack is that of its last iterate, so the active set
+/// is held to meet it, not to equal it.
+#[test]
+fn a_row_dropped_and_blocking_again_ends_the_level() {
+    for name in ["stretched_arm_posture", "stretched_arm_posture_2"] {
+        let (p, fast, reference) = solve_fixture(name);
+        assert!(fast.complete && fast.all_solved(), "{name}: {:?}", fast.levels);
+        assert!(fast.qdot.iter().all(|v| v.is_finite()));
+        let posture = p.levels.len() - 1;
+        assert_eq!(reference.levels[posture].status, LevelStatus::Failed, "{name}");
+        for (k, (f, r)) in fast.levels.iter().zip(&reference.levels).enumerate() {
+            let at_qdot = p.levels[k]
+                .rows
+                .iter()
+                .map(|row| {
+                    let v: f64 = row.a.iter().zip(&fast.qdot).map(|(a, x)| a * x).sum();
+                    let (lo, hi) = (
+                        row.lo.unwrap_or(f64::NEG_INFINITY),
+                        row.hi.unwrap_or(f64::INFINITY),
+                    );
+                    (lo - v).max(v - hi).max(0.0).powi(2)
+                })
+                .sum::<f64>()
+                .sqrt();
+            assert!(
+                close(f.slack_norm, at_qdot, 1e-9),
+                "{name} level {k}: {} reported, {at_qdot} at q̇",
+                f.slack_norm
+            );
+            if k < posture {
+                // The cascade meets the box only to its own tolerance (3e-7).
+                assert!(
+                    close(f.slack_norm, r.slack_norm, 1e-6),
+                    "{name} level {k}: {} vs {}",
+                    f.slack_norm,
+                    r.slack_norm
+                );
+            } else {
+                assert!(
+                    f.slack_norm <= r.slack_norm + 1e-9,
+                    "{name} posture: {} vs {}",
+                    f.slack_norm,
+                    r.slack_norm
+                );
+            }
+        }
+    }
+}

@@ -110,6 +110,9 @@ impl Workspace {
     ) -> LevelEnd {
         let m = self.level.rows.len();
         let max_iterations = 100 + 5 * size;
+        // The hard row the multiplier test last dropped, while q̇ has not
+        // moved since.
+        let mut dropped: Option<usize> = None;
         for iteration in 1..=max_iterations {
             if out_of_time(deadline) {
                 return LevelEnd::Deadline;
@@ -145,7 +148,10 @@ impl Workspace {
                             iterations: iteration as u32,
                         };
                     }
-                    Some(_) => continue,
+                    Some(row) => {
+                        dropped = Some(row);
+                        continue;
+                    }
                 }
             }
             let Some((t_soft, crossed)) = self.line_search(rows, dnorm) else {
@@ -156,11 +162,30 @@ impl Workspace {
                             iterations: iteration as u32,
                         };
                     }
-                    Some(_) => continue,
+                    Some(row) => {
+                        dropped = Some(row);
+                        continue;
+                    }
                 }
             };
             let (t, block) = self.ratio_test(earlier, t_soft, dnorm);
             let blocked = block.is_some();
+            // A step that does not move q̇, blocked by the row the
+            // multiplier test has just dropped: in exact arithmetic the
+            // direction leaves a dropped row's bound (its multiplier was
+            // negative), so only rounding — a row nearly in the span of the
+            // working rows, whose multiplier is then rounding too — brings
+            // it back, and dropping and taking it in again would repeat
+            // without end. q̇ is stationary to rounding.
+            let unmoved = t * dnorm <= STEP_TOL * (1.0 + xnorm);
+            if unmoved && dropped.is_some() && block.map(|b| b.row) == dropped {
+                return LevelEnd::Solved {
+                    iterations: iteration as u32,
+                };
+            }
+            if !unmoved {
+                dropped = None;
+            }
             // Take the step.
             for (x, d) in self.x.iter_mut().zip(&self.step.dx) {
                 *x += t * d;
@@ -184,7 +209,10 @@ impl Workspace {
                             iterations: iteration as u32,
                         };
                     }
-                    Some(_) => continue,
+                    Some(row) => {
+                        dropped = Some(row);
+                        continue;
+                    }
                 }
             }
         }

@@ -106,7 +106,7 @@ impl Workspace {
     }
 
     /// At a stationary point of the working subspace: drops the working row
-    /// with the most negative multiplier and returns its index, or returns
+    /// with the most negative multiplier and returns its hard row, or returns
     /// `None` if every multiplier is nonnegative (the level is optimal).
     /// The working set must have been factored at this working set.
     pub(super) fn check_multipliers(&mut self, rows: &Rows) -> Option<usize> {
@@ -168,7 +168,8 @@ impl Workspace {
             }
         }
         let worst = worst?;
+        let row = self.work.rows[worst].row;
         self.remove_from_working_set(worst);
-        Some(worst)
+        Some(row)
     }
 }
