@@ -87,14 +87,19 @@ pub fn build_world(
 }
 
 /// Targets of the grasp: each tool's pose in `{w}` with its tool point
-/// `offset` outside the object's face, tool z axes horizontal and facing
-/// each other, x axes down.
+/// `offset` outside the object's face, tool z axes horizontal (along the
+/// object's y axis, levelled if the object tilts) and facing each other, x
+/// axes down.
 pub(super) fn grasp_poses(object: &Cuboid, offset: f64) -> (Pose, Pose) {
     let c = object.frame_from_box.translation;
     let r = object.frame_from_box.rotation;
     let (y, down) = (r.col(1), Vec3::new(0.0, 0.0, -1.0));
     let w = object.half_extents.y + offset;
-    let (zl, zr) = (-y, y);
+    // The face centres lie along the object's own y axis; the tools' z axes
+    // along its horizontal part, so that each target is a rotation.
+    let level = Vec3::new(y.x, y.y, 0.0);
+    let level = level * (1.0 / level.norm());
+    let (zl, zr) = (-level, level);
     let left = Pose::new(Mat3::from_cols(down, zl.cross(down), zl), c + y * w);
     let right = Pose::new(Mat3::from_cols(down, zr.cross(down), zr), c - y * w);
     (left, right)
