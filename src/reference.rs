@@ -134,8 +134,9 @@ impl ReferenceGenerator {
     /// A generator at rest at `start`, with the target also at `start`.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a non-positive or non-finite gain,
-    /// [`Error::NonFinite`] for a non-finite start pose.
+    /// [`Error::InvalidParameter`] for a non-positive or non-finite gain or
+    /// a start pose whose rotation is not a rotation, [`Error::NonFinite`]
+    /// for a non-finite start pose.
     pub fn new(start: Pose, params: ReferenceParams) -> Result<Self> {
         params.validate()?;
         check_pose(&start, "reference start pose")?;
@@ -157,8 +158,10 @@ impl ReferenceGenerator {
     /// (pose and velocities) is kept, so the reference moves on smoothly.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] if the pose has a non-finite entry; the previous
-    /// target is then kept.
+    /// [`Error::NonFinite`] if the pose has a non-finite entry,
+    /// [`Error::InvalidParameter`] if its rotation is not a rotation
+    /// (orthonormal to 1e-5, determinant +1); the previous target is then
+    /// kept.
     pub fn set_target(&mut self, target: Pose) -> Result<()> {
         check_pose(&target, "reference target")?;
         self.target_position = target.translation;
@@ -175,7 +178,7 @@ impl ReferenceGenerator {
     /// task is switched on). The target is not changed.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] if the pose has a non-finite entry.
+    /// As [`ReferenceGenerator::set_target`].
     pub fn reset(&mut self, pose: Pose) -> Result<()> {
         check_pose(&pose, "reference reset pose")?;
         self.state = Reference::at_rest(&pose);
@@ -359,11 +362,7 @@ fn substeps(dt: f64) -> Result<(usize, f64)> {
 }
 
 fn check_pose(pose: &Pose, what: &str) -> Result<()> {
-    if pose.is_finite() {
-        Ok(())
-    } else {
-        Err(Error::NonFinite { what: what.into() })
-    }
+    crate::tasks::check_pose(pose, what)
 }
 
 #[cfg(test)]

@@ -169,6 +169,27 @@ impl Mat3 {
     pub fn row(&self, i: usize) -> Vec3 {
         Vec3::from_array(self.m[i])
     }
+    /// How far the matrix is from a rotation: the largest entry of
+    /// `|RᵀR − I|`, or ∞ if its determinant is not positive (a reflection,
+    /// or a singular matrix). Rounding leaves about 1e-15 in a rotation
+    /// made in `f64`.
+    pub fn rotation_deviation(&self) -> f64 {
+        let m = &self.m;
+        let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+        if det.is_nan() || det <= 0.0 {
+            return f64::INFINITY;
+        }
+        let mut worst: f64 = 0.0;
+        for i in 0..3 {
+            for j in 0..3 {
+                let g = self.col(i).dot(self.col(j)) - if i == j { 1.0 } else { 0.0 };
+                worst = worst.max(g.abs());
+            }
+        }
+        worst
+    }
     /// The transpose (for a rotation, its inverse).
     pub fn transpose(&self) -> Mat3 {
         let m = &self.m;

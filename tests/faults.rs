@@ -749,3 +749,87 @@ fn fault_builder_misuse_is_an_error() {
     assert!(rows.is_empty());
     assert!(rows.push(&[1.0, 2.0, 3.0], 0.0, 1.0).is_ok());
 }
+
+#[test]
+fn fault_bad_targets_sizes_and_options_are_errors() {
+    let model = taskstack::robots::yumi_ridgeback::model().unwrap();
+    let config = model.configure(&home_q(&model, [0.0; 3])).unwrap();
+    let tcp = model.frame(yumi_ridgeback::TCP_R).unwrap();
+    let at = Vec3::new(0.5, -0.2, 0.9);
+    // A target rotation that is not a rotation: zero, scaled, a reflection.
+    let reflection = Mat3::from_rows([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]);
+    let scaled = Mat3::from_rows([[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]]);
+    let zero = Mat3::from_rows([[0.0; 3]; 3]);
+    for rotation in [zero, scaled, reflection] {
+        let bad = Pose::new(rotation, at);
+        let mut stack: Stack<taskstack::kinematics::Configuration> = Stack::new(model.dof()).unwrap();
+        let level = stack.add_level("tasks");
+        let h = stack
+            .add_task(level, "tcp", PoseTask::global(tcp, bad), 1.0)
+            .unwrap();
+        let e = stack.solve(&config, &SolveOptions::default()).unwrap_err();
+        println!("{e}");
+        assert!(matches!(e, Error::InvalidParameter { .. }), "{e:?}");
+        assert!(e.to_string().contains("pose task target"), "{e}");
+        // A proper target then solves; a bad one is refused and not kept.
+        let good = Pose::new(Mat3::from_rpy(0.1, -0.2, 0.3), at);
+        stack.get_mut(h).set_target(good).unwrap();
+        assert!(stack.solve(&config, &SolveOptions::default()).is_ok());
+        assert!(matches!(
+            stack.get_mut(h).set_target(bad),
+            Err(Error::InvalidParameter { .. })
+        ));
+        assert_eq!(stack.get_mut(h).desired(), good);
+    }
+    // A stack over one variable more than the model has.
+    let mut stack: Stack<taskstack::kinematics::Configuration> = Stack::new(model.dof() + 1).unwrap();
+    let level = stack.add_level("posture");
+    let posture = taskstack::tasks::PostureTask::new(&model, &home_q(&model, [0.0; 3])).unwrap();
+    stack.add_task(level, "posture", posture, 1.0).unwrap();
+    let e = stack.solve(&config, &SolveOptions::default()).unwrap_err();
+    println!("{e}");
+    assert!(
+        matches!(e, Error::DimensionMismatch { expected, got, .. } if expected == model.dof() && got == model.dof() + 1),
+        "{e:?}"
+    );
+    // Options no solve can honour.
+    let p = Problem::from_json(
+        r#"{"n": 1, "levels": [{"name": "a", "rows": [{"a": [1.0], "lo": 1.0, "hi": 1.0}]}]}"#,
+    )
+    .unwrap();
+    let bad_options = [
+        SolveOptions {
+            delta: f64::NAN,
+            ..Default::default()
+        },
+        SolveOptions {
+            delta: -1e-7,
+            ..Default::default()
+        },
+        SolveOptions {
+            max_iterations: 0,
+            ..Default::default()
+        },
+    ];
+    let mut stack: Stack<taskstack::kinematics::Configuration> = Stack::new(model.dof()).unwrap();
+    let level = stack.add_level("tasks");
+    stack
+        .add_task(
+            level,
+            "tcp",
+            PoseTask::global(tcp, Pose::new(Mat3::IDENTITY, at)),
+            1.0,
+        )
+        .unwrap();
+    for options in &bad_options {
+        assert!(matches!(
+            stack.solve(&config, options),
+            Err(Error::InvalidParameter { .. })
+        ));
+        let e = p.solve(options).unwrap_err();
+        println!("{e}");
+        assert!(matches!(e, Error::InvalidParameter { .. }), "{e:?}");
+        assert!(e.to_string().contains("SolveOptions"), "{e}");
+    }
+    assert!(p.solve(&SolveOptions::default()).is_ok());
+}

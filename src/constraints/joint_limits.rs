@@ -213,7 +213,11 @@ impl JointLimits {
         Ok(())
     }
 
-    /// The bounds `(lo, hi)` of eq. (9) for joint `i` at position `q`.
+    /// The bounds `(lo, hi)` of eq. (9) for column `i` at position `q`.
+    ///
+    /// # Panics
+    /// If `i` is not one of the limits' columns (`i ≥ nv`), as a slice
+    /// index out of range does.
     pub fn bounds(&self, i: usize, q: f64) -> (f64, f64) {
         let l = &self.limits[i];
         let v = l.velocity * self.speed_scale;

@@ -205,8 +205,9 @@ impl Problem {
     /// Every solve starts cold: [`SolveOptions::warm_start`] is not used.
     ///
     /// # Errors
-    /// As [`Problem::validate`].
+    /// As [`SolveOptions::validate`] and [`Problem::validate`].
     pub fn solve(&self, options: &SolveOptions) -> Result<Solution> {
+        options.validate()?;
         let rows = self.validated_rows()?;
         let names: Vec<Arc<str>> = self.levels.iter().map(|l| Arc::from(l.name.as_str())).collect();
         let inputs: Vec<LevelInput<'_>> = names

@@ -108,6 +108,27 @@ impl SolveOptions {
         self.deadline = Some(at);
         self
     }
+
+    /// Checks the options, as every solve does first.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) for a
+    /// `delta` that is negative or not finite, or a `max_iterations` of 0.
+    pub fn validate(&self) -> crate::Result<()> {
+        if !(self.delta.is_finite() && self.delta >= 0.0) {
+            return Err(crate::Error::InvalidParameter {
+                name: "SolveOptions::delta".into(),
+                reason: format!("must be finite and non-negative, got {}", self.delta),
+            });
+        }
+        if self.max_iterations == 0 {
+            return Err(crate::Error::InvalidParameter {
+                name: "SolveOptions::max_iterations".into(),
+                reason: "must be at least 1".into(),
+            });
+        }
+        Ok(())
+    }
 }
 
 /// How a level ended.

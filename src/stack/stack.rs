@@ -439,9 +439,11 @@ impl<C: 'static> Stack<C> {
     /// Assembles the rows for `ctx` and solves the stack (`docs/DESIGN.md#lexicographic`).
     ///
     /// # Errors
-    /// As [`Stack::assemble`]. A level that cannot be solved is not an
-    /// error: it is reported in the [`Solution`].
+    /// As [`SolveOptions::validate`] and [`Stack::assemble`]. A level that
+    /// cannot be solved is not an error: it is reported in the
+    /// [`Solution`].
     pub fn solve(&mut self, ctx: &C, options: &SolveOptions) -> Result<Solution> {
+        options.validate()?;
         self.assemble(ctx)?;
         let inputs: Vec<LevelInput<'_>> = self
             .levels

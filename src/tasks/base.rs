@@ -107,6 +107,7 @@ impl Task<Configuration> for BaseTask {
     }
 
     fn evaluate(&mut self, config: &Configuration, out: &mut TaskRows<'_>) -> Result<()> {
+        super::check_columns(config, out.n(), "base task")?;
         if self.columns.end > out.n() {
             return Err(Error::DimensionMismatch {
                 what: "base task columns".into(),

@@ -84,6 +84,7 @@ impl Task<Configuration> for ComTask {
     }
 
     fn evaluate(&mut self, config: &Configuration, out: &mut TaskRows<'_>) -> Result<()> {
+        super::check_columns(config, out.n(), "centre-of-mass task")?;
         self.jacobian.resize(out.n());
         config.com_jacobian(&mut self.jacobian)?;
         let error = self.error(config)?;

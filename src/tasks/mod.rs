@@ -51,6 +51,57 @@ pub(crate) fn orientation_error(desired: Quat, actual: Quat) -> Vec3 {
     (desired * actual.conjugate()).error_vector()
 }
 
+/// Checks that a task's rows have a column per velocity of `config`'s
+/// model (a stack built over another count of variables).
+///
+/// # Errors
+/// [`Error::DimensionMismatch`](crate::Error::DimensionMismatch) naming
+/// `what`.
+pub(crate) fn check_columns(
+    config: &crate::kinematics::Configuration,
+    n: usize,
+    what: &str,
+) -> crate::Result<()> {
+    if config.nv() != n {
+        return Err(crate::Error::DimensionMismatch {
+            what: format!("{what}: the stack's variables against the model's velocities"),
+            expected: config.nv(),
+            got: n,
+        });
+    }
+    Ok(())
+}
+
+/// Largest `|RᵀR − I|` entry a desired pose's rotation may have: a
+/// rotation built in `f64` or `f32`, or written out to six decimals, is
+/// inside.
+const ROTATION_TOL: f64 = 1e-5;
+
+/// Checks a desired pose: finite, and its rotation a rotation (orthonormal
+/// to [`ROTATION_TOL`], determinant +1).
+///
+/// # Errors
+/// [`Error::NonFinite`](crate::Error::NonFinite) or
+/// [`Error::InvalidParameter`](crate::Error::InvalidParameter) naming
+/// `what`.
+pub(crate) fn check_pose(desired: &crate::spatial::Pose, what: &str) -> crate::Result<()> {
+    if !desired.is_finite() {
+        return Err(crate::Error::NonFinite { what: what.into() });
+    }
+    let deviation = desired.rotation.rotation_deviation();
+    if deviation > ROTATION_TOL {
+        return Err(crate::Error::InvalidParameter {
+            name: what.into(),
+            reason: if deviation.is_finite() {
+                format!("the rotation is not orthonormal (|RᵀR − I| reaches {deviation:.2e})")
+            } else {
+                "the rotation's determinant is not positive (not a rotation)".into()
+            },
+        });
+    }
+    Ok(())
+}
+
 /// A pose reference: the desired pose and its feed-forward velocity
 /// `[m/s]`, `[rad/s]`, as [`PoseTask`] and [`RelativePoseTask`] hold it.
 #[derive(Clone, Copy, Debug)]
@@ -82,9 +133,10 @@ impl PoseReference {
         angular: Vec3,
         what: &str,
     ) -> crate::Result<()> {
-        if !(desired.is_finite() && linear.is_finite() && angular.is_finite()) {
+        if !(linear.is_finite() && angular.is_finite()) {
             return Err(crate::Error::NonFinite { what: what.into() });
         }
+        check_pose(&desired, what)?;
         *self = PoseReference {
             desired,
             linear_velocity: linear,

@@ -53,11 +53,15 @@ pub struct PoseTask {
 
 impl PoseTask {
     /// A global task (eq. (2)): `frame`'s pose in `{w}` to `world_from_target`.
+    /// A target that is not finite, or whose rotation is not a rotation
+    /// (orthonormal to 1e-5, determinant +1), is refused by the first
+    /// solve with an error naming the task's target.
     pub fn global(frame: FrameId, world_from_target: Pose) -> Self {
         Self::new(frame, TaskFrame::World, world_from_target)
     }
 
-    /// A local task (eq. (3)): `frame`'s pose in `{m}` to `base_from_target`.
+    /// A local task (eq. (3)): `frame`'s pose in `{m}` to `base_from_target`
+    /// (checked as by [`PoseTask::global`]).
     pub fn local(frame: FrameId, base_from_target: Pose) -> Self {
         Self::new(frame, TaskFrame::Base, base_from_target)
     }
@@ -127,7 +131,9 @@ impl PoseTask {
     /// Sets a fixed desired pose (zero feed-forward velocity).
     ///
     /// # Errors
-    /// [`Error::NonFinite`] if `desired` is not finite.
+    /// [`Error::NonFinite`] if `desired` is not finite,
+    /// [`Error::InvalidParameter`] if its rotation is not a rotation
+    /// (orthonormal to 1e-5, determinant +1); the target is then unchanged.
     pub fn set_target(&mut self, desired: Pose) -> Result<()> {
         self.set_reference(desired, Vec3::ZERO, Vec3::ZERO)
     }
@@ -136,7 +142,8 @@ impl PoseTask {
     /// `[rad/s]` (in the task's frame), e.g. from a reference generator.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] if any value is not finite.
+    /// As [`PoseTask::set_target`], and [`Error::NonFinite`] for a
+    /// non-finite velocity.
     pub fn set_reference(&mut self, desired: Pose, linear: Vec3, angular: Vec3) -> Result<()> {
         self.reference
             .set(desired, linear, angular, "pose task reference")
@@ -179,6 +186,7 @@ impl Task<Configuration> for PoseTask {
     }
 
     fn evaluate(&mut self, config: &Configuration, out: &mut TaskRows<'_>) -> Result<()> {
+        super::check_pose(&self.reference.desired, "pose task target")?;
         self.jacobian.resize(out.n());
         match self.expressed_in {
             TaskFrame::World => config.jacobian_world(self.frame, self.point, &mut self.jacobian)?,

@@ -150,6 +150,7 @@ impl Task<Configuration> for PostureTask {
     }
 
     fn evaluate(&mut self, config: &Configuration, out: &mut TaskRows<'_>) -> Result<()> {
+        super::check_columns(config, out.n(), "posture task")?;
         self.check(config)?;
         for k in 0..self.columns.len() {
             out.jacobian_row(k)[self.columns[k]] = 1.0;

@@ -29,7 +29,9 @@ pub struct RelativePoseTask {
 }
 
 impl RelativePoseTask {
-    /// Keeps `left` at `r_from_l` relative to `right`.
+    /// Keeps `left` at `r_from_l` relative to `right`. A pose that is not
+    /// finite, or whose rotation is not a rotation, is refused by the
+    /// first solve.
     pub fn new(left: FrameId, right: FrameId, r_from_l: Pose) -> Self {
         RelativePoseTask {
             left,
@@ -43,7 +45,9 @@ impl RelativePoseTask {
     /// Sets a fixed desired relative pose `r_from_l`.
     ///
     /// # Errors
-    /// [`Error::NonFinite`](crate::Error::NonFinite) if it is not finite.
+    /// [`Error::NonFinite`](crate::Error::NonFinite) if it is not finite,
+    /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) if its
+    /// rotation is not a rotation (orthonormal to 1e-5, determinant +1).
     pub fn set_target(&mut self, r_from_l: Pose) -> Result<()> {
         self.set_reference(r_from_l, Vec3::ZERO, Vec3::ZERO)
     }
@@ -51,7 +55,9 @@ impl RelativePoseTask {
     /// Sets the desired relative pose and its rate `[m/s]`, `[rad/s]` in `{r}`.
     ///
     /// # Errors
-    /// [`Error::NonFinite`](crate::Error::NonFinite) if any value is not finite.
+    /// As [`RelativePoseTask::set_target`], and
+    /// [`Error::NonFinite`](crate::Error::NonFinite) for a non-finite
+    /// velocity.
     pub fn set_reference(&mut self, r_from_l: Pose, linear: Vec3, angular: Vec3) -> Result<()> {
         self.reference
             .set(r_from_l, linear, angular, "relative task reference")
@@ -85,6 +91,7 @@ impl Task<Configuration> for RelativePoseTask {
     }
 
     fn evaluate(&mut self, config: &Configuration, out: &mut TaskRows<'_>) -> Result<()> {
+        super::check_pose(&self.reference.desired, "relative pose target")?;
         let n = out.n();
         self.jl.resize(n);
         self.jr.resize(n);
