@@ -744,6 +744,35 @@ fn a_differential_drive_drives_to_a_target_beyond_its_arm_without_slipping() {
     );
 }
 
+#[test]
+fn a_differential_drive_keeps_its_no_slip_row_whichever_way_its_base_speeds_are_set() {
+    let model = ALL[3].model();
+    let base = model.base_columns();
+    let limits = || JointLimits::from_model(&model, DEFAULT_POSITION_GAIN).unwrap();
+    for sideways in [0.5, f64::INFINITY] {
+        assert!(limits().with_base_speeds([1.0, sideways, 1.0]).is_err());
+        assert!(
+            limits()
+                .with_planar_base(base.clone(), [1.0, sideways, 1.0])
+                .is_err()
+        );
+    }
+    // Its base is its model's columns, not three others.
+    let others = base.start - 3..base.start;
+    assert!(limits().with_planar_base(others, [1.0, 0.0, 1.0]).is_err());
+    let kept = limits().with_planar_base(base.clone(), [1.0, 0.0, 1.0]).unwrap();
+    let speeds = kept.velocity_box().base.unwrap().1;
+    assert_eq!(speeds, [1.0, 0.0, 1.0]);
+    // An omnidirectional base takes a sideways speed.
+    let planar = Model::from_urdf_str(fixtures::DIFF, Base::Planar { height: 0.0 }).unwrap();
+    let limits = JointLimits::from_model(&planar, DEFAULT_POSITION_GAIN).unwrap();
+    assert!(
+        limits
+            .with_planar_base(planar.base_columns(), [1.0, 0.5, 1.0])
+            .is_ok()
+    );
+}
+
 /// An orthonormal basis of the span of `vectors` (modified Gram–Schmidt,
 /// twice), dropping directions shorter than `tol`.
 fn orthonormal(vectors: impl IntoIterator<Item = Vec<f64>>, tol: f64) -> Vec<Vec<f64>> {

@@ -149,21 +149,19 @@ impl JointLimits {
                 reason: "the model has no planar base".into(),
             });
         };
-        if self.no_slip && speeds[1] != 0.0 {
-            return Err(Error::InvalidParameter {
-                name: "base speeds".into(),
-                reason: format!("a differential drive cannot move sideways, got {}", speeds[1]),
-            });
-        }
         self.with_planar_base(columns, speeds)
     }
 
     /// Treats joints `columns` (x, y, yaw) as a planar base whose speed
-    /// limits `[V_x, V_y, V_ψ]` hold in its own frame.
+    /// limits `[V_x, V_y, V_ψ]` hold in its own frame. The limits of a
+    /// differential drive's model ([`JointLimits::from_model`]) keep their
+    /// base and its no-slip row: only its own columns, with a sideways
+    /// speed of 0.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] unless `columns` spans three joints inside
-    /// the limits and the speeds are ≥ 0 (`+∞` allowed).
+    /// the limits and the speeds are ≥ 0 (`+∞` allowed), and for other
+    /// columns or a sideways speed on a differential drive.
     pub fn with_planar_base(mut self, columns: Range<usize>, speeds: [f64; 3]) -> Result<Self> {
         if columns.len() != 3 || columns.end > self.limits.len() {
             return Err(Error::InvalidParameter {
@@ -176,6 +174,23 @@ impl JointLimits {
                 name: "speeds".into(),
                 reason: format!("must be ≥ 0, got {speeds:?}"),
             });
+        }
+        if self.no_slip {
+            let own = self.base.as_ref().map(|(c, _)| c.clone());
+            if own.as_ref() != Some(&columns) {
+                return Err(Error::InvalidParameter {
+                    name: "columns".into(),
+                    reason: format!(
+                        "a differential drive's base is its model's columns {own:?}, got {columns:?}"
+                    ),
+                });
+            }
+            if speeds[1] != 0.0 {
+                return Err(Error::InvalidParameter {
+                    name: "base speeds".into(),
+                    reason: format!("a differential drive cannot move sideways, got {}", speeds[1]),
+                });
+            }
         }
         self.base = Some((columns, speeds));
         Ok(self)

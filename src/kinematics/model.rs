@@ -70,7 +70,9 @@ pub enum Base {
     /// A differential drive: the variables of [`Base::Planar`], and no
     /// sideways slip (`−sin ψ ẋ + cos ψ ẏ = 0`, a row that
     /// [`JointLimits::from_model`](crate::constraints::JointLimits::from_model)
-    /// adds at the limits' level).
+    /// adds at the limits' level). The model itself does not hold it: a
+    /// stack without those limits may command a sideways speed, and
+    /// [`Model::integrate`] moves the base as commanded.
     DifferentialDrive {
         /// Height of the root above the floor `[m]`.
         height: f64,
