@@ -228,6 +228,45 @@ fn malformed_xml_and_other_xml_are_refused() {
     assert!(e.to_string().contains("not a URDF"), "{e:?}");
 }
 
+#[test]
+fn visual_textures_are_passed_over_and_a_missing_attribute_is_named() {
+    // A material with a texture without a file (iCub's), one with a file,
+    // and one written out with a closing tag; `<textures>` is another name.
+    let urdf = |material: &str| {
+        format!(
+            r#"<robot name="t"><link name="a"><visual><geometry><box size="1 1 1"/></geometry>{material}</visual></link>
+            <link name="b"/><joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+            <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#
+        )
+    };
+    for material in [
+        r#"<material name="m"><texture/></material>"#,
+        r#"<material name="m"><texture filename="skin.png"/><color rgba="1 0 0 1"/></material>"#,
+        r#"<material name="m"><texture filename="skin.png"></texture></material>"#,
+        r#"<material name="m"><texture
+            /></material>"#,
+    ] {
+        let model =
+            Model::from_urdf_str(&urdf(material), Base::FIXED).unwrap_or_else(|e| panic!("{material}: {e}"));
+        assert_eq!(model.nv(), 1);
+        assert!(
+            UrdfChain::from_str(&urdf(material), None, "b").is_ok(),
+            "{material}"
+        );
+    }
+    // A joint without its `type`: the attribute is named.
+    let e = Model::from_urdf_str(
+        r#"<robot name="t"><link name="a"/><link name="b"/><joint name="j"><parent link="a"/><child link="b"/></joint></robot>"#,
+        Base::FIXED,
+    )
+    .unwrap_err();
+    println!("{e}");
+    assert!(
+        matches!(e, Error::Urdf(_)) && e.to_string().contains("lacks its `type` attribute"),
+        "{e}"
+    );
+}
+
 fn one_joint(joint_type: &str, extra: &str) -> String {
     format!(
         r#"<robot name="one"><link name="a"/><link name="b"/>

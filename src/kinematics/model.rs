@@ -685,8 +685,7 @@ pub struct ModelBuilder {
 impl ModelBuilder {
     /// Starts from URDF text ([`Error::Urdf`] if it is not readable XML).
     pub fn from_urdf_str(urdf: &str) -> Result<Self> {
-        let robot = urdf_rs::read_from_string(urdf)
-            .map_err(|e| Error::Urdf(super::urdf::one_line(&e.to_string())))?;
+        let robot = super::urdf::read_robot(urdf)?;
         Ok(ModelBuilder {
             robot,
             base: Base::FIXED,

@@ -105,7 +105,7 @@ impl UrdfChain {
     /// or mimic joint on the chain, a zero axis, `lower > upper`, or a
     /// non-finite number ([`Error::InvalidUrdf`], [`Error::NonFinite`]).
     pub fn from_str(urdf: &str, root: Option<&str>, tip: &str) -> Result<UrdfChain> {
-        let robot = urdf_rs::read_from_string(urdf).map_err(|e| Error::Urdf(one_line(&e.to_string())))?;
+        let robot = read_robot(urdf)?;
         Self::from_robot(&robot, root, tip)
     }
 
@@ -420,4 +420,63 @@ impl KinematicChain for UrdfChain {
 /// Joins a multi-line message into one line.
 pub(crate) fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Reads URDF text with `urdf-rs`, without the `<texture>` elements of
+/// visual materials: the model reads no visual, and `urdf-rs` refuses a
+/// texture without a file name, which other readers accept (iCub's and
+/// Romeo's descriptions have them).
+///
+/// # Errors
+/// [`Error::Urdf`] with the reader's message on one line; a missing
+/// attribute is named as such.
+pub(crate) fn read_robot(urdf: &str) -> Result<urdf_rs::Robot> {
+    let text = without_textures(urdf);
+    urdf_rs::read_from_string(&text).map_err(|e| {
+        let mut message = one_line(&e.to_string());
+        if let Some(field) = message
+            .split("missing field `")
+            .nth(1)
+            .and_then(|r| r.split('`').next())
+        {
+            message.push_str(&format!(" (an element lacks its `{field}` attribute)"));
+        }
+        Error::Urdf(message)
+    })
+}
+
+/// `urdf` without its `<texture …/>` and `<texture …>…</texture>`
+/// elements (borrowed unchanged if it has none).
+fn without_textures(urdf: &str) -> std::borrow::Cow<'_, str> {
+    const OPEN: &str = "<texture";
+    if !urdf.contains(OPEN) {
+        return std::borrow::Cow::Borrowed(urdf);
+    }
+    let mut out = String::with_capacity(urdf.len());
+    let mut rest = urdf;
+    while let Some(at) = rest.find(OPEN) {
+        let after = &rest[at + OPEN.len()..];
+        // `<textures…>` or another name that only starts the same: kept.
+        if !after.starts_with(|c: char| c.is_whitespace() || c == '/' || c == '>') {
+            out.push_str(&rest[..at + OPEN.len()]);
+            rest = after;
+            continue;
+        }
+        out.push_str(&rest[..at]);
+        let Some(close) = after.find('>') else {
+            // Unterminated: left for the reader to report.
+            out.push_str(&rest[at..]);
+            return std::borrow::Cow::Owned(out);
+        };
+        rest = if after[..close].ends_with('/') {
+            &after[close + 1..]
+        } else {
+            match after.find("</texture>") {
+                Some(end) => &after[end + "</texture>".len()..],
+                None => &after[close + 1..],
+            }
+        };
+    }
+    out.push_str(rest);
+    std::borrow::Cow::Owned(out)
 }
