@@ -235,3 +235,32 @@ fn screened_rows_are_exactly_those_that_can_bind_and_solve_alike() {
     assert!(binding >= 25, "only {binding} of 30 picked rows bind");
     assert_eq!(dropped_at_threshold, 30);
 }
+
+/// A pair no joint moves apart is excluded whatever its distance: a link
+/// turning about an axis through both spheres' centres keeps them 0.2 m
+/// apart in every configuration (a damper's row on it would have no
+/// coefficients, and inside a safety distance it could never be met). A
+/// sphere off the axis is kept.
+#[test]
+fn a_pair_at_a_fixed_distance_in_every_configuration_is_structural() {
+    let urdf = r#"<robot name="spin">
+      <link name="a"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+      <link name="b"><collision><origin xyz="0 0 0.1"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+      <link name="c"><collision><origin xyz="0.3 0 0"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+      <joint name="spin" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 0.2"/>
+        <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="bend" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0 0 0.2"/>
+        <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    </robot>"#;
+    let model =
+        taskstack::kinematics::Model::from_urdf_str(urdf, taskstack::kinematics::Base::FIXED).unwrap();
+    let shapes = RobotShapes::from_model(&model).unwrap();
+    let name = |id: taskstack::constraints::BodyId| shapes.body(id).name.clone();
+    let (kept, excluded) = classify_pairs(&model, &shapes, 200, 0.03, 0.5, 7).unwrap();
+    let kept: Vec<(String, String)> = kept.iter().map(|&(x, y)| (name(x), name(y))).collect();
+    let excluded: Vec<(String, String, f64)> =
+        excluded.iter().map(|&(x, y, s)| (name(x), name(y), s)).collect();
+    assert!(excluded.contains(&("a".into(), "b".into(), 0.0)), "{excluded:?}");
+    assert!(kept.contains(&("a".into(), "c".into())), "{kept:?}");
+    assert!(kept.contains(&("b".into(), "c".into())), "{kept:?}");
+}

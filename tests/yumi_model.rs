@@ -12,7 +12,7 @@ use taskstack::sensors::SensorKind;
 fn collision_structural_pairs_follow_the_stated_rule() {
     let model = yumi_ridgeback::model().unwrap();
     let (shapes, _) = robot_shapes(&model).unwrap();
-    let (_, excluded) = classify_pairs(&model, &shapes, 600, 0.02, 0.5, 1).unwrap();
+    let (_, excluded) = classify_pairs(&model, &shapes, 600, 0.03, 0.5, 1).unwrap();
     let mut names: Vec<String> = excluded
         .iter()
         .filter(|(a, b, _)| shapes.body(*a).name != "held_object" && shapes.body(*b).name != "held_object")
@@ -22,8 +22,9 @@ fn collision_structural_pairs_follow_the_stated_rule() {
     // The rule's list (docs/DESIGN.md#structural-pairs): within each arm 1-2, 2-3,
     // 2-4, 3-4, 4-5, 4-6, 5-6, 5-7, 5-gripper, 6-7, 6-gripper (7-gripper share a
     // frame); the two shoulders; the torso against links 1 and 2 of both arms; and
-    // the torso on its pedestal.
+    // the torso on its pedestal; the torso and the chassis, at a fixed distance.
     let mut expect = vec![
+        "torso-chassis".to_string(),
         "torso-pedestal".to_string(),
         "yumi_link_1_l-yumi_link_1_r".to_string(),
     ];

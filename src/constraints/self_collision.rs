@@ -184,11 +184,21 @@ pub type BodyPair = (BodyId, BodyId);
 /// the threshold.
 pub type ExcludedPair = (BodyId, BodyId, f64);
 
+/// A pair whose distance changes by no more than this over the samples
+/// `[m]` is held at it by the kinematics (rounding moves a distance by
+/// about 1e-15 m).
+const RIGID_SPAN: f64 = 1e-9;
+
 /// The pairs of `shapes` that a damper can keep apart, by the rule of
-/// `docs/DESIGN.md#structural-pairs`: a pair closer than `threshold` (2 cm) in more than `fraction`
-/// (half) of `samples` configurations drawn uniformly inside the joint
-/// limits of `model` (seeded) is structural and excluded; so is a pair of
-/// bodies on the same frame. Returns `(kept, excluded)`.
+/// `docs/DESIGN.md#structural-pairs`: a pair closer than `threshold` in
+/// more than `fraction` (half) of `samples` configurations drawn uniformly
+/// inside the joint limits of `model` (seeded) is structural and excluded;
+/// so is a pair whose distance is the same in every sample (no joint moves
+/// the two bodies apart: a damper's row on it would have no coefficients),
+/// and a pair of bodies on the same frame. Choose `threshold` at least the
+/// safety distance of the [`SelfCollision`] the pairs are for: a pair kept
+/// although it lies inside that distance in most configurations is pushed
+/// apart in most of them. Returns `(kept, excluded)`.
 pub fn classify_pairs(
     model: &Model,
     shapes: &RobotShapes,
@@ -207,6 +217,8 @@ pub fn classify_pairs(
         }
     }
     let mut close = vec![0usize; candidates.len()];
+    // Each pair's smallest and largest distance over the samples.
+    let mut range = vec![(f64::INFINITY, f64::NEG_INFINITY); candidates.len()];
     let limits = model.joint_limits();
     // Unbounded variables (the base's) stay where the neutral pose has them.
     let neutral = model.neutral();
@@ -227,17 +239,20 @@ pub fn classify_pairs(
             .collect();
         let config = model.configure(&q)?;
         shapes.in_base(&config, &mut placed)?;
-        for (c, &(a, b)) in close.iter_mut().zip(&candidates) {
-            if distance(&placed[a.0], &placed[b.0]).distance < threshold {
+        for ((c, r), &(a, b)) in close.iter_mut().zip(&mut range).zip(&candidates) {
+            let d = distance(&placed[a.0], &placed[b.0]).distance;
+            if d < threshold {
                 *c += 1;
             }
+            *r = (r.0.min(d), r.1.max(d));
         }
     }
     let mut kept = Vec::new();
     let mut excluded = Vec::new();
-    for (&(a, b), &c) in candidates.iter().zip(&close) {
+    for ((&(a, b), &c), &(lo, hi)) in candidates.iter().zip(&close).zip(&range) {
         let share = c as f64 / samples.max(1) as f64;
-        if share > fraction {
+        let rigid = samples > 1 && hi - lo <= RIGID_SPAN;
+        if share > fraction || rigid {
             excluded.push((a, b, share))
         } else {
             kept.push((a, b))

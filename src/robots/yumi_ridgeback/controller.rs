@@ -187,7 +187,10 @@ impl Controller {
             .with_planar_base(BASE, BASE_VELOCITY_LIMITS)?;
         let speeds = limits.velocity_box();
 
-        let (mut pairs, _) = classify_pairs(&model, &shapes, params.pair_samples, 0.02, 0.5, 1)?;
+        // Structural: closer than the dampers' safety distance (at least
+        // 2 cm) in over half of the samples, or at a fixed distance.
+        let threshold = params.self_safety_distance.max(0.02);
+        let (mut pairs, _) = classify_pairs(&model, &shapes, params.pair_samples, threshold, 0.5, 1)?;
         // The held object's pairs: everything but the wrists that hold it.
         let held = bodies.held_object;
         pairs.retain(|(a, b)| *a != held && *b != held);
