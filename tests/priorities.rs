@@ -115,16 +115,20 @@ mod brute {
         (g, v)
     }
 
-    /// Singular values below this fraction of the largest count as zero.
+    /// Singular values below this fraction of the largest (or of the scale
+    /// given) count as zero.
     const RANK_RTOL: f64 = 1e-10;
 
     /// The least-norm least-squares solution of `A x ≈ b` and an
     /// orthonormal basis of the null space of A (`A` is `p × q`, by rows).
-    pub fn pinv_and_null(rows: &[Vec<f64>], q: usize, b: &[f64]) -> (Vec<f64>, Vec<Vec<f64>>) {
+    /// Singular values below `RANK_RTOL` times the largest, or times
+    /// `scale` (the size of the rows before a projection made them `A`: a
+    /// row projected onto nothing but rounding is zero), count as zero.
+    pub fn pinv_and_null(rows: &[Vec<f64>], q: usize, b: &[f64], scale: f64) -> (Vec<f64>, Vec<Vec<f64>>) {
         let (g, v) = jacobi_svd(rows, q);
         let sigma: Vec<f64> = g.iter().map(|c| norm(c)).collect();
         let smax = sigma.iter().cloned().fold(0.0, f64::max);
-        let tol = RANK_RTOL * smax;
+        let tol = RANK_RTOL * smax.max(scale);
         let mut x = vec![0.0; q];
         let mut null = Vec::new();
         for j in 0..q {
@@ -313,7 +317,7 @@ mod brute {
             c_rows.push(opts[i].1.to_vec());
             d.push(opts[i].2);
         }
-        let (y0, null) = pinv_and_null(&c_rows, q, &d);
+        let (y0, null) = pinv_and_null(&c_rows, q, &d, 0.0);
         let mut pattern = vec![0usize; rows.len()];
         loop {
             let mut b_rows = Vec::new();
@@ -333,7 +337,8 @@ mod brute {
                     .map(|b| null.iter().map(|e| dot(b, e)).collect())
                     .collect();
                 let r: Vec<f64> = b_rows.iter().zip(&t).map(|(b, ti)| ti - dot(b, &y0)).collect();
-                let (z, _) = pinv_and_null(&m, null.len(), &r);
+                let scale = b_rows.iter().map(|b| norm(b)).fold(0.0, f64::max);
+                let (z, _) = pinv_and_null(&m, null.len(), &r, scale);
                 let mut y = y0.clone();
                 for (zj, e) in z.iter().zip(&null) {
                     y.iter_mut().zip(e).for_each(|(yi, ei)| *yi += zj * ei);
@@ -804,6 +809,31 @@ fn brute_force_solves_hand_worked_cases() {
             [x0, x1, x2]
         );
     }
+    // A level whose rows only repeat a direction the level above fixed
+    // (found by the property on another seed): in the free directions they
+    // are rounding, and a least-squares fit to rounding sent the candidates
+    // to 1e16. The answer is the least-norm point of level 1, `x = Aᵀ
+    // (A Aᵀ)⁻¹ c`, and level 2 keeps its violation, √2 b.
+    let (r1, r2, b) = (
+        [0.0, 0.17445809829647152, -0.6716787474514323],
+        [-2.0, 0.0, -2.0],
+        1.8926136509802145,
+    );
+    let p = problem(
+        3,
+        vec![
+            vec![eq(&r1, 0.0), eq(&r2, b), eq(&[0.0; 3], 0.0)],
+            vec![eq(&r2, 0.0), eq(&r2, 0.0), eq(&[0.0; 3], 0.0)],
+        ],
+    );
+    let d = |u: &[f64; 3], v: &[f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    let (g11, g12, g22) = (d(&r1, &r1), d(&r1, &r2), d(&r2, &r2));
+    let det = g11 * g22 - g12 * g12;
+    let (w1, w2) = (-g12 * b / det, g11 * b / det);
+    let x: Vec<f64> = (0..3).map(|k| w1 * r1[k] + w2 * r2[k]).collect();
+    let answer = brute_solve(&p);
+    assert_vec_close(&answer.x, &x, 1e-12);
+    assert!((answer.level_optimum[1] - 2f64.sqrt() * b).abs() < 1e-12);
 }
 
 proptest! {
