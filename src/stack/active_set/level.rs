@@ -4,10 +4,15 @@
 use std::time::Instant;
 
 use super::super::dense::{Qr, min_norm_least_squares, min_norm_least_squares_by_rows, norm};
-use super::super::levels::{LevelInput, SATISFIED_TOL, out_of_time};
+use super::super::levels::{LevelInput, PINNED_TOL, SATISFIED_TOL, out_of_time};
 use super::super::rows::{Rows, violation};
 use super::super::solution::WarmStart;
 use super::{LS_RANK_TOL, LevelEnd, PROJECTION_NOISE, STEP_TOL, Workspace};
+
+/// The step a level may leave untaken, relative to `1 + ‖q̇‖`, when it
+/// ends on a row dropped and blocking again and reports itself almost
+/// solved (the default δ, the width the cascade keeps fixed rows within).
+const REDUCED_TOL: f64 = 1e-7;
 
 impl Workspace {
     /// Solves one level (its rows are soft, everything earlier is fixed),
@@ -24,6 +29,7 @@ impl Workspace {
         deadline: Option<Instant>,
     ) -> LevelEnd {
         self.guesses.outcome = WarmStart::Cold;
+        self.level.reduced = false;
         let n = self.n;
         self.level.rows.clear();
         self.level.alpha.clear();
@@ -173,12 +179,21 @@ impl Workspace {
             // A step that does not move q̇, blocked by the row the
             // multiplier test has just dropped: in exact arithmetic the
             // direction leaves a dropped row's bound (its multiplier was
-            // negative), so only rounding — a row nearly in the span of the
-            // working rows, whose multiplier is then rounding too — brings
-            // it back, and dropping and taking it in again would repeat
-            // without end. q̇ is stationary to rounding.
+            // negative), so only rounding brings it back — a row nearly in
+            // the span of the other working rows, whose multiplier and rate
+            // are then ill-determined — and dropping and taking it in again
+            // would repeat without end. If what the step would still move
+            // q̇ is within the pinning tolerance, q̇ is the level's optimum
+            // to that tolerance; within `REDUCED_TOL`, to reduced accuracy
+            // (reported almost solved); otherwise the cascade takes the
+            // solve now rather than at the iteration limit.
             let unmoved = t * dnorm <= STEP_TOL * (1.0 + xnorm);
             if unmoved && dropped.is_some() && block.map(|b| b.row) == dropped {
+                let left = t_soft * dnorm;
+                if left > REDUCED_TOL * (1.0 + xnorm) {
+                    return LevelEnd::NotConverged;
+                }
+                self.level.reduced = left > PINNED_TOL * (1.0 + xnorm);
                 return LevelEnd::Solved {
                     iterations: iteration as u32,
                 };

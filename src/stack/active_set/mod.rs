@@ -231,6 +231,10 @@ struct LevelRows {
     /// The last level solved already held at its start (every row it
     /// considered within [`SATISFIED_TOL`](super::levels::SATISFIED_TOL)).
     held_at_start: bool,
+    /// The level ended on a row dropped and blocking again with a step
+    /// left of more than the pinning tolerance (`level.rs`): solved to
+    /// reduced accuracy.
+    reduced: bool,
 }
 
 /// Vectors and scratch of one iteration.
@@ -401,7 +405,11 @@ pub(crate) fn solve_levels(
             }
             match end {
                 LevelEnd::Solved { iterations } => {
-                    report.status = LevelStatus::Solved;
+                    report.status = if ws.level.reduced {
+                        LevelStatus::AlmostSolved
+                    } else {
+                        LevelStatus::Solved
+                    };
                     report.iterations = before + iterations;
                     any_solve |= before + iterations > 0;
                     ws.record_guess(index, before + iterations);
