@@ -263,4 +263,17 @@ fn a_pair_at_a_fixed_distance_in_every_configuration_is_structural() {
     assert!(excluded.contains(&("a".into(), "b".into(), 0.0)), "{excluded:?}");
     assert!(kept.contains(&("a".into(), "c".into())), "{kept:?}");
     assert!(kept.contains(&("b".into(), "c".into())), "{kept:?}");
+    // A continuous joint turns over a whole turn in the samples: a pair
+    // only it moves is not taken for one at a fixed distance.
+    let urdf = r#"<robot name="wheel">
+      <link name="a"><collision><origin xyz="0.2 0 0"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+      <link name="b"><collision><origin xyz="0.3 0 0"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+      <joint name="turn" type="continuous"><parent link="a"/><child link="b"/><origin xyz="0 0 0.2"/>
+        <axis xyz="0 0 1"/></joint>
+    </robot>"#;
+    let model =
+        taskstack::kinematics::Model::from_urdf_str(urdf, taskstack::kinematics::Base::FIXED).unwrap();
+    let shapes = RobotShapes::from_model(&model).unwrap();
+    let (kept, excluded) = classify_pairs(&model, &shapes, 200, 0.03, 0.5, 7).unwrap();
+    assert_eq!((kept.len(), excluded.len()), (1, 0), "{excluded:?}");
 }

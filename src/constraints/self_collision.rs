@@ -192,7 +192,8 @@ const RIGID_SPAN: f64 = 1e-9;
 /// The pairs of `shapes` that a damper can keep apart, by the rule of
 /// `docs/DESIGN.md#structural-pairs`: a pair closer than `threshold` in
 /// more than `fraction` (half) of `samples` configurations drawn uniformly
-/// inside the joint limits of `model` (seeded) is structural and excluded;
+/// inside the joint limits of `model` (seeded; a continuous joint over a
+/// turn, an unbounded prismatic one over ±1 m) is structural and excluded;
 /// so is a pair whose distance is the same in every sample (no joint moves
 /// the two bodies apart: a damper's row on it would have no coefficients),
 /// and a pair of bodies on the same frame. Choose `threshold` at least the
@@ -220,19 +221,26 @@ pub fn classify_pairs(
     // Each pair's smallest and largest distance over the samples.
     let mut range = vec![(f64::INFINITY, f64::NEG_INFINITY); candidates.len()];
     let limits = model.joint_limits();
-    // Unbounded variables (the base's) stay where the neutral pose has them.
-    let neutral = model.neutral();
+    // A continuous joint turns over a whole turn, an unbounded prismatic
+    // one over ±1 m; the base's variables stay where the neutral pose has
+    // them (they move every body alike).
+    let (neutral, nj) = (model.neutral(), model.joint_count());
     let mut rng = XorShift64::new(seed);
     let mut placed = Vec::new();
     for _ in 0..samples {
         let q: Vec<f64> = limits
             .iter()
             .zip(&neutral)
-            .map(|(l, &mid)| {
+            .enumerate()
+            .map(|(i, (l, &mid))| {
                 let (lo, hi) = if l.lower.is_finite() && l.upper.is_finite() {
                     (l.lower, l.upper)
-                } else {
+                } else if i >= nj {
                     (mid, mid)
+                } else if model.wraps(i) {
+                    (mid - std::f64::consts::PI, mid + std::f64::consts::PI)
+                } else {
+                    (mid - 1.0, mid + 1.0)
                 };
                 lo + (hi - lo) * rng.uniform()
             })
