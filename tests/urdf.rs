@@ -245,6 +245,10 @@ fn visual_textures_are_passed_over_and_a_missing_attribute_is_named() {
         r#"<material name="m"><texture filename="skin.png"></texture></material>"#,
         r#"<material name="m"><texture
             /></material>"#,
+        // A `>` inside an attribute, a closing tag with a space, and a
+        // comment that mentions a texture: the link after it stays.
+        r#"<material name="m"><texture filename="a>b.png"></texture ></material>"#,
+        r#"<!-- <texture> --><material name="m"><texture filename="x.png"></texture></material>"#,
     ] {
         let model =
             Model::from_urdf_str(&urdf(material), Base::FIXED).unwrap_or_else(|e| panic!("{material}: {e}"));

@@ -446,37 +446,72 @@ pub(crate) fn read_robot(urdf: &str) -> Result<urdf_rs::Robot> {
 }
 
 /// `urdf` without its `<texture …/>` and `<texture …>…</texture>`
-/// elements (borrowed unchanged if it has none).
+/// elements (borrowed unchanged if it has none). Comments and CDATA are
+/// copied as they are, a `>` inside a quoted attribute does not end a
+/// tag, and an element left open is left for the reader to report.
 fn without_textures(urdf: &str) -> std::borrow::Cow<'_, str> {
     const OPEN: &str = "<texture";
     if !urdf.contains(OPEN) {
         return std::borrow::Cow::Borrowed(urdf);
     }
-    let mut out = String::with_capacity(urdf.len());
-    let mut rest = urdf;
-    while let Some(at) = rest.find(OPEN) {
-        let after = &rest[at + OPEN.len()..];
-        // `<textures…>` or another name that only starts the same: kept.
-        if !after.starts_with(|c: char| c.is_whitespace() || c == '/' || c == '>') {
-            out.push_str(&rest[..at + OPEN.len()]);
-            rest = after;
-            continue;
-        }
-        out.push_str(&rest[..at]);
-        let Some(close) = after.find('>') else {
-            // Unterminated: left for the reader to report.
-            out.push_str(&rest[at..]);
-            return std::borrow::Cow::Owned(out);
-        };
-        rest = if after[..close].ends_with('/') {
-            &after[close + 1..]
-        } else {
-            match after.find("</texture>") {
-                Some(end) => &after[end + "</texture>".len()..],
-                None => &after[close + 1..],
+    let b = urdf.as_bytes();
+    // The index just past the `>` that ends the tag opened before `from`.
+    let tag_end = |from: usize| -> Option<usize> {
+        let mut quote = None;
+        for (k, &c) in b.iter().enumerate().skip(from) {
+            match quote {
+                Some(q) if c == q => quote = None,
+                Some(_) => {}
+                None if c == b'"' || c == b'\'' => quote = Some(c),
+                None if c == b'>' => return Some(k + 1),
+                None => {}
             }
-        };
+        }
+        None
+    };
+    let skip_to = |from: usize, marker: &str| urdf[from..].find(marker).map(|k| from + k + marker.len());
+    let (mut out, mut copied, mut i) = (String::with_capacity(urdf.len()), 0, 0);
+    while i < b.len() {
+        if b[i] != b'<' {
+            i += 1;
+        } else if urdf[i..].starts_with("<!--") {
+            i = skip_to(i + 4, "-->").unwrap_or(b.len());
+        } else if urdf[i..].starts_with("<![CDATA[") {
+            i = skip_to(i + 9, "]]>").unwrap_or(b.len());
+        } else if urdf[i..].starts_with(OPEN)
+            && b.get(i + OPEN.len())
+                .is_some_and(|c| c.is_ascii_whitespace() || *c == b'/' || *c == b'>')
+        {
+            let Some(after) = tag_end(i + OPEN.len()) else {
+                break;
+            };
+            let end = if b[after - 2] == b'/' {
+                Some(after)
+            } else {
+                // The closing tag, `</texture` then spaces and `>`.
+                let mut at = after;
+                loop {
+                    let Some(k) = urdf[at..].find("</texture") else {
+                        break None;
+                    };
+                    let rest = &urdf[at + k + "</texture".len()..];
+                    let trimmed = rest.trim_start();
+                    if trimmed.starts_with('>') {
+                        break Some(urdf.len() - trimmed.len() + 1);
+                    }
+                    at += k + 1;
+                }
+            };
+            let Some(end) = end else {
+                break;
+            };
+            out.push_str(&urdf[copied..i]);
+            copied = end;
+            i = end;
+        } else {
+            i += 1;
+        }
     }
-    out.push_str(rest);
+    out.push_str(&urdf[copied..]);
     std::borrow::Cow::Owned(out)
 }
