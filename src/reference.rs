@@ -160,7 +160,7 @@ impl ReferenceGenerator {
     /// # Errors
     /// [`Error::NonFinite`] if the pose has a non-finite entry,
     /// [`Error::InvalidParameter`] if its rotation is not a rotation
-    /// (orthonormal to 1e-5, determinant +1); the previous target is then
+    /// (orthonormal to 1e-3, determinant +1); the previous target is then
     /// kept.
     pub fn set_target(&mut self, target: Pose) -> Result<()> {
         check_pose(&target, "reference target")?;

@@ -781,6 +781,37 @@ fn fault_bad_targets_sizes_and_options_are_errors() {
         ));
         assert_eq!(stack.get_mut(h).desired(), good);
     }
+    // A rotation written to three decimals (0.5 rad about z) is a target;
+    // the same checks hold for a relative pose and a reference generator.
+    let four = Mat3::from_rows([[0.878, -0.479, 0.0], [0.479, 0.878, 0.0], [0.0, 0.0, 1.0]]);
+    assert!(four.rotation_deviation() > 1e-5 && four.rotation_deviation() < 1e-3);
+    assert!(Mat3::from_rpy(0.3, -1.2, 2.0).rotation_deviation() < 1e-14);
+    let mut stack: Stack<taskstack::kinematics::Configuration> = Stack::new(model.dof()).unwrap();
+    let level = stack.add_level("tasks");
+    let h = stack
+        .add_task(level, "tcp", PoseTask::global(tcp, Pose::new(four, at)), 1.0)
+        .unwrap();
+    assert!(stack.solve(&config, &SolveOptions::default()).is_ok());
+    assert!(stack.get_mut(h).set_target(Pose::new(scaled, at)).is_err());
+    let tcp_l = model.frame(yumi_ridgeback::TCP_L).unwrap();
+    let mut relative = taskstack::tasks::RelativePoseTask::new(tcp_l, tcp, Pose::IDENTITY);
+    assert!(matches!(
+        relative.set_target(Pose::new(reflection, at)),
+        Err(Error::InvalidParameter { .. })
+    ));
+    let mut stack: Stack<taskstack::kinematics::Configuration> = Stack::new(model.dof()).unwrap();
+    let level = stack.add_level("relative");
+    let bad_relative = taskstack::tasks::RelativePoseTask::new(tcp_l, tcp, Pose::new(zero, at));
+    stack.add_task(level, "relative", bad_relative, 1.0).unwrap();
+    let e = stack.solve(&config, &SolveOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("relative pose target"), "{e}");
+    let params = taskstack::reference::ReferenceParams::default();
+    assert!(taskstack::reference::ReferenceGenerator::new(Pose::new(scaled, at), params).is_err());
+    let mut generator = taskstack::reference::ReferenceGenerator::new(Pose::new(four, at), params).unwrap();
+    assert!(matches!(
+        generator.set_target(Pose::new(reflection, at)),
+        Err(Error::InvalidParameter { .. })
+    ));
     // A stack over one variable more than the model has.
     let mut stack: Stack<taskstack::kinematics::Configuration> = Stack::new(model.dof() + 1).unwrap();
     let level = stack.add_level("posture");

@@ -73,9 +73,10 @@ pub(crate) fn check_columns(
 }
 
 /// Largest `|RᵀR − I|` entry a desired pose's rotation may have: a
-/// rotation built in `f64` or `f32`, or written out to six decimals, is
-/// inside.
-const ROTATION_TOL: f64 = 1e-5;
+/// rotation built in `f64` or `f32`, or written out to four decimals (or
+/// from a quaternion written so), is inside; a matrix that is not a
+/// rotation (zero, scaled, sheared) is not.
+const ROTATION_TOL: f64 = 1e-3;
 
 /// Checks a desired pose: finite, and its rotation a rotation (orthonormal
 /// to [`ROTATION_TOL`], determinant +1).

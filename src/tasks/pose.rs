@@ -54,7 +54,7 @@ pub struct PoseTask {
 impl PoseTask {
     /// A global task (eq. (2)): `frame`'s pose in `{w}` to `world_from_target`.
     /// A target that is not finite, or whose rotation is not a rotation
-    /// (orthonormal to 1e-5, determinant +1), is refused by the first
+    /// (orthonormal to 1e-3, determinant +1), is refused by the first
     /// solve with an error naming the task's target.
     pub fn global(frame: FrameId, world_from_target: Pose) -> Self {
         Self::new(frame, TaskFrame::World, world_from_target)
@@ -133,7 +133,7 @@ impl PoseTask {
     /// # Errors
     /// [`Error::NonFinite`] if `desired` is not finite,
     /// [`Error::InvalidParameter`] if its rotation is not a rotation
-    /// (orthonormal to 1e-5, determinant +1); the target is then unchanged.
+    /// (orthonormal to 1e-3, determinant +1); the target is then unchanged.
     pub fn set_target(&mut self, desired: Pose) -> Result<()> {
         self.set_reference(desired, Vec3::ZERO, Vec3::ZERO)
     }

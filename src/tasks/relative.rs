@@ -47,7 +47,7 @@ impl RelativePoseTask {
     /// # Errors
     /// [`Error::NonFinite`](crate::Error::NonFinite) if it is not finite,
     /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) if its
-    /// rotation is not a rotation (orthonormal to 1e-5, determinant +1).
+    /// rotation is not a rotation (orthonormal to 1e-3, determinant +1).
     pub fn set_target(&mut self, r_from_l: Pose) -> Result<()> {
         self.set_reference(r_from_l, Vec3::ZERO, Vec3::ZERO)
     }
