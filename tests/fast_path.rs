@@ -449,10 +449,11 @@ fn a_step_past_every_breakpoint_stops_at_the_last_one() {
 /// second, 1.2·10⁻⁹) of it in the span of the working rows: taken in, its
 /// multiplier was rounding and dropped it, and the next step, which moved
 /// it by rounding too, blocked on it again — 600 iterations, then the
-/// cascade, which does not converge on the posture either. A step that
+/// cascade, which did not converge on the posture either. A step that
 /// does not move, blocked by the row just dropped, now ends the level. The
-/// cascade's posture slack is that of its last iterate, so the active set
-/// is held to meet it, not to equal it.
+/// cascade's posture slack is that of its last iterate (or its answer, to
+/// its accuracy), so the active set is held to meet it and to be within
+/// 1e-6 of it.
 #[test]
 fn a_row_dropped_and_blocking_again_ends_the_level() {
     for name in ["stretched_arm_posture", "stretched_arm_posture_2"] {
@@ -460,7 +461,6 @@ fn a_row_dropped_and_blocking_again_ends_the_level() {
         assert!(fast.complete && fast.all_solved(), "{name}: {:?}", fast.levels);
         assert!(fast.qdot.iter().all(|v| v.is_finite()));
         let posture = p.levels.len() - 1;
-        assert_eq!(reference.levels[posture].status, LevelStatus::Failed, "{name}");
         for (k, (f, r)) in fast.levels.iter().zip(&reference.levels).enumerate() {
             let at_qdot = p.levels[k]
                 .rows
@@ -489,6 +489,13 @@ fn a_row_dropped_and_blocking_again_ends_the_level() {
                     r.slack_norm
                 );
             } else {
+                // Met, and within the cascade's accuracy of its answer.
+                assert!(
+                    close(f.slack_norm, r.slack_norm, 1e-6),
+                    "{name} posture: {} vs {}",
+                    f.slack_norm,
+                    r.slack_norm
+                );
                 assert!(
                     f.slack_norm <= r.slack_norm + 1e-9,
                     "{name} posture: {} vs {}",
