@@ -185,18 +185,20 @@ impl Workspace {
             // would repeat without end. If what the step would still move
             // q̇ is within the pinning tolerance, q̇ is the level's optimum
             // to that tolerance; within `REDUCED_TOL`, to reduced accuracy
-            // (reported almost solved); otherwise the cascade takes the
-            // solve now rather than at the iteration limit.
+            // (reported almost solved). A longer step left means the
+            // direction and the multipliers disagree by more than rounding
+            // (seen where model rows' free parts were taken for rounding,
+            // `only_rounding_is_free`): the row is taken in again and the
+            // iteration goes on.
             let unmoved = t * dnorm <= STEP_TOL * (1.0 + xnorm);
             if unmoved && dropped.is_some() && block.map(|b| b.row) == dropped {
                 let left = t_soft * dnorm;
-                if left > REDUCED_TOL * (1.0 + xnorm) {
-                    return LevelEnd::NotConverged;
+                if left <= REDUCED_TOL * (1.0 + xnorm) {
+                    self.level.reduced = left > PINNED_TOL * (1.0 + xnorm);
+                    return LevelEnd::Solved {
+                        iterations: iteration as u32,
+                    };
                 }
-                self.level.reduced = left > PINNED_TOL * (1.0 + xnorm);
-                return LevelEnd::Solved {
-                    iterations: iteration as u32,
-                };
             }
             if !unmoved {
                 dropped = None;
