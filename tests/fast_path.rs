@@ -506,3 +506,30 @@ fn a_row_dropped_and_blocking_again_ends_the_level() {
         }
     }
 }
+
+/// A third such cycle where the step the stop leaves is 4.8·10⁻⁹, beyond
+/// the pinning tolerance (10⁻⁹ of `1 + ‖q̇‖`) and within 10⁻⁷: the posture
+/// is reported almost solved, and its slack is the cascade's to its
+/// accuracy.
+#[test]
+fn a_stop_with_a_step_left_beyond_the_pinning_tolerance_is_almost_solved() {
+    let (_, fast, reference) = solve_fixture("stretched_arm_posture_3");
+    let posture = fast.levels.len() - 1;
+    assert_eq!(
+        fast.levels[posture].status,
+        LevelStatus::AlmostSolved,
+        "{:?}",
+        fast.levels
+    );
+    assert!(
+        fast.levels[..posture]
+            .iter()
+            .all(|l| l.status == LevelStatus::Solved)
+    );
+    assert!(fast.complete && fast.qdot.iter().all(|v| v.is_finite()));
+    let (f, r) = (
+        fast.levels[posture].slack_norm,
+        reference.levels[posture].slack_norm,
+    );
+    assert!(close(f, r, 1e-6) && f <= r + 1e-9, "posture: {f} vs {r}");
+}
