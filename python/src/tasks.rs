@@ -525,10 +525,12 @@ entry_methods!(constraint JointLimits, cons::JointLimits, {
 /// boxes, spheres, cylinders and capsules; meshes are not read): for each
 /// kept pair, ``nᵀ (J_a − J_b) q̇ ≥ −gain (d − safety_distance)`` [m/s].
 ///
-/// Pairs are chosen by sampling: a pair closer than ``threshold`` [m] in
-/// more than ``fraction`` of ``samples`` configurations drawn inside the
-/// joint limits (seeded by ``seed``) is structural (neighbouring links) and
-/// excluded, as are bodies on the same link. ``pairs`` lists the kept ones.
+/// Pairs are chosen by sampling: a pair closer than ``threshold`` [m]
+/// (default: ``safety_distance``, at least 0.02) in more than ``fraction``
+/// of ``samples`` configurations drawn inside the joint limits (seeded by
+/// ``seed``) is structural (neighbouring links) and excluded, as are a pair
+/// at the same distance in every sample and bodies on the same link.
+/// ``pairs`` lists the kept ones.
 #[pyclass(module = "taskstack")]
 pub struct SelfCollision {
     slot: Slot<cons::SelfCollision>,
@@ -538,18 +540,21 @@ pub struct SelfCollision {
 
 entry_methods!(constraint SelfCollision, cons::SelfCollision, {
     #[new]
-    #[pyo3(signature = (model, gain = cons::DEFAULT_COLLISION_GAIN, safety_distance = cons::DEFAULT_SELF_SAFETY_DISTANCE, *, samples = 200, threshold = 0.02, fraction = 0.5, seed = 1))]
+    #[pyo3(signature = (model, gain = cons::DEFAULT_COLLISION_GAIN, safety_distance = cons::DEFAULT_SELF_SAFETY_DISTANCE, *, samples = 200, threshold = None, fraction = 0.5, seed = 1))]
     fn new(
         model: PyRef<'_, Model>,
         gain: f64,
         safety_distance: f64,
         samples: usize,
-        threshold: f64,
+        threshold: Option<f64>,
         fraction: f64,
         seed: u64,
     ) -> PyResult<Self> {
         guard(|| {
             let m = &model.inner;
+            // A pair kept inside the safety distance in most configurations
+            // would be pushed apart in most of them.
+            let threshold = threshold.unwrap_or(safety_distance.max(0.02));
             finite_scalar(threshold, "threshold")?;
             if !(0.0..=1.0).contains(&fraction) {
                 return Err(value_error(format!("fraction: must be in [0, 1], got {fraction}")));

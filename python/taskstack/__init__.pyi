@@ -295,7 +295,7 @@ class SelfCollision(_EntryBase):
         safety_distance: float = 0.03,
         *,
         samples: int = 200,
-        threshold: float = 0.02,
+        threshold: Optional[float] = None,
         fraction: float = 0.5,
         seed: int = 1,
     ) -> None: ...

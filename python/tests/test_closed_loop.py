@@ -148,3 +148,16 @@ def test_self_collision_keeps_the_tool_off_the_base(arm, ref):
 
     assert closest_approach(False) < -0.01
     assert closest_approach(True) > 0.0
+
+
+def test_self_collision_classifies_pairs_at_its_safety_distance(arm):
+    def same(a, b):
+        return a.pairs == b.pairs and a.excluded == b.excluded
+
+    # By default the threshold is the safety distance, at least 2 cm.
+    assert same(ts.SelfCollision(arm, safety_distance=0.05), ts.SelfCollision(arm, safety_distance=0.05, threshold=0.05))
+    assert same(ts.SelfCollision(arm, safety_distance=0.01), ts.SelfCollision(arm, safety_distance=0.01, threshold=0.02))
+    # A larger threshold excludes at least the pairs a smaller one does.
+    wide = ts.SelfCollision(arm, safety_distance=0.03, threshold=0.3)
+    narrow = ts.SelfCollision(arm, safety_distance=0.03, threshold=0.02)
+    assert {(a, b) for a, b, _ in narrow.excluded} <= {(a, b) for a, b, _ in wide.excluded}
