@@ -32,6 +32,7 @@
 
 use crate::error::{Error, Result};
 use crate::spatial::{Pose, Quat, Vec3};
+use crate::tasks::check_pose;
 
 /// Longest internal integration sub-step `[s]`; longer steps are split.
 const MAX_SUBSTEP: f64 = 0.01;
@@ -359,10 +360,6 @@ fn substeps(dt: f64) -> Result<(usize, f64)> {
     }
     let n = (dt / MAX_SUBSTEP).ceil().max(1.0) as usize;
     Ok((n, dt / n as f64))
-}
-
-fn check_pose(pose: &Pose, what: &str) -> Result<()> {
-    crate::tasks::check_pose(pose, what)
 }
 
 #[cfg(test)]

@@ -110,23 +110,39 @@ pub(crate) struct PoseReference {
     pub desired: crate::spatial::Pose,
     pub linear_velocity: Vec3,
     pub angular_velocity: Vec3,
+    /// `desired` passed [`check_pose`] (set by [`PoseReference::set`]; a
+    /// pose given to a task's constructor is checked by its first solve).
+    checked: bool,
 }
 
 impl PoseReference {
-    /// A reference at `desired`, at rest.
+    /// A reference at `desired`, at rest, not yet checked.
     pub fn at(desired: crate::spatial::Pose) -> Self {
         PoseReference {
             desired,
             linear_velocity: Vec3::ZERO,
             angular_velocity: Vec3::ZERO,
+            checked: false,
         }
+    }
+
+    /// Checks the desired pose once ([`check_pose`]; `what` names it).
+    ///
+    /// # Errors
+    /// As [`check_pose`].
+    pub fn check(&mut self, what: &str) -> crate::Result<()> {
+        if !self.checked {
+            check_pose(&self.desired, what)?;
+            self.checked = true;
+        }
+        Ok(())
     }
 
     /// Sets the pose and its velocity; `what` names the task in the error.
     ///
     /// # Errors
     /// [`Error::NonFinite`](crate::Error::NonFinite) if any value is not
-    /// finite (the reference is then unchanged).
+    /// finite, or as [`check_pose`] (the reference is then unchanged).
     pub fn set(
         &mut self,
         desired: crate::spatial::Pose,
@@ -142,6 +158,7 @@ impl PoseReference {
             desired,
             linear_velocity: linear,
             angular_velocity: angular,
+            checked: true,
         };
         Ok(())
     }

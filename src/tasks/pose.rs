@@ -186,7 +186,7 @@ impl Task<Configuration> for PoseTask {
     }
 
     fn evaluate(&mut self, config: &Configuration, out: &mut TaskRows<'_>) -> Result<()> {
-        super::check_pose(&self.reference.desired, "pose task target")?;
+        self.reference.check("pose task target")?;
         self.jacobian.resize(out.n());
         match self.expressed_in {
             TaskFrame::World => config.jacobian_world(self.frame, self.point, &mut self.jacobian)?,

@@ -91,7 +91,7 @@ impl Task<Configuration> for RelativePoseTask {
     }
 
     fn evaluate(&mut self, config: &Configuration, out: &mut TaskRows<'_>) -> Result<()> {
-        super::check_pose(&self.reference.desired, "relative pose target")?;
+        self.reference.check("relative pose target")?;
         let n = out.n();
         self.jl.resize(n);
         self.jr.resize(n);
