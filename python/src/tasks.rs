@@ -552,9 +552,7 @@ entry_methods!(constraint SelfCollision, cons::SelfCollision, {
     ) -> PyResult<Self> {
         guard(|| {
             let m = &model.inner;
-            // A pair kept inside the safety distance in most configurations
-            // would be pushed apart in most of them.
-            let threshold = threshold.unwrap_or(safety_distance.max(0.02));
+            let threshold = threshold.unwrap_or(cons::structural_threshold(safety_distance));
             finite_scalar(threshold, "threshold")?;
             if !(0.0..=1.0).contains(&fraction) {
                 return Err(value_error(format!("fraction: must be in [0, 1], got {fraction}")));

@@ -15,7 +15,7 @@ pub use proximity::{
     DEFAULT_DROPOUT_HOLD, DEFAULT_PROXIMITY_GAIN, KnownObject, ProximityConstraint, ProximityStats,
 };
 pub use self_collision::{
-    DEFAULT_COLLISION_GAIN, DEFAULT_SELF_SAFETY_DISTANCE, SelfCollision, classify_pairs,
+    DEFAULT_COLLISION_GAIN, DEFAULT_SELF_SAFETY_DISTANCE, SelfCollision, classify_pairs, structural_threshold,
 };
 pub use shapes::{Body, BodyId, RobotShapes};
 pub use tracking::Tracking;

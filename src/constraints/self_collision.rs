@@ -184,6 +184,13 @@ pub type BodyPair = (BodyId, BodyId);
 /// the threshold.
 pub type ExcludedPair = (BodyId, BodyId, f64);
 
+/// The `threshold` of [`classify_pairs`] for dampers of `safety_distance`:
+/// that distance, and at least 2 cm (closer than that in most
+/// configurations, a pair is held close by the kinematics).
+pub fn structural_threshold(safety_distance: f64) -> f64 {
+    safety_distance.max(0.02)
+}
+
 /// A pair whose distance changes by no more than this over the samples
 /// `[m]` is held at it by the kinematics (rounding moves a distance by
 /// about 1e-15 m).
@@ -197,9 +204,10 @@ const RIGID_SPAN: f64 = 1e-9;
 /// so is a pair whose distance is the same in every sample (no joint moves
 /// the two bodies apart: a damper's row on it would have no coefficients),
 /// and a pair of bodies on the same frame. Choose `threshold` at least the
-/// safety distance of the [`SelfCollision`] the pairs are for: a pair kept
-/// although it lies inside that distance in most configurations is pushed
-/// apart in most of them. Returns `(kept, excluded)`.
+/// safety distance of the [`SelfCollision`] the pairs are for
+/// ([`structural_threshold`]): a pair kept although it lies inside that
+/// distance in most configurations is pushed apart in most of them.
+/// Returns `(kept, excluded)`.
 pub fn classify_pairs(
     model: &Model,
     shapes: &RobotShapes,

@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 use crate::constraints::{
     DEFAULT_COLLISION_GAIN, DEFAULT_POSITION_GAIN, DEFAULT_PROXIMITY_GAIN, DEFAULT_SELF_SAFETY_DISTANCE,
     JointLimits, KnownObject, ProximityConstraint, ProximityStats, SelfCollision, Tracking, classify_pairs,
+    structural_threshold,
 };
 use crate::error::{Error, Result};
 use crate::geometry::Shape;
@@ -187,9 +188,7 @@ impl Controller {
             .with_planar_base(BASE, BASE_VELOCITY_LIMITS)?;
         let speeds = limits.velocity_box();
 
-        // Structural: closer than the dampers' safety distance (at least
-        // 2 cm) in over half of the samples, or at a fixed distance.
-        let threshold = params.self_safety_distance.max(0.02);
+        let threshold = structural_threshold(params.self_safety_distance);
         let (mut pairs, _) = classify_pairs(&model, &shapes, params.pair_samples, threshold, 0.5, 1)?;
         // The held object's pairs: everything but the wrists that hold it.
         let held = bodies.held_object;
