@@ -61,10 +61,8 @@ impl ProximityConstraint {
             }
             let (origin, dir) = self.base_beams[i];
             let hit = origin + dir * d;
-            self.last_hit[i] = Some((
-                world_from_base.transform_point(hit),
-                self.now - self.readings.age[i],
-            ));
+            self.hit_point[i] = world_from_base.transform_point(hit);
+            self.hit_at[i] = self.now - self.readings.age[i];
             reach.add(origin, 0.0);
             reach.add(hit, 0.0);
             self.scan.push((i, d, hit));
@@ -88,16 +86,11 @@ impl ProximityConstraint {
         let mut reach = Aabb::EMPTY;
         self.scan.clear();
         // (Counted here, added once: most of the beams read nothing.)
-        let mut nothing_seen = 0;
-        for i in view.beams.clone() {
+        let mut nothing_seen = self.find_hold_beams(view.beams.clone());
+        for c in 0..self.hold_beams.len() {
+            let i = self.hold_beams[c];
             let mut d = self.readings.distances[i];
-            if d.is_nan() || d < 0.0 {
-                continue;
-            }
             if !self.held[i] {
-                if d < self.ranges[i] {
-                    continue;
-                }
                 // A lost update, if the beam's last hit is recent and still
                 // in its view: that hit.
                 let stamp = self.now - self.readings.age[i];
@@ -118,6 +111,39 @@ impl ProximityConstraint {
         }
         stats.nothing_seen += nothing_seen;
         self.scan_rows(config, view, &reach, stats, out, true)
+    }
+
+    /// Collects into `hold_beams`, in order, the beams among `beams` whose
+    /// reading may be a held hit: valid readings held already, and those of
+    /// nothing seen whose last hit is no older than the hold (whether it is
+    /// still in view is [`ProximityConstraint::held_hit`]'s to tell);
+    /// returns how many readings of nothing seen it left out. One pass over
+    /// the readings without calls: most of a scan's beams read nothing and
+    /// have no recent hit.
+    fn find_hold_beams(&mut self, beams: std::ops::Range<usize>) -> usize {
+        self.hold_beams.clear();
+        let holds = self.dropout_hold > 0.0 && self.clock_set;
+        let (now, hold, first) = (self.now, self.dropout_hold, beams.start);
+        let mut nothing_seen = 0;
+        let readings = self.readings.distances[beams.clone()]
+            .iter()
+            .zip(&self.readings.age[beams.clone()])
+            .zip(&self.ranges[beams.clone()])
+            .zip(&self.held[beams.clone()])
+            .zip(&self.hit_at[beams]);
+        for (k, ((((&d, &age), &range), &held), &at)) in readings.enumerate() {
+            if d.is_nan() || d < 0.0 || (!held && d < range) {
+                continue;
+            }
+            // (No hit: a NaN stamp, which fails both comparisons.)
+            let stamp = now - age;
+            if held || (holds && stamp >= at && stamp - at <= hold) {
+                self.hold_beams.push(first + k);
+            } else {
+                nothing_seen += 1;
+            }
+        }
+        nothing_seen
     }
 
     /// The rows of the readings in `scan` (within `reach`) that are not

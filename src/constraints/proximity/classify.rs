@@ -91,7 +91,8 @@ impl ProximityConstraint {
                 // (A hit held from an earlier fill of these readings is
                 // not a new hit.)
                 if !self.held[i] {
-                    self.last_hit[i] = Some((origin + dir * d, stamp));
+                    self.hit_point[i] = origin + dir * d;
+                    self.hit_at[i] = stamp;
                 }
                 (origin, dir)
             };
@@ -124,11 +125,12 @@ impl ProximityConstraint {
         if self.dropout_hold <= 0.0 || !self.clock_set {
             return None;
         }
-        let (point, at) = self.last_hit[i]?;
+        // (No hit: a NaN stamp.)
+        let at = self.hit_at[i];
         if !(stamp >= at && stamp - at <= self.dropout_hold) {
             return None;
         }
-        self.hit_in_view(config, i, point, cone)
+        self.hit_in_view(config, i, self.hit_point[i], cone)
     }
 
     /// [`ProximityConstraint::held_hit`]'s reading of a recent hit at

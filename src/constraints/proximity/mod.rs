@@ -121,10 +121,15 @@ pub struct ProximityConstraint {
     /// How long a beam's last hit stands in for readings of nothing seen
     /// `[s]` ([`ProximityConstraint::set_dropout_hold`]).
     dropout_hold: f64,
-    /// Each beam's last hit (the point in `{w}`, its time stamp), and
-    /// whether this cycle's reading is that hit held.
-    last_hit: Vec<Option<(Vec3, f64)>>,
+    /// Each beam's last hit: the point in `{w}` and its time stamp (NaN
+    /// for none), apart so that a scan tests the stamps alone; and whether
+    /// this cycle's reading is that hit held.
+    hit_point: Vec<Vec3>,
+    hit_at: Vec<f64>,
     held: Vec<bool>,
+    /// The beams of the sensor being filled that may hold their last hit
+    /// ([`base_scan`](base_scan)).
+    hold_beams: Vec<usize>,
     velocity: Vec<f64>,
     /// This sensor's beams that saw something: beam, origin and direction
     /// in `{w}`.
@@ -221,8 +226,10 @@ impl ProximityConstraint {
             now: 0.0,
             clock_set: false,
             dropout_hold: DEFAULT_DROPOUT_HOLD,
-            last_hit: vec![None; suite_beams],
+            hit_point: vec![Vec3::ZERO; suite_beams],
+            hit_at: vec![f64::NAN; suite_beams],
             held: vec![false; suite_beams],
+            hold_beams: Vec::new(),
             velocity: Vec::new(),
             seen: Vec::new(),
             scan: Vec::new(),
