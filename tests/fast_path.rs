@@ -449,10 +449,12 @@ fn a_step_past_every_breakpoint_stops_at_the_last_one() {
 /// second, 1.2·10⁻⁹) of it in the span of the working rows: taken in, its
 /// multiplier was rounding and dropped it, and the next step, which moved
 /// it by rounding too, blocked on it again — 600 iterations, then the
-/// cascade, which did not converge on the posture either. A step that
-/// does not move, blocked by the row just dropped, now ends the level. The
-/// cascade's posture slack is that of its last iterate (or its answer, to
-/// its accuracy), so the active set is held to meet it and to be within
+/// cascade, which did not converge on the posture either. The first row is
+/// now set aside when it blocks (within the working set's rank tolerance
+/// of its span); the second, just outside it, is taken in, and the step
+/// that does not move, blocked by the row just dropped, ends the level.
+/// The cascade's posture slack is that of its last iterate (or its answer,
+/// to its accuracy), so the active set is held to meet it and to be within
 /// 1e-6 of it.
 #[test]
 fn a_row_dropped_and_blocking_again_ends_the_level() {
@@ -507,10 +509,10 @@ fn a_row_dropped_and_blocking_again_ends_the_level() {
     }
 }
 
-/// A third such cycle where the step the stop leaves is 4.8·10⁻⁹, beyond
-/// the pinning tolerance (10⁻⁹ of `1 + ‖q̇‖`) and within 10⁻⁷: the posture
-/// is reported almost solved, and its slack is the cascade's to its
-/// accuracy.
+/// A third such cycle where the step the stop leaves is 1.5·10⁻⁹ of
+/// `1 + ‖q̇‖`, beyond the pinning tolerance (10⁻⁹) and within 10⁻⁷: the
+/// posture is reported almost solved, and its slack is the cascade's to
+/// its accuracy.
 #[test]
 fn a_stop_with_a_step_left_beyond_the_pinning_tolerance_is_almost_solved() {
     let (_, fast, reference) = solve_fixture("stretched_arm_posture_3");
@@ -532,4 +534,51 @@ fn a_stop_with_a_step_left_beyond_the_pinning_tolerance_is_almost_solved() {
         reference.levels[posture].slack_norm,
     );
     assert!(close(f, r, 1e-6) && f <= r + 1e-9, "posture: {f} vs {r}");
+}
+
+/// A cycle of the campaign's YuMi (reduced to the rows that matter: six
+/// joint limits, eight collision rows, both tools, the base). After the
+/// collision level, the right arm's joint 13, at its lower limit, lay all
+/// but 1.3·10⁻¹¹ of its projection in the span of four joint limits of
+/// that arm already in the working set. It blocked the end-effector
+/// level's first step and was taken in; the working rows were then so
+/// nearly dependent that the left arm's task rows were taken for rounding,
+/// and the level ended at once, its slack 8.953 with the left arm still:
+/// 0.7 % above the optimum, reported solved. Set aside, the row leaves the
+/// left arm free. The reference is the cascade at δ = 10⁻⁹ (at the default
+/// 10⁻⁷ it gains 5·10⁻⁵ on the tools by violating joint limits by
+/// 4·10⁻⁷).
+#[test]
+fn a_blocking_row_in_the_span_of_the_working_rows_is_set_aside() {
+    let path = format!(
+        "{}/tests/fixtures/nearly_dependent_joint_limit.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let p = Problem::from_file(&path).unwrap();
+    let fast = p.solve(&SolveOptions::default()).unwrap();
+    let mut sharp = SolveOptions::default().with_method(Method::Clarabel);
+    sharp.delta = 1e-9;
+    let reference = p.solve(&sharp).unwrap();
+    assert!(fast.complete && fast.all_solved(), "{:?}", fast.levels);
+    assert!(
+        fast.levels.iter().all(|l| l.method == Method::ActiveSet),
+        "{:?}",
+        fast.levels
+    );
+    assert!(reference.all_solved(), "{:?}", reference.levels);
+    // The joint limits hold to the pinning tolerance (10⁻⁹ of 1 + |q̇ᵢ|:
+    // the row set aside moves by rounding of that size), the cascade's to
+    // its δ.
+    assert!(fast.levels[0].slack_norm <= 1e-9, "{:?}", fast.levels);
+    assert!(reference.levels[0].slack_norm <= 1e-8);
+    for (k, (f, r)) in fast.levels.iter().zip(&reference.levels).enumerate().skip(1) {
+        assert!(
+            close(f.slack_norm, r.slack_norm, 1e-6),
+            "level {k}: {} vs {}",
+            f.slack_norm,
+            r.slack_norm
+        );
+    }
+    // The left arm (columns 0..7) moves toward its tool's target.
+    assert!(fast.qdot[..7].iter().any(|v| v.abs() > 0.1), "{:?}", fast.qdot);
 }

@@ -83,6 +83,7 @@ impl Workspace {
                     hi,
                     norm: a_norm2,
                     in_work: false,
+                    set_aside: false,
                     widened,
                 });
                 self.hard.clear.push((r - lo).min(hi - r).max(0.0));
@@ -128,6 +129,7 @@ impl Workspace {
         // their count — is exactly its distance to their span. The kept
         // rows' reflectors are the working set's QR, factored as it goes.
         let p = self.pins.p;
+        self.restore_set_aside();
         std::mem::swap(&mut self.work.rows, &mut self.work.old);
         self.work.rows.clear();
         self.work.proj.clear();

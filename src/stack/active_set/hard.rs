@@ -29,6 +29,11 @@ pub(super) struct HardRow {
     /// `‖a‖`.
     pub(super) norm: f64,
     pub(super) in_work: bool,
+    /// The row blocked a step but lay, to the working set's rank
+    /// tolerance, in the span of the working rows (in the free
+    /// directions): it is passed over until the working set loses a row
+    /// ([`Workspace::admit_to_working_set`](super::Workspace)).
+    pub(super) set_aside: bool,
     /// The row was violated (within the pinning tolerance) at its level's
     /// optimum, so `lo`, `hi` were widened to include that value.
     pub(super) widened: bool,

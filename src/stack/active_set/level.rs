@@ -215,7 +215,7 @@ impl Workspace {
             }
             if blocked {
                 let b = block.expect("a finite blocking step has a blocking row");
-                self.add_to_working_set(earlier, b);
+                self.admit_to_working_set(earlier, b);
             } else if crossed == 0 || t * dnorm <= STEP_TOL * (1.0 + xnorm) {
                 // A full Newton step on an unchanged piece, or a step too
                 // short to move q̇ (the next iteration would repeat this

@@ -199,6 +199,8 @@ struct WorkingSet {
     /// Counts the factorisations made anew: a cached `Qᵀ u` of another
     /// count saw transformations that are gone.
     epoch: u64,
+    /// The hard rows set aside ([`HardRow::set_aside`](hard::HardRow)).
+    set_aside: Vec<usize>,
 }
 
 /// The rows of the level being solved (its soft rows) and what is cached
@@ -283,6 +285,7 @@ impl Workspace {
         self.hard.unheld.clear();
         self.work.rows.clear();
         self.work.proj.clear();
+        self.work.set_aside.clear();
         self.work.qr.clear(n);
         self.work.factored = 0;
         self.hard.spans.clear();

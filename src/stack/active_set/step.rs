@@ -167,7 +167,7 @@ impl Workspace {
                     continue;
                 }
                 let h = &rows[j];
-                if h.in_work {
+                if h.in_work || h.set_aside {
                     clear[j] = moved;
                     nearest = nearest.min(moved);
                     continue;

@@ -188,6 +188,7 @@ impl Workspace {
     /// Makes the guess the working set, keeping the one the level began
     /// with.
     fn swap_in_guess(&mut self, earlier: &[LevelInput<'_>]) {
+        self.restore_set_aside();
         self.guesses.saved_rows.clone_from(&self.work.rows);
         self.guesses.saved_proj.clone_from(&self.work.proj);
         for b in &self.work.rows {
@@ -204,6 +205,7 @@ impl Workspace {
 
     /// Goes back to the working set the level began with.
     fn swap_out_guess(&mut self) {
+        self.restore_set_aside();
         for b in &self.work.rows {
             self.hard.rows[b.row].in_work = false;
         }

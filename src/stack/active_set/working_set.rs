@@ -6,7 +6,7 @@ use super::super::dense::norm;
 use super::super::levels::LevelInput;
 use super::super::rows::Rows;
 use super::hard::Active;
-use super::{MULT_TOL, Workspace};
+use super::{MULT_TOL, WORK_RANK_TOL, Workspace};
 
 /// The working set is factored anew once its factorisation holds more
 /// than this many reflectors per row (`WorkingQr::history_exceeds`): a
@@ -93,7 +93,50 @@ impl Workspace {
         self.work.rows.push(b);
     }
 
+    /// Adds the row `b` that blocked a step to the working set, unless its
+    /// projection lies in the span of the working rows' to the rank
+    /// tolerance `fix_level` keeps working rows by (the part outside at
+    /// most `WORK_RANK_TOL` times the larger of `‖a‖` and the projection's
+    /// norm). Such a row barely moves along any direction the working set
+    /// leaves (at most that tolerance times the step), yet taken in it
+    /// would make the working rows nearly dependent, and their multipliers
+    /// and the Newton direction ill-determined; it is set aside instead:
+    /// the ratio test passes over it until a row leaves the working set.
+    /// The check needs the working set factored up to the new row (as it
+    /// is after a step of the iteration); otherwise the row is added.
+    pub(super) fn admit_to_working_set(&mut self, earlier: &[LevelInput<'_>], b: Active) {
+        self.add_to_working_set(earlier, b);
+        let (p, h) = (self.pins.p, self.work.rows.len());
+        if self.work.factored != h - 1 {
+            return;
+        }
+        let w = &mut self.work;
+        let proj = &w.proj[(h - 1) * p..h * p];
+        let full = norm(proj);
+        let outside = w.qr.append(proj);
+        w.qr.pop();
+        let row = &mut self.hard.rows[b.row];
+        if full > 0.0 && outside > WORK_RANK_TOL * row.norm.max(full) {
+            return;
+        }
+        row.in_work = false;
+        row.set_aside = true;
+        w.rows.pop();
+        w.proj.truncate((h - 1) * p);
+        w.set_aside.push(b.row);
+    }
+
+    /// Lets the rows set aside block steps again (the working set they lay
+    /// in the span of has changed).
+    pub(super) fn restore_set_aside(&mut self) {
+        for &r in &self.work.set_aside {
+            self.hard.rows[r].set_aside = false;
+        }
+        self.work.set_aside.clear();
+    }
+
     pub(super) fn remove_from_working_set(&mut self, i: usize) {
+        self.restore_set_aside();
         let p = self.pins.p;
         let b = self.work.rows.remove(i);
         self.hard.rows[b.row].in_work = false;
