@@ -388,6 +388,56 @@ fn working_row_check_at_scale(scale: f64) {
 }
 
 #[test]
+fn a_blocking_row_in_the_working_rows_span_is_set_aside_until_one_leaves() {
+    use super::hard::Active;
+    // Two working rows, a third within 10⁻¹¹ of their span (set aside) and
+    // a fourth 10⁻⁶ off it (taken in), at every scale.
+    for scale in [1.0, 1e-4, 1e4] {
+        let mut hard = crate::stack::Rows::new(4);
+        for a in [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [1.0, 1.0, 1e-11, 0.0],
+            [1.0, 1.0, 1e-6, 0.0],
+        ] {
+            hard.push(&a.map(|v| v * scale), f64::NEG_INFINITY, 0.0).unwrap();
+        }
+        let names = level_names(1);
+        let inputs = level_inputs(&names, &[&hard]);
+        let mut ws = super::Workspace::new();
+        ws.reset(4, &[1.0; 4]);
+        ws.fix_level(&inputs, 0, false, false);
+        for row in 0..2 {
+            ws.add_to_working_set(&inputs, Active { row, upper: true });
+        }
+        ws.factor_working_set();
+        let ops = ws.work.qr.ops();
+        ws.admit_to_working_set(&inputs, Active { row: 2, upper: true });
+        let working: Vec<usize> = ws.work.rows.iter().map(|b| b.row).collect();
+        assert_eq!(working, vec![0, 1], "scale {scale}");
+        assert!(ws.hard.rows[2].set_aside && !ws.hard.rows[2].in_work);
+        assert_eq!(ws.work.proj.len(), 2 * 4);
+        assert_eq!(
+            (ws.work.qr.len(), ws.work.qr.ops()),
+            (2, ops),
+            "the factorisation as it was"
+        );
+        ws.admit_to_working_set(&inputs, Active { row: 3, upper: true });
+        let working: Vec<usize> = ws.work.rows.iter().map(|b| b.row).collect();
+        assert_eq!(working, vec![0, 1, 3], "scale {scale}");
+        assert!(ws.hard.rows[3].in_work && !ws.hard.rows[3].set_aside);
+        // A row leaves: the span changed, the row set aside may block again.
+        ws.factor_working_set();
+        ws.remove_from_working_set(0);
+        assert!(!ws.hard.rows[2].set_aside && ws.work.set_aside.is_empty());
+        // Unfactored (after new pins, say), a row is taken in unchecked.
+        ws.work.factored = usize::MAX;
+        ws.admit_to_working_set(&inputs, Active { row: 2, upper: true });
+        assert!(ws.hard.rows[2].in_work && !ws.hard.rows[2].set_aside);
+    }
+}
+
+#[test]
 fn removing_a_working_row_updates_the_factorisation_in_place() {
     use super::hard::Active;
     let n = 6;
