@@ -8,7 +8,7 @@ use super::super::dense::{Qr, append_to_qr, householder, norm};
 use super::super::levels::{LevelInput, PINNED_TOL};
 use super::super::rows::{Rows, violation};
 use super::hard::{CHUNK, FixedLevel, HardChunk, HardRow};
-use super::{RANK_TOL, WORK_RANK_TOL, Workspace};
+use super::{RANK_TOL, Workspace, independent_of_working};
 
 impl Workspace {
     /// True if a row of the level not marked redundant is violated at q̇
@@ -156,7 +156,7 @@ impl Workspace {
             );
             let full = norm(&self.work.proj[start..start + p]);
             let outside = self.work.qr.append(&self.work.proj[start..start + p]);
-            if full > 0.0 && outside > WORK_RANK_TOL * self.hard.rows[b.row].norm.max(full) {
+            if independent_of_working(outside, full, self.hard.rows[b.row].norm) {
                 self.hard.rows[b.row].in_work = true;
                 self.work.rows.push(b);
             } else {

@@ -78,6 +78,13 @@ const PROJECTION_NOISE: f64 = 64.0 * f64::EPSILON;
 /// free directions keeps this much of its norm (after removing the other
 /// working rows' directions).
 const WORK_RANK_TOL: f64 = 1e-9;
+
+/// The working set's rank rule ([`WORK_RANK_TOL`]): true if a row of norm
+/// `a_norm`, whose projection has norm `full` and a part `outside` the
+/// span of the working rows before it, is independent of them.
+fn independent_of_working(outside: f64, full: f64, a_norm: f64) -> bool {
+    full > 0.0 && outside > WORK_RANK_TOL * a_norm.max(full)
+}
 /// A step shorter than this (relative to `1 + ‖q̇‖`) counts as no step.
 const STEP_TOL: f64 = 1e-14;
 /// A row blocks a step only if it changes faster than this relative to

@@ -6,7 +6,7 @@ use super::super::dense::norm;
 use super::super::levels::LevelInput;
 use super::super::rows::Rows;
 use super::hard::Active;
-use super::{MULT_TOL, WORK_RANK_TOL, Workspace};
+use super::{MULT_TOL, Workspace, independent_of_working};
 
 /// The working set is factored anew once its factorisation holds more
 /// than this many reflectors per row (`WorkingQr::history_exceeds`): a
@@ -94,10 +94,9 @@ impl Workspace {
     }
 
     /// Adds the row `b` that blocked a step to the working set, unless its
-    /// projection lies in the span of the working rows' to the rank
-    /// tolerance `fix_level` keeps working rows by (the part outside at
-    /// most `WORK_RANK_TOL` times the larger of `‖a‖` and the projection's
-    /// norm). Such a row barely moves along any direction the working set
+    /// projection lies in the span of the working rows' by the rank rule
+    /// `fix_level` keeps working rows by (`independent_of_working`). Such
+    /// a row barely moves along any direction the working set
     /// leaves (at most that tolerance times the step), yet taken in it
     /// would make the working rows nearly dependent, and their multipliers
     /// and the Newton direction ill-determined; it is set aside instead:
@@ -116,7 +115,7 @@ impl Workspace {
         let outside = w.qr.append(proj);
         w.qr.pop();
         let row = &mut self.hard.rows[b.row];
-        if full > 0.0 && outside > WORK_RANK_TOL * row.norm.max(full) {
+        if independent_of_working(outside, full, row.norm) {
             return;
         }
         row.in_work = false;
