@@ -19,6 +19,7 @@ use crate::spatial::Vec3;
 use crate::stack::Rows;
 
 use super::base_rows::BaseRow;
+use super::classify::recent;
 use super::sensor::{Seen, SensorFill};
 use super::{ProximityConstraint, ProximityStats};
 
@@ -122,7 +123,7 @@ impl ProximityConstraint {
     /// have no recent hit.
     fn find_hold_beams(&mut self, beams: std::ops::Range<usize>) -> usize {
         self.hold_beams.clear();
-        let holds = self.dropout_hold > 0.0 && self.clock_set;
+        let holds = self.holds_hits();
         let (now, hold, first) = (self.now, self.dropout_hold, beams.start);
         let mut nothing_seen = 0;
         let readings = self.readings.distances[beams.clone()]
@@ -135,9 +136,7 @@ impl ProximityConstraint {
             if d.is_nan() || d < 0.0 || (!held && d < range) {
                 continue;
             }
-            // (No hit: a NaN stamp, which fails both comparisons.)
-            let stamp = now - age;
-            if held || (holds && stamp >= at && stamp - at <= hold) {
+            if held || (holds && recent(now - age, at, hold)) {
                 self.hold_beams.push(first + k);
             } else {
                 nothing_seen += 1;

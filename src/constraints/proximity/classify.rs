@@ -122,15 +122,16 @@ impl ProximityConstraint {
         stamp: f64,
         cone: f64,
     ) -> Option<(f64, Vec3, Vec3)> {
-        if self.dropout_hold <= 0.0 || !self.clock_set {
-            return None;
-        }
-        // (No hit: a NaN stamp.)
-        let at = self.hit_at[i];
-        if !(stamp >= at && stamp - at <= self.dropout_hold) {
+        if !(self.holds_hits() && recent(stamp, self.hit_at[i], self.dropout_hold)) {
             return None;
         }
         self.hit_in_view(config, i, self.hit_point[i], cone)
+    }
+
+    /// True if readings of nothing seen may hold a hit: a positive hold and
+    /// a running clock.
+    pub(super) fn holds_hits(&self) -> bool {
+        self.dropout_hold > 0.0 && self.clock_set
     }
 
     /// [`ProximityConstraint::held_hit`]'s reading of a recent hit at
@@ -248,4 +249,11 @@ impl ProximityConstraint {
                 .is_some_and(|t| t >= seen.d - k.margin)
         })
     }
+}
+
+/// True if a hit stamped `at` is no older than `hold` at `stamp` (and not
+/// from after it); false without a hit, whose stamp is NaN.
+#[inline]
+pub(super) fn recent(stamp: f64, at: f64, hold: f64) -> bool {
+    stamp >= at && stamp - at <= hold
 }
