@@ -582,3 +582,381 @@ fn a_blocking_row_in_the_span_of_the_working_rows_is_set_aside() {
     // The left arm (columns 0..7) moves toward its tool's target.
     assert!(fast.qdot[..7].iter().any(|v| v.abs() > 0.1), "{:?}", fast.qdot);
 }
+
+/// The dependences of [`nearly_dependent_problem`]: none beyond rounding,
+/// below the solvers' tolerances, and above them.
+const ETAS: [f64; 9] = [0.0, 1e-13, 1e-11, 1e-10, 1e-9, 1e-8, 1e-7, 1e-4, 1e-3];
+
+/// A stack whose joint limits turn nearly dependent once an earlier
+/// level's equalities are pinned, as a stretched arm's do: the pinned rows
+/// are dense mixtures `M [v; W] + η N` of a combination `v = Σ_{j∈S} c_j e_j`
+/// of two to five joints' axes and random rows `W`, so the projections of
+/// those joints' limit rows onto the directions left free depend on each
+/// other up to η (from exactly to 10⁻⁷), while no coefficient is small;
+/// the next level asks for motions beyond the limits (equalities, most
+/// with large targets), so many limits bind; a last level, if any, of
+/// random inequalities.
+fn nearly_dependent_problem(seed: u64) -> (Problem, f64) {
+    let mut rng = Rng::new(seed);
+    let n = 4 + rng.below(14);
+    let axis = |j: usize| {
+        let mut e = vec![0.0; n];
+        e[j] = 1.0;
+        e
+    };
+    let limits = (0..n)
+        .map(|j| {
+            let v = rng.range(0.1, 1.0);
+            ProblemRow::new(axis(j), -v, v)
+        })
+        .collect();
+    let mut levels = vec![ProblemLevel {
+        name: "limits".into(),
+        rows: limits,
+    }];
+    let mut v = vec![0.0; n];
+    for _ in 0..2 + rng.below(4.min(n - 1)) {
+        let sign = if rng.chance(0.5) { 1.0 } else { -1.0 };
+        v[rng.below(n)] = sign * rng.range(0.3, 1.0);
+    }
+    let k = 1 + rng.below(3.min(n - 2));
+    let basis: Vec<Vec<f64>> = std::iter::once(v).chain((1..k).map(|_| rng.vector(n))).collect();
+    let eta = ETAS[rng.below(ETAS.len())];
+    let pins = (0..k)
+        .map(|_| {
+            let mix = rng.vector(k);
+            let mut a: Vec<f64> = (0..n)
+                .map(|c| (0..k).map(|r| mix[r] * basis[r][c]).sum())
+                .collect();
+            for x in a.iter_mut() {
+                *x += eta * rng.range(-1.0, 1.0);
+            }
+            let b = rng.range(-0.2, 0.2);
+            ProblemRow::new(a, b, b)
+        })
+        .collect();
+    levels.push(ProblemLevel {
+        name: "pins".into(),
+        rows: pins,
+    });
+    let reach = (0..2 + rng.below(n))
+        .map(|_| {
+            let a = if rng.chance(0.4) {
+                axis(rng.below(n))
+            } else {
+                rng.vector(n)
+            };
+            let sign = if rng.chance(0.5) { 1.0 } else { -1.0 };
+            let b = if rng.chance(0.2) {
+                rng.range(-0.3, 0.3)
+            } else {
+                sign * rng.range(1.0, 4.0)
+            };
+            ProblemRow::new(a, b, b)
+        })
+        .collect();
+    levels.push(ProblemLevel {
+        name: "reach".into(),
+        rows: reach,
+    });
+    if rng.chance(0.5) {
+        let rows = (0..1 + rng.below(n))
+            .map(|_| {
+                let c = rng.range(-1.0, 1.0);
+                ProblemRow::new(rng.vector(n), c - 0.1, f64::INFINITY)
+            })
+            .collect();
+        levels.push(ProblemLevel {
+            name: "posture".into(),
+            rows,
+        });
+    }
+    let weights = rng
+        .chance(0.3)
+        .then(|| (0..n).map(|_| rng.range(0.2, 3.0)).collect());
+    (Problem { n, weights, levels }, eta)
+}
+
+/// Each level's slack norm `‖dist(A q̇, [lo, hi])‖` at `qdot`.
+fn slacks_at(p: &Problem, qdot: &[f64]) -> Vec<f64> {
+    p.levels
+        .iter()
+        .map(|l| {
+            l.rows
+                .iter()
+                .map(|r| {
+                    let v: f64 = r.a.iter().zip(qdot).map(|(a, x)| a * x).sum();
+                    let (lo, hi) = (r.lo.unwrap_or(f64::NEG_INFINITY), r.hi.unwrap_or(f64::INFINITY));
+                    (lo - v).max(v - hi).max(0.0).powi(2)
+                })
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect()
+}
+
+/// The least-squares coefficients of `y` on the columns `cols` (modified
+/// Gram–Schmidt, each column orthogonalised twice; a column left with less
+/// than 10⁻¹² of its norm adds nothing and gets 0) and the residual.
+fn least_squares(cols: &[&[f64]], y: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let (mut q, mut r): (Vec<Vec<f64>>, Vec<Vec<f64>>) = (Vec::new(), Vec::new());
+    let mut kept = Vec::new();
+    for (j, c) in cols.iter().enumerate() {
+        let (mut v, mut coef) = (c.to_vec(), vec![0.0; q.len()]);
+        for _ in 0..2 {
+            for (k, qk) in q.iter().enumerate() {
+                let t = dot(qk, &v);
+                coef[k] += t;
+                v.iter_mut().zip(qk).for_each(|(x, y)| *x -= t * y);
+            }
+        }
+        let norm = dot(&v, &v).sqrt();
+        if norm > 1e-12 * dot(c, c).sqrt() {
+            v.iter_mut().for_each(|x| *x /= norm);
+            coef.push(norm);
+            q.push(v);
+            r.push(coef);
+            kept.push(j);
+        }
+    }
+    let qty: Vec<f64> = q.iter().map(|qk| dot(qk, y)).collect();
+    let mut z = vec![0.0; q.len()];
+    for k in (0..q.len()).rev() {
+        let tail: f64 = (k + 1..q.len()).map(|l| r[l][k] * z[l]).sum();
+        z[k] = (qty[k] - tail) / r[k][k];
+    }
+    let mut x = vec![0.0; cols.len()];
+    for (k, &j) in kept.iter().enumerate() {
+        x[j] = z[k];
+    }
+    let mut res = y.to_vec();
+    for (c, xj) in cols.iter().zip(&x) {
+        res.iter_mut().zip(*c).for_each(|(r, a)| *r -= xj * a);
+    }
+    (x, res)
+}
+
+/// `min ‖Σ νⱼ fⱼ + Σ μᵢ cᵢ − y‖` over free `ν` and `μ ≥ 0` (Lawson and
+/// Hanson's active-set method; a column enters while it makes an angle of
+/// less than 90° − 10⁻¹²  with the residual, which at a nearly dependent
+/// vertex stays small for long): the residual's norm and the largest
+/// coefficient.
+fn nonnegative_fit(free: &[Vec<f64>], nonneg: &[Vec<f64>], y: &[f64]) -> (f64, f64) {
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let norm = |a: &[f64]| dot(a, a).sqrt();
+    let (nf, nn) = (free.len(), nonneg.len());
+    let mut passive = vec![false; nn];
+    let mut mu = vec![0.0; nn];
+    let solve = |passive: &[bool]| {
+        let idx: Vec<usize> = (0..nn).filter(|&i| passive[i]).collect();
+        let cols: Vec<&[f64]> = free
+            .iter()
+            .map(|c| c.as_slice())
+            .chain(idx.iter().map(|&i| nonneg[i].as_slice()))
+            .collect();
+        let (x, res) = least_squares(&cols, y);
+        let mut z = vec![0.0; nn];
+        for (k, &i) in idx.iter().enumerate() {
+            z[i] = x[nf + k];
+        }
+        (x[..nf].to_vec(), z, res)
+    };
+    let (mut nu, _, mut res) = solve(&passive);
+    for _ in 0..3 * (nn + 1) {
+        if norm(&res) <= 1e-10 * (1.0 + norm(y)) {
+            break;
+        }
+        let entering = (0..nn)
+            .filter(|&i| !passive[i])
+            .map(|i| (i, dot(&nonneg[i], &res) / norm(&nonneg[i])))
+            .filter(|&(_, w)| w > 1e-12 * norm(&res))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        let Some((entering, _)) = entering else { break };
+        passive[entering] = true;
+        for _ in 0..=nn {
+            let (n2, z, r2) = solve(&passive);
+            if (0..nn).all(|i| !passive[i] || z[i] > 0.0) {
+                (nu, mu, res) = (n2, z, r2);
+                break;
+            }
+            // Back along the segment to the first coefficient that
+            // reaches 0, and that column out.
+            let alpha = (0..nn)
+                .filter(|&i| passive[i] && z[i] <= 0.0 && mu[i] > z[i])
+                .map(|i| mu[i] / (mu[i] - z[i]))
+                .fold(1.0, f64::min);
+            for i in 0..nn {
+                if passive[i] {
+                    mu[i] += alpha * (z[i] - mu[i]);
+                    if mu[i] <= 0.0 || z[i] <= 0.0 && mu[i] <= 1e-15 {
+                        (passive[i], mu[i]) = (false, 0.0);
+                    }
+                }
+            }
+        }
+    }
+    let largest = nu.iter().chain(&mu).fold(0.0f64, |m, v| m.max(v.abs()));
+    (norm(&res), largest)
+}
+
+/// True if the answer `x` of a [`nearly_dependent_problem`] is optimal on
+/// its level `k` (k ≥ 1) by the first-order conditions, in exact terms: the
+/// negative gradient of `½ Σ dist(a·x, [lo, hi])²` over the level's rows is
+/// a combination of the earlier levels' rows (all equalities, so all
+/// pinned: their residuals are unique) with free coefficients, and of the
+/// joint limits `x` sits on (within `on`) with non-negative ones. The
+/// residual left is allowed 10⁻⁸ relative to the gradient and the
+/// combination's size (multipliers reach 10⁵ at nearly dependent vertices).
+fn certified_optimal(p: &Problem, x: &[f64], k: usize, on: f64) -> Result<(), String> {
+    let n = p.n;
+    let mut y = vec![0.0; n];
+    for r in &p.levels[k].rows {
+        let v: f64 = r.a.iter().zip(x).map(|(a, x)| a * x).sum();
+        let (lo, hi) = (r.lo.unwrap_or(f64::NEG_INFINITY), r.hi.unwrap_or(f64::INFINITY));
+        let rho = if v < lo {
+            v - lo
+        } else if v > hi {
+            v - hi
+        } else {
+            0.0
+        };
+        y.iter_mut().zip(&r.a).for_each(|(y, a)| *y -= rho * a);
+    }
+    let free: Vec<Vec<f64>> = p.levels[1..k]
+        .iter()
+        .flat_map(|l| l.rows.iter().map(|r| r.a.clone()))
+        .collect();
+    let mut nonneg = Vec::new();
+    for (j, r) in p.levels[0].rows.iter().enumerate() {
+        let mut e = vec![0.0; n];
+        if x[j] >= r.hi.unwrap() - on {
+            e[j] = 1.0;
+            nonneg.push(e);
+        } else if x[j] <= r.lo.unwrap() + on {
+            e[j] = -1.0;
+            nonneg.push(e);
+        }
+    }
+    let gnorm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let (residual, largest) = nonnegative_fit(&free, &nonneg, &y);
+    if residual <= 1e-8 * (1.0 + gnorm + largest) {
+        Ok(())
+    } else {
+        Err(format!(
+            "level {k} ({}) not optimal: residual {residual:e} of gradient {gnorm:e} (coefficients up to {largest:e})",
+            p.levels[k].name
+        ))
+    }
+}
+
+/// The fast path where the working rows nearly depend on each other (the
+/// case of the set-aside rule and of the stop on a row dropped and
+/// blocking again). Every answer must be complete, finite, found without
+/// the cascade, with its slacks reported as they are at its q̇ and the
+/// joint limits met, and every level optimal by its first-order conditions
+/// ([`certified_optimal`]): checked in exact terms, not against the
+/// cascade. The cascade is no reference here case by case: at a nearly
+/// dependent vertex the multipliers reach 10⁵ and more, and violating the
+/// limits within its δ lowers a later level by as much as 10⁻⁴ (seen; its
+/// answer then does not change with δ, so its own error cannot be
+/// estimated). It is solved on one case in 20, most of which must still
+/// agree within 1e-6.
+///
+/// Where the dependence η is 10⁻¹¹ or 10⁻¹⁰ (above rounding, below the
+/// working set's rank tolerance of 10⁻⁹) the data fix the answer only to
+/// the solvers' tolerances: a limit met 10⁻⁹ less exactly lets q̇ move by
+/// 10⁻¹ along the near dependence. The certificate is not asked for there
+/// (`docs/README.md`, known limits).
+#[test]
+fn the_fast_path_is_optimal_on_nearly_dependent_stacks() {
+    const CASES: usize = 6000;
+    let config = Config {
+        cases: CASES as u32,
+        failure_persistence: None,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        ..Config::default()
+    };
+    let mut runner = TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]));
+    let [seen, outright, compared, rejected] = [(); 4].map(|_| std::sync::atomic::AtomicUsize::new(0));
+    runner
+        .run(&any::<u64>(), |seed| {
+            let (p, eta) = nearly_dependent_problem(seed);
+            let fast = p.solve(&SolveOptions::default()).unwrap();
+            prop_assert!(
+                fast.complete && fast.qdot.iter().all(|v| v.is_finite()),
+                "fast path incomplete: {:?} {}",
+                fast.levels,
+                dump(&p)
+            );
+            prop_assert!(
+                fast.levels.iter().all(|l| l.method == Method::ActiveSet),
+                "fell back to the cascade: {:?} {}",
+                fast.levels,
+                dump(&p)
+            );
+            for (k, (l, at)) in fast.levels.iter().zip(slacks_at(&p, &fast.qdot)).enumerate() {
+                prop_assert!(
+                    close(l.slack_norm, at, 1e-9),
+                    "level {k}: {} reported, {at} at q̇ {}",
+                    l.slack_norm,
+                    dump(&p)
+                );
+            }
+            // A row set aside moves by at most its rank tolerance (10⁻⁹ of
+            // its norm) per unit of q̇'s travel, over a level's steps.
+            let drift = 1e-8 * (1.0 + fast.qdot.iter().map(|v| v * v).sum::<f64>().sqrt());
+            for (r, x) in p.levels[0].rows.iter().zip(&fast.qdot) {
+                let (lo, hi) = (r.lo.unwrap(), r.hi.unwrap());
+                prop_assert!(
+                    *x >= lo - drift && *x <= hi + drift,
+                    "q̇ {x} outside [{lo}, {hi}] {}",
+                    dump(&p)
+                );
+            }
+            let determined = !(1e-11..=1e-10).contains(&eta);
+            for k in (1..p.levels.len()).filter(|_| determined) {
+                certified_optimal(&p, &fast.qdot, k, drift)
+                    .map_err(|e| TestCaseError::fail(format!("η = {eta:e}: {e} {}", dump(&p))))?;
+            }
+            // The certificate can fail: at q̇ = 0, where the reach level's
+            // rows pull (no limit binds, and the pins leave most directions
+            // free), it must.
+            if certified_optimal(&p, &vec![0.0; p.n], 2, 0.0).is_err() {
+                rejected.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            }
+            // The cascade on one case in 20 (it takes most of the time).
+            if seen.fetch_add(1, std::sync::atomic::Ordering::Relaxed) % 20 == 0 {
+                let reference = p
+                    .solve(&SolveOptions::default().with_method(Method::Clarabel))
+                    .unwrap();
+                if reference.complete {
+                    compared.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if difference(&fast, &reference) <= 1e-6 {
+                        outright.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    }
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    let [outright, compared, rejected] = [outright, compared, rejected].map(|c| c.into_inner());
+    eprintln!(
+        "{outright} of {compared} nearly dependent stacks agree with the cascade within 1e-6; \
+         q̇ = 0 not certified on {rejected} of {CASES}"
+    );
+    assert!(
+        rejected * 100 >= CASES * 95,
+        "the certificate passed q̇ = 0 on {} of {CASES}",
+        CASES - rejected
+    );
+    assert!(
+        compared * 20 >= CASES * 9 / 10,
+        "only {compared} of {} reference solves completed",
+        CASES / 20
+    );
+    assert!(
+        outright * 100 >= compared * 80,
+        "only {outright} of {compared} cases agree within 1e-6 outright"
+    );
+}
