@@ -224,9 +224,21 @@ impl Mat3 {
         let k = skew(axis);
         Mat3::IDENTITY + k * s + (k * k) * (1.0 - c)
     }
-    /// The rotation of a unit quaternion.
+    /// The rotation of a unit quaternion. A quaternion whose norm is not
+    /// 1 (to 10⁻⁹ in its square) gives `‖q‖²` times that rotation — the
+    /// zero matrix for the zero quaternion — which a check of the result
+    /// refuses, not the identity.
     pub fn from_quat(q: Quat) -> Mat3 {
         let Quat { w, x, y, z } = q;
+        let n2 = w * w + x * x + y * y + z * z;
+        if (n2 - 1.0).abs() > 1e-9 {
+            let (ww, xx, yy, zz) = (w * w, x * x, y * y, z * z);
+            return Mat3::from_rows([
+                [ww + xx - yy - zz, 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+                [2.0 * (x * y + w * z), ww - xx + yy - zz, 2.0 * (y * z - w * x)],
+                [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), ww - xx - yy + zz],
+            ]);
+        }
         Mat3::from_rows([
             [
                 1.0 - 2.0 * (y * y + z * z),
@@ -483,7 +495,8 @@ impl Pose {
     pub const fn from_translation(t: Vec3) -> Self {
         Pose::new(Mat3::IDENTITY, t)
     }
-    /// A pose from a translation and a unit quaternion.
+    /// A pose from a translation and a unit quaternion (see
+    /// [`Mat3::from_quat`] for one that is not).
     pub fn from_parts(translation: Vec3, q: Quat) -> Self {
         Pose::new(Mat3::from_quat(q), translation)
     }

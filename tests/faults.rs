@@ -18,7 +18,7 @@ use taskstack::scenarios::{
 };
 use taskstack::sensors::{Readings, SensorKind, SensorSuite};
 use taskstack::sim::{SensorNoise, World};
-use taskstack::spatial::{Mat3, Pose, Vec3};
+use taskstack::spatial::{Mat3, Pose, Quat, Vec3};
 use taskstack::stack::{LevelStatus, Method, Problem, Rows, SolveOptions, Stack};
 use taskstack::tasks::PoseTask;
 
@@ -750,6 +750,46 @@ fn fault_builder_misuse_is_an_error() {
     assert!(rows.push(&[1.0, 2.0, 3.0], 0.0, 1.0).is_ok());
 }
 
+/// A level or a handle used on another stack than the one that made it is
+/// refused, never taken for that stack's entry in the same place (two
+/// stacks built alike have one there, of the same type).
+#[test]
+fn fault_a_level_or_handle_of_another_stack_is_refused() {
+    let build = || {
+        let mut stack: Stack<()> = Stack::new(2).unwrap();
+        let level = stack.add_level("goal");
+        let mut rows = Rows::new(2);
+        rows.push_equality(&[1.0, 0.0], 1.0).unwrap();
+        let handle = stack.add_rows(level, "x", rows).unwrap();
+        (stack, level, handle)
+    };
+    let (mut a, level_a, handle_a) = build();
+    let (mut b, _, handle_b) = build();
+    let e = b.add_rows(level_a, "y", Rows::new(2)).unwrap_err();
+    println!("{e}");
+    assert!(matches!(e, Error::InvalidParameter { .. }) && e.to_string().contains("another stack"));
+    let e = b.set_weight(handle_a, 2.0).unwrap_err();
+    assert!(e.to_string().contains("another stack"), "{e}");
+    assert_eq!(b.weight(handle_b), 1.0, "b's entry is untouched");
+    for call in [
+        Box::new(|b: &mut Stack<()>| {
+            b.rows_mut(handle_a);
+        }) as Box<dyn Fn(&mut Stack<()>)>,
+        Box::new(|b: &mut Stack<()>| b.set_enabled(handle_a, false)),
+        Box::new(|b: &mut Stack<()>| {
+            b.get(handle_a);
+        }),
+    ] {
+        let panic = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| call(&mut b))).unwrap_err();
+        let text = panic.downcast_ref::<String>().cloned().unwrap_or_default();
+        assert!(text.contains("made by another stack"), "{text}");
+    }
+    assert!(b.is_enabled(handle_b));
+    // Each stack's own still work.
+    a.rows_mut(handle_a).clear();
+    assert!(a.rows_mut(handle_a).is_empty() && b.get(handle_b).len() == 1);
+}
+
 #[test]
 fn fault_bad_targets_sizes_and_options_are_errors() {
     let model = taskstack::robots::yumi_ridgeback::model().unwrap();
@@ -760,7 +800,15 @@ fn fault_bad_targets_sizes_and_options_are_errors() {
     let reflection = Mat3::from_rows([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]);
     let scaled = Mat3::from_rows([[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]]);
     let zero = Mat3::from_rows([[0.0; 3]; 3]);
-    for rotation in [zero, scaled, reflection] {
+    // Quaternions that are not of unit norm, the zero one and a scalar
+    // part alone among them, are not rotations either (not the identity).
+    let quats = [
+        Quat::new(0.0, 0.0, 0.0, 0.0),
+        Quat::new(0.5, 0.0, 0.0, 0.0),
+        Quat::new(1.0, 1.0, 0.0, 0.0),
+    ];
+    let from_quats = quats.map(|q| Pose::from_parts(at, q).rotation);
+    for rotation in [zero, scaled, reflection].into_iter().chain(from_quats) {
         let bad = Pose::new(rotation, at);
         let mut stack: Stack<taskstack::kinematics::Configuration> = Stack::new(model.dof()).unwrap();
         let level = stack.add_level("tasks");

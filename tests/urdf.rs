@@ -228,6 +228,33 @@ fn malformed_xml_and_other_xml_are_refused() {
     assert!(e.to_string().contains("not a URDF"), "{e:?}");
 }
 
+/// The reader's terse messages get what they lack: an empty text says so,
+/// text without XML asks whether it is a URDF, a number that does not
+/// read names its attribute and line, and a file's errors name the file.
+#[test]
+fn unreadable_urdf_errors_say_what_and_where() {
+    for (text, says) in [("", "empty"), ("  \n ", "empty"), ("hello", "is it a URDF")] {
+        let e = Model::from_urdf_str(text, Base::FIXED).unwrap_err();
+        assert!(
+            matches!(e, Error::Urdf(_)) && e.to_string().contains(says),
+            "{text:?}: {e}"
+        );
+    }
+    let bad = URDF.replacen("lower=\"", "lower=\"abc", 1);
+    let line = bad.lines().position(|l| l.contains("lower=\"abc")).unwrap() + 1;
+    let e = Model::from_urdf_str(&bad, Base::FIXED).unwrap_err();
+    println!("{e}");
+    assert!(
+        e.to_string().contains("lower=") && e.to_string().contains(&format!("line {line}")),
+        "{e}"
+    );
+    let path = std::env::temp_dir().join(format!("taskstack-bad-{}.urdf", std::process::id()));
+    std::fs::write(&path, &bad).unwrap();
+    let e = Model::from_urdf_file(&path, Base::FIXED).unwrap_err();
+    let _ = std::fs::remove_file(&path);
+    assert!(e.to_string().contains(&path.display().to_string()), "{e}");
+}
+
 #[test]
 fn visual_textures_are_passed_over_and_a_missing_attribute_is_named() {
     // A material with a texture without a file (iCub's), one with a file,

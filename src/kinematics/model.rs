@@ -702,7 +702,10 @@ impl ModelBuilder {
             path: path.to_owned(),
             source,
         })?;
-        Self::from_urdf_str(&text)
+        Self::from_urdf_str(&text).map_err(|e| match e {
+            Error::Urdf(message) => Error::Urdf(format!("{}: {message}", path.display())),
+            e => e,
+        })
     }
 
     /// The base (default: fixed at the world's origin).

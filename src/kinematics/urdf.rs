@@ -431,6 +431,9 @@ pub(crate) fn one_line(s: &str) -> String {
 /// [`Error::Urdf`] with the reader's message on one line; a missing
 /// attribute is named as such.
 pub(crate) fn read_robot(urdf: &str) -> Result<urdf_rs::Robot> {
+    if urdf.trim().is_empty() {
+        return Err(Error::Urdf("the text is empty".into()));
+    }
     let text = without_textures(urdf);
     urdf_rs::read_from_string(&text).map_err(|e| {
         let mut message = one_line(&e.to_string());
@@ -440,9 +443,65 @@ pub(crate) fn read_robot(urdf: &str) -> Result<urdf_rs::Robot> {
             .and_then(|r| r.split('`').next())
         {
             message.push_str(&format!(" (an element lacks its `{field}` attribute)"));
+        } else if message.contains("No elements found") {
+            message.push_str(" (the text holds no XML element: is it a URDF?)");
+        } else if message.contains("float")
+            && let Some(bad) = first_bad_number(urdf)
+        {
+            message.push_str(&format!(" ({bad})"));
         }
         Error::Urdf(message)
     })
+}
+
+/// The attributes of a URDF whose values are numbers (or lists of them).
+const NUMERIC_ATTRIBUTES: [&str; 22] = [
+    "xyz",
+    "rpy",
+    "lower",
+    "upper",
+    "effort",
+    "velocity",
+    "value",
+    "radius",
+    "length",
+    "size",
+    "scale",
+    "multiplier",
+    "offset",
+    "damping",
+    "friction",
+    "ixx",
+    "ixy",
+    "ixz",
+    "iyy",
+    "iyz",
+    "izz",
+    "rgba",
+];
+
+/// The first numeric attribute of `urdf` whose value does not read as
+/// numbers, with its line: `` `lower="abc"` on line 12 ``.
+fn first_bad_number(urdf: &str) -> Option<String> {
+    for (line, text) in urdf.lines().enumerate() {
+        for name in NUMERIC_ATTRIBUTES {
+            let pattern = format!(" {name}=");
+            for (at, _) in text.match_indices(&pattern) {
+                let rest = &text[at + pattern.len()..];
+                let Some(quote) = rest.chars().next().filter(|c| *c == '"' || *c == '\'') else {
+                    continue;
+                };
+                let Some(end) = rest[1..].find(quote) else {
+                    continue;
+                };
+                let value = &rest[1..1 + end];
+                if value.split_whitespace().any(|v| v.parse::<f64>().is_err()) {
+                    return Some(format!("`{name}={quote}{value}{quote}` on line {}", line + 1));
+                }
+            }
+        }
+    }
+    None
 }
 
 /// `urdf` without its `<texture …/>` and `<texture …>…</texture>`

@@ -3,6 +3,7 @@
 use std::any::Any;
 use std::marker::PhantomData;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use super::active_set::Workspace;
 use super::dispatch::solve_levels;
@@ -106,14 +107,24 @@ impl<'a> TaskRows<'a> {
     }
 }
 
+/// Each stack's identity, so that a level or a handle used on another
+/// stack than the one that made it is refused rather than naming that
+/// stack's entry of the same place.
+static NEXT_STACK: AtomicU64 = AtomicU64::new(1);
+
 /// Identifies a level of a [`Stack`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct LevelId(usize);
+pub struct LevelId {
+    stack: u64,
+    index: usize,
+}
 
 /// Identifies an entry (task, constraint or rows) of a [`Stack`] and
 /// remembers its type, so [`Stack::get_mut`] needs no downcast by the user.
+/// It names an entry of the stack that made it only.
 #[derive(Debug)]
 pub struct Handle<T> {
+    stack: u64,
     level: usize,
     index: usize,
     _type: PhantomData<fn() -> T>,
@@ -169,6 +180,7 @@ struct Level<C> {
 /// # Ok::<(), taskstack::Error>(())
 /// ```
 pub struct Stack<C> {
+    id: u64,
     n: usize,
     weights: Vec<f64>,
     levels: Vec<Level<C>>,
@@ -196,6 +208,7 @@ impl<C: 'static> Stack<C> {
             });
         }
         Ok(Stack {
+            id: NEXT_STACK.fetch_add(1, Ordering::Relaxed),
             n,
             weights: vec![1.0; n],
             levels: Vec::new(),
@@ -227,7 +240,10 @@ impl<C: 'static> Stack<C> {
             entries: Vec::new(),
             rows: Rows::new(self.n),
         });
-        LevelId(self.levels.len() - 1)
+        LevelId {
+            stack: self.id,
+            index: self.levels.len() - 1,
+        }
     }
 
     /// Names of the levels, highest priority first.
@@ -239,8 +255,8 @@ impl<C: 'static> Stack<C> {
     /// are `J·q̇ = ẋ_d + gain·e`.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a negative or non-finite gain or an
-    /// unknown level.
+    /// [`Error::InvalidParameter`] for a negative or non-finite gain or a
+    /// level of another stack.
     pub fn add_task<T: Task<C>>(
         &mut self,
         level: LevelId,
@@ -262,7 +278,7 @@ impl<C: 'static> Stack<C> {
     /// Places `constraint` in `level`.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for an unknown level.
+    /// [`Error::InvalidParameter`] for a level of another stack.
     pub fn add_constraint<T: Constraint<C>>(
         &mut self,
         level: LevelId,
@@ -276,7 +292,7 @@ impl<C: 'static> Stack<C> {
     ///
     /// # Errors
     /// [`Error::DimensionMismatch`] if `rows` spans another `n`;
-    /// [`Error::InvalidParameter`] for an unknown level.
+    /// [`Error::InvalidParameter`] for a level of another stack.
     pub fn add_rows(&mut self, level: LevelId, name: impl Into<String>, rows: Rows) -> Result<Handle<Rows>> {
         if rows.n() != self.n {
             return Err(Error::DimensionMismatch {
@@ -289,14 +305,13 @@ impl<C: 'static> Stack<C> {
     }
 
     fn push<T>(&mut self, level: LevelId, name: String, item: Item<C>) -> Result<Handle<T>> {
-        let count = self.levels.len();
-        let lvl = self
-            .levels
-            .get_mut(level.0)
-            .ok_or_else(|| Error::InvalidParameter {
+        if level.stack != self.id {
+            return Err(Error::InvalidParameter {
                 name: "level".into(),
-                reason: format!("level {} does not exist (the stack has {count})", level.0),
-            })?;
+                reason: format!("level {} was made by another stack", level.index),
+            });
+        }
+        let lvl = &mut self.levels[level.index];
         lvl.entries.push(Entry {
             name,
             enabled: true,
@@ -304,31 +319,60 @@ impl<C: 'static> Stack<C> {
             item,
         });
         Ok(Handle {
-            level: level.0,
+            stack: self.id,
+            level: level.index,
             index: lvl.entries.len() - 1,
             _type: PhantomData,
         })
     }
 
+    /// `Ok` if `h` was made by this stack.
+    fn check<T>(&self, h: Handle<T>) -> Result<()> {
+        if h.stack == self.id {
+            Ok(())
+        } else {
+            Err(Error::InvalidParameter {
+                name: "handle".into(),
+                reason: format!("entry {} of level {} was made by another stack", h.index, h.level),
+            })
+        }
+    }
+
+    /// The entry behind `h`; panics with [`Stack::check`]'s message for a
+    /// handle of another stack.
+    fn entry<T>(&self, h: Handle<T>) -> &Entry<C> {
+        if let Err(e) = self.check(h) {
+            panic!("{e}");
+        }
+        &self.levels[h.level].entries[h.index]
+    }
+
     fn entry_mut<T>(&mut self, h: Handle<T>) -> &mut Entry<C> {
+        if let Err(e) = self.check(h) {
+            panic!("{e}");
+        }
         &mut self.levels[h.level].entries[h.index]
     }
 
     /// Switches an entry on or off; an entry that is off adds no rows.
+    ///
+    /// # Panics
+    /// If `h` was made by another stack (as do the other accessors that
+    /// return no `Result`).
     pub fn set_enabled<T>(&mut self, h: Handle<T>, enabled: bool) {
         self.entry_mut(h).enabled = enabled;
     }
 
     /// True if the entry is on.
     pub fn is_enabled<T>(&self, h: Handle<T>) -> bool {
-        self.levels[h.level].entries[h.index].enabled
+        self.entry(h).enabled
     }
 
-    /// The task or constraint behind `h`, to change its target or settings
-    /// between cycles.
+    /// The task, constraint or rows behind `h`, to change its target or
+    /// settings between cycles.
     ///
     /// # Panics
-    /// If `h` is a [`Handle<Rows>`]; use [`Stack::rows_mut`] for those.
+    /// If `h` was made by another stack.
     pub fn get_mut<T: 'static>(&mut self, h: Handle<T>) -> &mut T {
         let any: &mut dyn Any = match &mut self.entry_mut(h).item {
             Item::Task { task, .. } => task.as_mut(),
@@ -336,18 +380,21 @@ impl<C: 'static> Stack<C> {
             Item::Rows(r) => r,
         };
         any.downcast_mut::<T>()
-            .expect("a handle always names an entry of its own type")
+            .expect("a handle of this stack names an entry of its own type")
     }
 
-    /// The task or constraint behind `h`.
+    /// The task, constraint or rows behind `h`.
+    ///
+    /// # Panics
+    /// If `h` was made by another stack.
     pub fn get<T: 'static>(&self, h: Handle<T>) -> &T {
-        let any: &dyn Any = match &self.levels[h.level].entries[h.index].item {
+        let any: &dyn Any = match &self.entry(h).item {
             Item::Task { task, .. } => task.as_ref(),
             Item::Constraint(c) => c.as_ref(),
             Item::Rows(r) => r,
         };
         any.downcast_ref::<T>()
-            .expect("a handle always names an entry of its own type")
+            .expect("a handle of this stack names an entry of its own type")
     }
 
     /// The fixed rows behind `h`.
@@ -362,8 +409,9 @@ impl<C: 'static> Stack<C> {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a weight that is not finite and
-    /// positive.
+    /// positive, or a handle of another stack.
     pub fn set_weight<T>(&mut self, h: Handle<T>, weight: f64) -> Result<()> {
+        self.check(h)?;
         if !(weight.is_finite() && weight > 0.0) {
             return Err(Error::InvalidParameter {
                 name: "weight".into(),
@@ -375,17 +423,21 @@ impl<C: 'static> Stack<C> {
     }
 
     /// The weight of the entry behind `h` in its level.
+    ///
+    /// # Panics
+    /// If `h` was made by another stack.
     pub fn weight<T>(&self, h: Handle<T>) -> f64 {
-        self.levels[h.level].entries[h.index].weight
+        self.entry(h).weight
     }
 
     /// Sets the gain `[1/s]` of the task behind `h`.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a negative or non-finite gain, or if
-    /// `h` is not a task.
+    /// `h` is not a task or was made by another stack.
     pub fn set_gain<T: Task<C>>(&mut self, h: Handle<T>, new_gain: f64) -> Result<()> {
         check_gain(new_gain)?;
+        self.check(h)?;
         match &mut self.entry_mut(h).item {
             Item::Task { gain, .. } => {
                 *gain = new_gain;
