@@ -93,6 +93,10 @@ impl<C: 'static> Entries<C> {
         self.0.set_weights(w)
     }
 
+    fn set_damping(&mut self, level: LevelId, d: f64) -> taskstack::Result<()> {
+        self.0.set_damping(level, d)
+    }
+
     fn solve(&mut self, ctx: &C, options: &SolveOptions) -> taskstack::Result<st::Solution> {
         self.0.solve(ctx, options)
     }
@@ -415,6 +419,22 @@ impl Stack {
         weight: Option<f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| entries::add(slf, &level, entry, name, weight))
+    }
+
+    /// Damps ``level`` by ``d ≥ 0``: it minimises its rows' squared
+    /// violations plus ``d² ‖q̇‖²`` (damped least squares), and the levels
+    /// below keep its rows at the values this gives them. Smooths the
+    /// speeds near a singularity or with a target out of reach, at the cost
+    /// of the level's accuracy; ``d = 0`` (the default) removes it.
+    fn set_damping(&mut self, level: PyRef<'_, Level>, d: f64) -> PyResult<()> {
+        guard(|| {
+            let id = self.check_level(&level)?;
+            match &mut self.kind {
+                Kind::Rows(s) => s.set_damping(id, d),
+                Kind::Model { stack, .. } => stack.set_damping(id, d),
+            }
+            .py()
+        })
     }
 
     /// Sets the weights ``w`` (n,) of the final minimal-norm step

@@ -181,6 +181,8 @@ class Stack:
         """Places a task or constraint; returns the same object, now live."""
     def set_weights(self, w: ArrayLike) -> None:
         """Weights of the final minimal-norm step ``min Σ wᵢ q̇ᵢ²``."""
+    def set_damping(self, level: Level, d: float) -> None:
+        """Damps ``level`` (damped least squares, ``+ d² ‖q̇‖²``); 0 removes it."""
     def solve(
         self,
         cfg: Union[Configuration, ArrayLike, None] = None,

@@ -55,6 +55,21 @@ def test_weights_shape_the_minimal_norm_step():
     np.testing.assert_allclose(st.solve().qdot, [0.8, 0.2], atol=1e-6)
 
 
+def test_damping_is_damped_least_squares():
+    st = ts.Stack(2)
+    lv = st.add_level("sum")
+    st.add_rows(lv, [[1.0, 1.0]], [1.0], [1.0])
+    st.set_damping(lv, 0.5)
+    # q = Jᵀ (J Jᵀ + d²)⁻¹ v = (1, 1) / (2 + 0.25).
+    np.testing.assert_allclose(st.solve().qdot, [1 / 2.25, 1 / 2.25], atol=1e-9)
+    st.set_damping(lv, 0.0)
+    np.testing.assert_allclose(st.solve().qdot, [0.5, 0.5], atol=1e-9)
+    with pytest.raises(ValueError, match="damping"):
+        st.set_damping(lv, -1.0)
+    with pytest.raises(ValueError, match="another stack"):
+        ts.Stack(2).set_damping(lv, 0.1)
+
+
 def test_a_rows_entry_is_live():
     st = ts.Stack(1)
     lv = st.add_level("goal")

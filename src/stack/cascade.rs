@@ -138,7 +138,8 @@ struct Fixed {
 /// relative to its own value: a satisfied row keeps its bounds (its value at
 /// the optimum is not unique), a violated dependent one is held near r*.
 fn fix_level(rows: &Rows, qdot: &[f64], delta: f64, fixed: &mut Fixed, pinned: &mut RankTracker) {
-    for row in rows.iter().filter(has_effect) {
+    // Damping rows are the level's alone: not kept below.
+    for row in rows.iter().take(rows.kept()).filter(has_effect) {
         let r = row.dot(qdot);
         let is_pinned = row.is_equality() || violation(r, row.lo, row.hi) > PINNED_TOL * (1.0 + r.abs());
         if is_pinned && pinned.add(row.a) {

@@ -58,7 +58,7 @@ pub(crate) fn solve_in_order(
     let mut stopped = false;
     for (index, level) in levels.iter().enumerate() {
         let t0 = Instant::now();
-        let mut report = LevelReport::not_reached(level.name, level.rows.len(), method);
+        let mut report = LevelReport::not_reached(level.name, level.rows.kept(), method);
         if stopped || out_of_time(deadline) {
             stopped = true;
             reports.push(report);

@@ -2,7 +2,8 @@
 //! cycle and replayed by the `solve_stack` example.
 //!
 //! JSON form (`lo`/`hi` may be `null` for an open side, `weights` may be
-//! omitted; a row may carry `"weight"` and `"redundant": true`):
+//! omitted; a row may carry `"weight"`, `"redundant": true` and
+//! `"damping": true`, the last rows of a level only):
 //!
 //! ```text
 //! {"n": 3,
@@ -69,6 +70,12 @@ pub struct ProblemRow {
     /// trusted: on a row the others do not imply it can change the answer.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub redundant: bool,
+    /// A damping row of its level ([`Stack::set_damping`](super::Stack::set_damping)):
+    /// minimised with the level's other rows, not kept for the levels
+    /// below, not counted in the level's slack. Only a level's last rows
+    /// may be damping rows, and they are equalities.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub damping: bool,
 }
 
 impl ProblemRow {
@@ -80,6 +87,7 @@ impl ProblemRow {
             hi: (hi != f64::INFINITY).then_some(hi),
             weight: None,
             redundant: false,
+            damping: false,
         }
     }
 
@@ -93,6 +101,13 @@ impl ProblemRow {
     /// [`ProblemRow::redundant`]).
     pub fn with_redundant(mut self, redundant: bool) -> Self {
         self.redundant = redundant;
+        self
+    }
+
+    /// The same row, a damping row if `damping` (see
+    /// [`ProblemRow::damping`]).
+    pub fn with_damping(mut self, damping: bool) -> Self {
+        self.damping = damping;
         self
     }
     fn bounds(&self) -> (f64, f64) {
@@ -165,6 +180,14 @@ impl Problem {
                         reason: format!("has {} coefficients, expected n = {}", row.a.len(), self.n),
                     });
                 }
+                let after_damping = i > 0 && level.rows[i - 1].damping;
+                if (after_damping && !row.damping) || (row.damping && row.lo != row.hi) {
+                    return Err(Error::InvalidRow {
+                        level: level.name.clone(),
+                        row: i,
+                        reason: "damping rows must be equalities, and the last rows of their level".into(),
+                    });
+                }
                 if let Some(w) = row.weight
                     && !(w.is_finite() && w > 0.0)
                 {
@@ -186,10 +209,14 @@ impl Problem {
         let mut rows = Rows::with_capacity(self.n, level.rows.len());
         for row in &level.rows {
             let (lo, hi) = row.bounds();
-            rows.push_with(lo, hi, |a| {
+            let copy = |a: &mut [f64]| {
                 let k = a.len().min(row.a.len());
                 a[..k].copy_from_slice(&row.a[..k]);
-            });
+            };
+            match row.damping {
+                true => rows.push_damping_row(lo, copy),
+                false => rows.push_with(lo, hi, copy),
+            }
             let last = rows.len() - 1;
             if let Some(w) = row.weight.filter(|w| *w != 1.0 && w.is_finite() && *w > 0.0) {
                 rows.scale(last..last + 1, w.sqrt());

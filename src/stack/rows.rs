@@ -17,6 +17,11 @@ use crate::error::{Error, Result};
 /// top level). A solver may then leave it out of the level as long as the
 /// unmarked rows can all be met, and must take it in otherwise; the answer
 /// is the same either way.
+///
+/// The last rows of a level may be its *damping* rows (`d·q̇ᵢ = 0`, see
+/// [`Stack::set_damping`](super::Stack::set_damping)): the level minimises
+/// their violations with its own rows', but they are not kept for the
+/// levels below and not counted in its slack.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Rows {
     n: usize,
@@ -32,6 +37,8 @@ pub struct Rows {
     span: Vec<(u32, u32)>,
     /// The last row with a non-finite coefficient.
     last_nonfinite: Option<usize>,
+    /// The first damping row (the rows from it on are damping rows).
+    damping_from: Option<usize>,
 }
 
 /// What a row's coefficients tell once, when it is appended.
@@ -140,6 +147,31 @@ impl Rows {
         self.norm2.clear();
         self.span.clear();
         self.last_nonfinite = None;
+        self.damping_from = None;
+    }
+
+    /// Appends the damping rows `damping · q̇ᵢ = 0`, one per variable (see
+    /// [`Rows`]); every row appended after them is a damping row too.
+    pub(crate) fn push_damping(&mut self, damping: f64) {
+        for i in 0..self.n {
+            self.push_damping_row(0.0, |a| a[i] = damping);
+        }
+    }
+
+    /// Appends the damping row `a·q̇ = b` written by `fill` (see [`Rows`]).
+    pub(crate) fn push_damping_row(&mut self, b: f64, fill: impl FnOnce(&mut [f64])) {
+        self.damping_from.get_or_insert(self.lo.len());
+        self.push_with(b, b, fill);
+    }
+
+    /// Number of rows before the damping rows: those the levels below keep.
+    pub fn kept(&self) -> usize {
+        self.damping_from.unwrap_or(self.lo.len())
+    }
+
+    /// True if row `i` is a damping row (see [`Rows`]).
+    pub fn is_damping(&self, i: usize) -> bool {
+        i >= self.kept()
     }
 
     /// Marks row `i` redundant (see [`Rows`]); an equality is never
@@ -298,6 +330,9 @@ impl Rows {
                 got: other.n,
             });
         }
+        if let Some(d) = other.damping_from {
+            self.damping_from.get_or_insert(self.lo.len() + d);
+        }
         self.a.extend_from_slice(&other.a);
         self.lo.extend_from_slice(&other.lo);
         self.hi.extend_from_slice(&other.hi);
@@ -377,10 +412,12 @@ impl Rows {
         &self.hi
     }
 
-    /// `‖v(x)‖₂`, the norm of the rows' violations at `x`.
+    /// `‖v(x)‖₂`, the norm of the rows' violations at `x` (damping rows
+    /// left out).
     pub fn violation_norm(&self, x: &[f64]) -> f64 {
         let mut sum = 0.0;
-        for (i, (&lo, &hi)) in self.lo.iter().zip(&self.hi).enumerate() {
+        let kept = self.kept();
+        for (i, (&lo, &hi)) in self.lo[..kept].iter().zip(&self.hi[..kept]).enumerate() {
             if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
                 continue;
             }

@@ -161,7 +161,8 @@ impl LevelStatus {
 pub struct LevelReport {
     /// The level's name.
     pub name: LevelName,
-    /// Number of rows the level held in this solve.
+    /// Number of rows the level held in this solve (its damping rows,
+    /// [`Stack::set_damping`](super::Stack::set_damping), left out).
     pub rows: usize,
     /// `‖v(q̇)‖₂`: the norm of this level's row violations at the returned
     /// q̇ (raw residuals, in the rows' own units).

@@ -156,6 +156,8 @@ struct Level<C> {
     name: Arc<str>,
     entries: Vec<Entry<C>>,
     rows: Rows,
+    /// The damping `d` of [`Stack::set_damping`] (0: none).
+    damping: f64,
 }
 
 /// An ordered list of levels, highest priority first, each holding tasks,
@@ -239,10 +241,54 @@ impl<C: 'static> Stack<C> {
             name: Arc::from(name.into()),
             entries: Vec::new(),
             rows: Rows::new(self.n),
+            damping: 0.0,
         });
         LevelId {
             stack: self.id,
             index: self.levels.len() - 1,
+        }
+    }
+
+    /// Damps `level`: it minimises `‖its rows' violations‖² + d² ‖q̇‖²`
+    /// (damped least squares), and the levels below keep its rows at the
+    /// values this gives them, not the damping. Near a singularity, or with
+    /// a target out of reach, an undamped level's least squares asks for
+    /// the fastest motion along directions its rows barely move in, and its
+    /// joints may switch between their speed limits from one cycle to the
+    /// next; damping trades the level's accuracy for smooth, bounded
+    /// speeds. `d` is in the units of the level's rows per unit of q̇ (for
+    /// a position task, m/s per rad/s); `d = 0` (the default) removes it.
+    /// The trade, measured on Baxter's left arm (a position task at gain 1,
+    /// `docs/MEASUREMENTS.md#damping`): a target 1.4 m out of reach made
+    /// 2,285 speed reversals over 4 s undamped, 259 at `d = 0.1`, 7 at 0.3
+    /// and none at 1; a reachable one 0.2 m away was within 1 mm after
+    /// 0.69 s undamped, 0.81 s at 0.1, 1.87 s at 0.3, and 14 mm away
+    /// after 5 s at 1.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite `d` or a
+    /// level of another stack.
+    pub fn set_damping(&mut self, level: LevelId, damping: f64) -> Result<()> {
+        let index = self.level_index(level)?;
+        if !(damping.is_finite() && damping >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "damping".into(),
+                reason: format!("must be finite and ≥ 0, got {damping}"),
+            });
+        }
+        self.levels[index].damping = damping;
+        Ok(())
+    }
+
+    /// The index of `level` if this stack made it.
+    fn level_index(&self, level: LevelId) -> Result<usize> {
+        if level.stack == self.id {
+            Ok(level.index)
+        } else {
+            Err(Error::InvalidParameter {
+                name: "level".into(),
+                reason: format!("level {} was made by another stack", level.index),
+            })
         }
     }
 
@@ -305,13 +351,8 @@ impl<C: 'static> Stack<C> {
     }
 
     fn push<T>(&mut self, level: LevelId, name: String, item: Item<C>) -> Result<Handle<T>> {
-        if level.stack != self.id {
-            return Err(Error::InvalidParameter {
-                name: "level".into(),
-                reason: format!("level {} was made by another stack", level.index),
-            });
-        }
-        let lvl = &mut self.levels[level.index];
+        let index = self.level_index(level)?;
+        let lvl = &mut self.levels[index];
         lvl.entries.push(Entry {
             name,
             enabled: true,
@@ -320,7 +361,7 @@ impl<C: 'static> Stack<C> {
         });
         Ok(Handle {
             stack: self.id,
-            level: level.index,
+            level: index,
             index: lvl.entries.len() - 1,
             _type: PhantomData,
         })
@@ -484,6 +525,9 @@ impl<C: 'static> Stack<C> {
                 }
                 level.rows.validate_range(first, &level.name, Some(&entry.name))?;
             }
+            if level.damping > 0.0 {
+                level.rows.push_damping(level.damping);
+            }
         }
         Ok(())
     }
@@ -538,7 +582,9 @@ impl<C: 'static> Stack<C> {
                         .iter()
                         .enumerate()
                         .map(|(i, r)| {
-                            ProblemRow::new(r.a.to_vec(), r.lo, r.hi).with_redundant(l.rows.is_redundant(i))
+                            ProblemRow::new(r.a.to_vec(), r.lo, r.hi)
+                                .with_redundant(l.rows.is_redundant(i))
+                                .with_damping(l.rows.is_damping(i))
                         })
                         .collect(),
                 })

@@ -15,7 +15,7 @@ impl Workspace {
     /// by more than the pinning tolerance (so the rows marked redundant
     /// must be taken in). `unmoved` as in [`Workspace::fix_level`].
     pub(super) fn unmet(&self, rows: &Rows, unmoved: bool) -> bool {
-        rows.iter().enumerate().any(|(i, row)| {
+        rows.iter().enumerate().take(rows.kept()).any(|(i, row)| {
             if rows.is_redundant(i) {
                 return false;
             }
@@ -50,7 +50,8 @@ impl Workspace {
         // of the chunk being filled span.
         let mut chunk_start = self.hard.rows.len();
         let mut cols = n..0;
-        for i in 0..rows.len() {
+        // Damping rows are the level's alone: not kept below.
+        for i in 0..rows.kept() {
             let (lo, hi) = (lower[i], upper[i]);
             if (lo == f64::NEG_INFINITY && hi == f64::INFINITY) || (!with_redundant && rows.is_redundant(i)) {
                 continue;
