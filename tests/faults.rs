@@ -808,6 +808,23 @@ fn fault_bad_targets_sizes_and_options_are_errors() {
         Quat::new(1.0, 1.0, 0.0, 0.0),
     ];
     let from_quats = quats.map(|q| Pose::from_parts(at, q).rotation);
+    // A stack over fewer variables than the model has: the entry is named.
+    let mut short: Stack<taskstack::kinematics::Configuration> = Stack::new(model.dof() - 3).unwrap();
+    let level = short.add_level("tasks");
+    short
+        .add_task(
+            level,
+            "tool",
+            PoseTask::global(tcp, Pose::from_translation(at)),
+            1.0,
+        )
+        .unwrap();
+    let e = short.solve(&config, &SolveOptions::default()).unwrap_err();
+    println!("{e}");
+    assert!(
+        matches!(e, Error::DimensionMismatch { .. }) && e.to_string().contains("entry `tool`"),
+        "{e}"
+    );
     for rotation in [zero, scaled, reflection].into_iter().chain(from_quats) {
         let bad = Pose::new(rotation, at);
         let mut stack: Stack<taskstack::kinematics::Configuration> = Stack::new(model.dof()).unwrap();
@@ -819,6 +836,7 @@ fn fault_bad_targets_sizes_and_options_are_errors() {
         println!("{e}");
         assert!(matches!(e, Error::InvalidParameter { .. }), "{e:?}");
         assert!(e.to_string().contains("pose task target"), "{e}");
+        assert!(e.to_string().contains("entry `tcp` of level `tasks`"), "{e}");
         // A proper target then solves; a bad one is refused and not kept.
         let good = Pose::new(Mat3::from_rpy(0.1, -0.2, 0.3), at);
         stack.get_mut(h).set_target(good).unwrap();

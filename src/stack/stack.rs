@@ -507,11 +507,12 @@ impl<C: 'static> Stack<C> {
                 let first = level.rows.len();
                 match &mut entry.item {
                     Item::Task { task, gain } => {
-                        fill_task(task.as_mut(), *gain, ctx, n, &mut self.scratch, &mut level.rows)?
+                        fill_task(task.as_mut(), *gain, ctx, n, &mut self.scratch, &mut level.rows)
                     }
-                    Item::Constraint(c) => c.fill(ctx, &mut level.rows)?,
-                    Item::Rows(r) => level.rows.extend_from(r)?,
+                    Item::Constraint(c) => c.fill(ctx, &mut level.rows),
+                    Item::Rows(r) => level.rows.extend_from(r),
                 }
+                .map_err(|e| in_entry(e, &level.name, &entry.name))?;
                 if level.rows.n() != n {
                     return Err(Error::DimensionMismatch {
                         what: format!("rows of `{}`", entry.name),
@@ -595,6 +596,25 @@ impl<C: 'static> Stack<C> {
     /// The rows of each level as last assembled, highest priority first.
     pub fn assembled(&self) -> impl Iterator<Item = (&str, &Rows)> + '_ {
         self.levels.iter().map(|l| (&*l.name, &l.rows))
+    }
+}
+
+/// `e`, raised by entry `entry` of `level` while filling its rows, saying
+/// so (the errors that do not name their place already).
+fn in_entry(e: Error, level: &str, entry: &str) -> Error {
+    let place = format!(" (entry `{entry}` of level `{level}`)");
+    match e {
+        Error::DimensionMismatch { what, expected, got } => Error::DimensionMismatch {
+            what: what + &place,
+            expected,
+            got,
+        },
+        Error::NonFinite { what } => Error::NonFinite { what: what + &place },
+        Error::InvalidParameter { name, reason } => Error::InvalidParameter {
+            name,
+            reason: reason + &place,
+        },
+        e => e,
     }
 }
 
