@@ -292,11 +292,26 @@ fn damping_rows_survive_the_json_form_and_are_checked() {
         matches!(e, Error::InvalidRow { .. }) && e.to_string().contains("damping"),
         "{e}"
     );
-    let mut bad = problem;
-    let last = bad.levels[0].rows.last_mut().unwrap();
-    last.hi = None;
-    let e = bad.solve(&SolveOptions::default()).unwrap_err();
-    assert!(e.to_string().contains("damping rows must be equalities"), "{e}");
+    for (lo, hi) in [(Some(0.0), None), (None, None)] {
+        let mut bad = problem.clone();
+        let last = bad.levels[0].rows.last_mut().unwrap();
+        (last.lo, last.hi) = (lo, hi);
+        let e = bad.solve(&SolveOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("damping rows must be equalities"), "{e}");
+    }
+    // An assembled level's rows, damping rows and all, are no entry.
+    stack.set_damping(task, 0.2).unwrap();
+    stack.assemble(&config).unwrap();
+    let (_, assembled) = stack.assembled().next().unwrap();
+    let assembled = assembled.clone();
+    assert_eq!(assembled.kept(), 1);
+    let mut copy: Stack<taskstack::kinematics::Configuration> = Stack::new(n).unwrap();
+    let level = copy.add_level("copy");
+    let e = copy.add_rows(level, "copied", assembled.clone()).unwrap_err();
+    assert!(e.to_string().contains("damping rows"), "{e}");
+    let mut plain = Rows::new(n);
+    let e = plain.extend_from(&assembled).unwrap_err();
+    assert!(e.to_string().contains("damping rows") && plain.is_empty(), "{e}");
 
     for d in [-0.1, f64::NAN, f64::INFINITY] {
         let e = stack.set_damping(task, d).unwrap_err();
@@ -362,5 +377,6 @@ fn damping_settles_an_arm_driven_out_of_reach() {
     // is 1.9 m off, the task asks for about 1.9 m/s.)
     let (undamped, damped) = (run(0.0), run(2.0));
     println!("over the last 4 s: undamped {undamped:?}, damped {damped:?} (reversals, largest jump [rad/s])");
+    assert!(undamped.0 > 100, "undamped: {undamped:?}");
     assert!(damped.0 == 0 && damped.1 < 0.05, "damped: {damped:?}");
 }

@@ -590,9 +590,10 @@ const ETAS: [f64; 9] = [0.0, 1e-13, 1e-11, 1e-10, 1e-9, 1e-8, 1e-7, 1e-4, 1e-3];
 /// A stack whose joint limits turn nearly dependent once an earlier
 /// level's equalities are pinned, as a stretched arm's do: the pinned rows
 /// are dense mixtures `M [v; W] + η N` of a combination `v = Σ_{j∈S} c_j e_j`
-/// of two to five joints' axes and random rows `W`, so the projections of
-/// those joints' limit rows onto the directions left free depend on each
-/// other up to η (from exactly to 10⁻⁷), while no coefficient is small;
+/// of one to five joints' axes (drawn with repetition) and random rows `W`,
+/// so the projections of those joints' limit rows onto the directions left
+/// free depend on each other up to η ([`ETAS`]: none beyond rounding, 10⁻¹³
+/// to 10⁻⁷, and 10⁻⁴, 10⁻³), while no coefficient is small;
 /// the next level asks for motions beyond the limits (equalities, most
 /// with large targets), so many limits bind; a last level, if any, of
 /// random inequalities.
@@ -764,7 +765,7 @@ fn nonnegative_fit(free: &[Vec<f64>], nonneg: &[Vec<f64>], y: &[f64]) -> (f64, f
     };
     let (mut nu, _, mut res) = solve(&passive);
     for _ in 0..3 * (nn + 1) {
-        if norm(&res) <= 1e-10 * (1.0 + norm(y)) {
+        if norm(&res) <= 1e-12 * norm(y) {
             break;
         }
         let entering = (0..nn)
@@ -806,8 +807,12 @@ fn nonnegative_fit(free: &[Vec<f64>], nonneg: &[Vec<f64>], y: &[f64]) -> (f64, f
 /// a combination of the earlier levels' rows (all equalities, so all
 /// pinned: their residuals are unique) with free coefficients, and of the
 /// joint limits `x` sits on (within `on`) with non-negative ones. The
-/// residual left is allowed 10⁻⁸ relative to the gradient and the
-/// combination's size (multipliers reach 10⁵ at nearly dependent vertices).
+/// residual left is allowed 10⁻⁹ of the gradient; what the rows' values,
+/// known to the limits' drift allowance (10⁻⁸ of `1 + |aᵢ·x|`), move it
+/// by; and the rounding of the combination,
+/// 10⁻¹² of its largest coefficient (multipliers reach 10¹⁰ at nearly
+/// dependent vertices, where a sum of such terms is exact only to about
+/// 10⁻¹⁶ of them).
 fn certified_optimal(p: &Problem, x: &[f64], k: usize, on: f64) -> Result<(), String> {
     let n = p.n;
     let mut y = vec![0.0; n];
@@ -839,8 +844,19 @@ fn certified_optimal(p: &Problem, x: &[f64], k: usize, on: f64) -> Result<(), St
         }
     }
     let gnorm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+    // Each row's value is known to 10⁻⁸ of 1 + |a·x| (the limits' drift
+    // allowance), so each residual in the gradient is.
+    let uncertain: f64 = p.levels[k]
+        .rows
+        .iter()
+        .map(|r| {
+            let a2: f64 = r.a.iter().map(|v| v * v).sum();
+            let v: f64 = r.a.iter().zip(x).map(|(a, x)| a * x).sum();
+            (1.0 + v.abs()) * a2.sqrt()
+        })
+        .sum();
     let (residual, largest) = nonnegative_fit(&free, &nonneg, &y);
-    if residual <= 1e-8 * (1.0 + gnorm + largest) {
+    if residual <= 1e-9 * gnorm + 1e-8 * uncertain + 1e-12 * (1.0 + largest) {
         Ok(())
     } else {
         Err(format!(
@@ -863,7 +879,7 @@ fn certified_optimal(p: &Problem, x: &[f64], k: usize, on: f64) -> Result<(), St
 /// estimated). It is solved on one case in 20, most of which must still
 /// agree within 1e-6.
 ///
-/// Where the dependence η is 10⁻¹¹ or 10⁻¹⁰ (above rounding, below the
+/// Where the dependence η is 10⁻¹¹ to 10⁻⁹ (above rounding, at most the
 /// working set's rank tolerance of 10⁻⁹) the data fix the answer only to
 /// the solvers' tolerances: a limit met 10⁻⁹ less exactly lets q̇ move by
 /// 10⁻¹ along the near dependence. The certificate is not asked for there
@@ -914,7 +930,7 @@ fn the_fast_path_is_optimal_on_nearly_dependent_stacks() {
                     dump(&p)
                 );
             }
-            let determined = !(1e-11..=1e-10).contains(&eta);
+            let determined = !(1e-11..=1e-9).contains(&eta);
             for k in (1..p.levels.len()).filter(|_| determined) {
                 certified_optimal(&p, &fast.qdot, k, drift)
                     .map_err(|e| TestCaseError::fail(format!("η = {eta:e}: {e} {}", dump(&p))))?;

@@ -485,8 +485,12 @@ const NUMERIC_ATTRIBUTES: [&str; 22] = [
 fn first_bad_number(urdf: &str) -> Option<String> {
     for (line, text) in urdf.lines().enumerate() {
         for name in NUMERIC_ATTRIBUTES {
-            let pattern = format!(" {name}=");
+            let pattern = format!("{name}=");
             for (at, _) in text.match_indices(&pattern) {
+                // The whole attribute name: at the line's start or after a space.
+                if text[..at].chars().next_back().is_some_and(|c| !c.is_whitespace()) {
+                    continue;
+                }
                 let rest = &text[at + pattern.len()..];
                 let Some(quote) = rest.chars().next().filter(|c| *c == '"' || *c == '\'') else {
                     continue;

@@ -181,7 +181,8 @@ impl Problem {
                     });
                 }
                 let after_damping = i > 0 && level.rows[i - 1].damping;
-                if (after_damping && !row.damping) || (row.damping && row.lo != row.hi) {
+                let equality = row.lo.is_some() && row.lo == row.hi;
+                if (after_damping && !row.damping) || (row.damping && !equality) {
                     return Err(Error::InvalidRow {
                         level: level.name.clone(),
                         row: i,

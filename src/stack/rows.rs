@@ -164,6 +164,20 @@ impl Rows {
         self.push_with(b, b, fill);
     }
 
+    /// `Ok` unless it holds damping rows: rows an entry brings must not
+    /// (they would make every row after them a damping row).
+    pub(crate) fn without_damping(&self) -> Result<()> {
+        if self.kept() == self.len() {
+            return Ok(());
+        }
+        Err(Error::InvalidParameter {
+            name: "rows".into(),
+            reason: "hold a level's damping rows (copied from an assembled level?); \
+                     damp a level with Stack::set_damping"
+                .into(),
+        })
+    }
+
     /// Number of rows before the damping rows: those the levels below keep.
     pub fn kept(&self) -> usize {
         self.damping_from.unwrap_or(self.lo.len())
@@ -321,7 +335,9 @@ impl Rows {
     /// Appends every row of `other`.
     ///
     /// # Errors
-    /// [`Error::DimensionMismatch`] if the two buffers span different `n`.
+    /// [`Error::DimensionMismatch`] if the two buffers span different `n`;
+    /// [`Error::InvalidParameter`] if `other` holds damping rows (see
+    /// [`Rows`]).
     pub fn extend_from(&mut self, other: &Rows) -> Result<()> {
         if other.n != self.n {
             return Err(Error::DimensionMismatch {
@@ -330,9 +346,7 @@ impl Rows {
                 got: other.n,
             });
         }
-        if let Some(d) = other.damping_from {
-            self.damping_from.get_or_insert(self.lo.len() + d);
-        }
+        other.without_damping()?;
         self.a.extend_from_slice(&other.a);
         self.lo.extend_from_slice(&other.lo);
         self.hi.extend_from_slice(&other.hi);

@@ -263,7 +263,8 @@ impl<C: 'static> Stack<C> {
     /// 2,285 speed reversals over 4 s undamped, 259 at `d = 0.1`, 7 at 0.3
     /// and none at 1; a reachable one 0.2 m away was within 1 mm after
     /// 0.69 s undamped, 0.81 s at 0.1, 1.87 s at 0.3, and 14 mm away
-    /// after 5 s at 1.
+    /// after 5 s at 1. The damping weighs every q̇ᵢ alike: neither
+    /// [`Stack::set_weights`] nor the entries' weights scale it.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a negative or non-finite `d` or a
@@ -338,8 +339,10 @@ impl<C: 'static> Stack<C> {
     ///
     /// # Errors
     /// [`Error::DimensionMismatch`] if `rows` spans another `n`;
-    /// [`Error::InvalidParameter`] for a level of another stack.
+    /// [`Error::InvalidParameter`] for a level of another stack or rows
+    /// holding damping rows (copied from an assembled level).
     pub fn add_rows(&mut self, level: LevelId, name: impl Into<String>, rows: Rows) -> Result<Handle<Rows>> {
+        rows.without_damping()?;
         if rows.n() != self.n {
             return Err(Error::DimensionMismatch {
                 what: "rows added to a stack".into(),
@@ -438,7 +441,11 @@ impl<C: 'static> Stack<C> {
             .expect("a handle of this stack names an entry of its own type")
     }
 
-    /// The fixed rows behind `h`.
+    /// The fixed rows behind `h` (rows holding damping rows put there are
+    /// refused when the stack is assembled).
+    ///
+    /// # Panics
+    /// If `h` was made by another stack.
     pub fn rows_mut(&mut self, h: Handle<Rows>) -> &mut Rows {
         self.get_mut(h)
     }
