@@ -463,20 +463,9 @@ fn a_row_dropped_and_blocking_again_ends_the_level() {
         assert!(fast.complete && fast.all_solved(), "{name}: {:?}", fast.levels);
         assert!(fast.qdot.iter().all(|v| v.is_finite()));
         let posture = p.levels.len() - 1;
+        let slacks = slacks_at(&p, &fast.qdot);
         for (k, (f, r)) in fast.levels.iter().zip(&reference.levels).enumerate() {
-            let at_qdot = p.levels[k]
-                .rows
-                .iter()
-                .map(|row| {
-                    let v: f64 = row.a.iter().zip(&fast.qdot).map(|(a, x)| a * x).sum();
-                    let (lo, hi) = (
-                        row.lo.unwrap_or(f64::NEG_INFINITY),
-                        row.hi.unwrap_or(f64::INFINITY),
-                    );
-                    (lo - v).max(v - hi).max(0.0).powi(2)
-                })
-                .sum::<f64>()
-                .sqrt();
+            let at_qdot = slacks[k];
             assert!(
                 close(f.slack_norm, at_qdot, 1e-9),
                 "{name} level {k}: {} reported, {at_qdot} at q̇",

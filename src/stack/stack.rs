@@ -271,12 +271,7 @@ impl<C: 'static> Stack<C> {
     /// level of another stack.
     pub fn set_damping(&mut self, level: LevelId, damping: f64) -> Result<()> {
         let index = self.level_index(level)?;
-        if !(damping.is_finite() && damping >= 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "damping".into(),
-                reason: format!("must be finite and ≥ 0, got {damping}"),
-            });
-        }
+        check_non_negative("damping", damping)?;
         self.levels[index].damping = damping;
         Ok(())
     }
@@ -311,7 +306,7 @@ impl<C: 'static> Stack<C> {
         task: T,
         gain: f64,
     ) -> Result<Handle<T>> {
-        check_gain(gain)?;
+        check_non_negative("gain", gain)?;
         self.push(
             level,
             name.into(),
@@ -385,16 +380,12 @@ impl<C: 'static> Stack<C> {
     /// The entry behind `h`; panics with [`Stack::check`]'s message for a
     /// handle of another stack.
     fn entry<T>(&self, h: Handle<T>) -> &Entry<C> {
-        if let Err(e) = self.check(h) {
-            panic!("{e}");
-        }
+        self.check(h).unwrap_or_else(|e| panic!("{e}"));
         &self.levels[h.level].entries[h.index]
     }
 
     fn entry_mut<T>(&mut self, h: Handle<T>) -> &mut Entry<C> {
-        if let Err(e) = self.check(h) {
-            panic!("{e}");
-        }
+        self.check(h).unwrap_or_else(|e| panic!("{e}"));
         &mut self.levels[h.level].entries[h.index]
     }
 
@@ -484,7 +475,7 @@ impl<C: 'static> Stack<C> {
     /// [`Error::InvalidParameter`] for a negative or non-finite gain, or if
     /// `h` is not a task or was made by another stack.
     pub fn set_gain<T: Task<C>>(&mut self, h: Handle<T>, new_gain: f64) -> Result<()> {
-        check_gain(new_gain)?;
+        check_non_negative("gain", new_gain)?;
         self.check(h)?;
         match &mut self.entry_mut(h).item {
             Item::Task { gain, .. } => {
@@ -625,13 +616,14 @@ fn in_entry(e: Error, level: &str, entry: &str) -> Error {
     }
 }
 
-fn check_gain(gain: f64) -> Result<()> {
-    if gain.is_finite() && gain >= 0.0 {
+/// `Ok` if the parameter `name`'s `value` is finite and ≥ 0.
+fn check_non_negative(name: &str, value: f64) -> Result<()> {
+    if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
         Err(Error::InvalidParameter {
-            name: "gain".into(),
-            reason: format!("must be finite and ≥ 0, got {gain}"),
+            name: name.into(),
+            reason: format!("must be finite and ≥ 0, got {value}"),
         })
     }
 }
