@@ -477,6 +477,61 @@ fn locked_joints_are_fixed_at_their_value() {
     assert!(lock("hand_mount", 0.0).build().is_err());
     assert!(lock("joint1", 0.0).lock("joint1", 0.1).build().is_err());
     assert!(lock("joint1", f64::NAN).build().is_err());
+    // A lock outside the joint's limits is refused, naming them; one on a
+    // limit is not.
+    let (lo, hi) = (full.joint_limits()[0].lower, full.joint_limits()[0].upper);
+    for (v, ok) in [(hi, true), (lo, true), (hi + 1e-9, false), (lo - 0.5, false)] {
+        let built = lock("joint1", v).build();
+        assert_eq!(built.is_ok(), ok, "{v}");
+        if let Err(e) = built {
+            let e = e.to_string();
+            assert!(e.contains("joint1") && e.contains(&format!("{hi}")), "{e}");
+        }
+    }
+}
+
+/// A mimic's limits narrow its leader's (`ModelBuilder::mimic_limits`,
+/// on by default); limits that would leave the leader one value (a mimic
+/// with multiplier −1 given its leader's range) or none are an error
+/// naming both joints and the way to build without them.
+#[test]
+fn mimic_limits_narrow_the_leader_and_a_contradiction_is_refused() {
+    let speed_range = |m: &Model| {
+        let l = m.joint_limits()[6];
+        (l.lower, l.upper, l.velocity)
+    };
+    let narrowed = Model::from_urdf_str(MIMIC, Base::FIXED).unwrap();
+    assert_eq!(speed_range(&narrowed), (0.0, 0.035, 0.1));
+    let own = ModelBuilder::from_urdf_str(MIMIC)
+        .unwrap()
+        .mimic_limits(false)
+        .build()
+        .unwrap();
+    assert_eq!(speed_range(&own), (0.0, 0.04, 0.2));
+    assert_eq!(own.mimic_joints().count(), 2);
+    let right = "<limit lower=\"-0.035\" upper=\"0.0\" effort=\"20\" velocity=\"0.1\"/>";
+    assert!(MIMIC.contains(right));
+    for (lower, upper, says) in [("0.0", "0.04", "only the value 0"), ("0.01", "0.04", "no range")] {
+        let text = MIMIC.replace(
+            right,
+            &format!("<limit lower=\"{lower}\" upper=\"{upper}\" effort=\"20\" velocity=\"0.1\"/>"),
+        );
+        let e = Model::from_urdf_str(&text, Base::FIXED).unwrap_err().to_string();
+        for part in [
+            "finger_right_joint",
+            "finger_left_joint",
+            says,
+            "mimic_limits(false)",
+        ] {
+            assert!(e.contains(part), "{part}: {e}");
+        }
+        let own = ModelBuilder::from_urdf_str(&text)
+            .unwrap()
+            .mimic_limits(false)
+            .build()
+            .unwrap();
+        assert_eq!(speed_range(&own), (0.0, 0.04, 0.2));
+    }
 }
 
 #[test]

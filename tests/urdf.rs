@@ -255,6 +255,29 @@ fn unreadable_urdf_errors_say_what_and_where() {
     assert!(e.to_string().contains(&path.display().to_string()), "{e}");
 }
 
+/// A document whose root element is not `<robot>` (an SDF, say) is named
+/// as such; a byte-order mark, a declaration, comments and a doctype
+/// before `<robot>` are passed over.
+#[test]
+fn a_root_element_other_than_robot_is_named() {
+    let sdf = "<?xml version='1.0'?>\n<!-- a world -->\n<sdf version='1.6'><model name='m'><link name='a'/></model></sdf>";
+    let e = Model::from_urdf_str(sdf, Base::FIXED).unwrap_err();
+    assert!(
+        matches!(e, Error::Urdf(_)) && e.to_string().contains("`<sdf>`"),
+        "{e}"
+    );
+    let robot = "<robot name='r'><link name='a'/><link name='b'/>\
+        <joint name='j' type='continuous'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/></joint></robot>";
+    for prefix in [
+        "",
+        "\u{feff}",
+        "<?xml version=\"1.0\"?>\n<!-- <sdf> -->\n<!DOCTYPE robot>\n  ",
+    ] {
+        let model = Model::from_urdf_str(&format!("{prefix}{robot}"), Base::FIXED);
+        assert_eq!(model.map(|m| m.nq()).ok(), Some(1), "{prefix:?}");
+    }
+}
+
 #[test]
 fn visual_textures_are_passed_over_and_a_missing_attribute_is_named() {
     // A material with a texture without a file (iCub's), one with a file,

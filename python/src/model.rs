@@ -54,29 +54,34 @@ impl Model {
 impl Model {
     /// Reads the URDF file at ``path`` on ``base`` (``"fixed"``,
     /// ``"planar"``, ``"diff"`` or ``"floating"``); a planar or diff base's
-    /// root is ``height`` [m] above the floor.
+    /// root is ``height`` [m] above the floor. With ``mimic_limits`` (the
+    /// default) a mimic joint's own limits also bound its leader; a URDF
+    /// whose mimic limits leave a leader one value or none is refused,
+    /// and reads with ``mimic_limits=False``.
     ///
     /// Raises ``FileNotFoundError`` / ``OSError`` if the file cannot be
     /// read, ``ValueError`` for an unreadable or unsupported URDF or base.
     #[staticmethod]
-    #[pyo3(signature = (path, base = "fixed", height = 0.0))]
-    fn from_urdf(path: std::path::PathBuf, base: &str, height: f64) -> PyResult<Model> {
+    #[pyo3(signature = (path, base = "fixed", height = 0.0, mimic_limits = true))]
+    fn from_urdf(path: std::path::PathBuf, base: &str, height: f64, mimic_limits: bool) -> PyResult<Model> {
         guard(|| {
             let base = parse_base(base, height)?;
+            let builder = kin::ModelBuilder::from_urdf_file(&path).py()?;
             Ok(Model {
-                inner: kin::Model::from_urdf_file(&path, base).py()?,
+                inner: builder.base(base).mimic_limits(mimic_limits).build().py()?,
             })
         })
     }
 
     /// Reads URDF text (as :meth:`from_urdf`).
     #[staticmethod]
-    #[pyo3(signature = (urdf, base = "fixed", height = 0.0))]
-    fn from_urdf_string(urdf: &str, base: &str, height: f64) -> PyResult<Model> {
+    #[pyo3(signature = (urdf, base = "fixed", height = 0.0, mimic_limits = true))]
+    fn from_urdf_string(urdf: &str, base: &str, height: f64, mimic_limits: bool) -> PyResult<Model> {
         guard(|| {
             let base = parse_base(base, height)?;
+            let builder = kin::ModelBuilder::from_urdf_str(urdf).py()?;
             Ok(Model {
-                inner: kin::Model::from_urdf_str(urdf, base).py()?,
+                inner: builder.base(base).mimic_limits(mimic_limits).build().py()?,
             })
         })
     }

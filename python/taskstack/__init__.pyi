@@ -34,11 +34,16 @@ class Model:
     """
 
     @staticmethod
-    def from_urdf(path: Union[str, PathLike[str]], base: BaseKind = "fixed", height: float = 0.0) -> Model:
+    def from_urdf(
+        path: Union[str, PathLike[str]], base: BaseKind = "fixed", height: float = 0.0, mimic_limits: bool = True
+    ) -> Model:
         """Reads a URDF file. ``FileNotFoundError``/``OSError`` if it cannot be
-        read, ``ValueError`` for a bad URDF, base or height."""
+        read, ``ValueError`` for a bad URDF, base or height. With
+        ``mimic_limits`` a mimic joint's limits also bound its leader."""
     @staticmethod
-    def from_urdf_string(urdf: str, base: BaseKind = "fixed", height: float = 0.0) -> Model:
+    def from_urdf_string(
+        urdf: str, base: BaseKind = "fixed", height: float = 0.0, mimic_limits: bool = True
+    ) -> Model:
         """Reads URDF text."""
     @property
     def name(self) -> str: ...

@@ -1,6 +1,8 @@
 """The model and its configurations, checked against the NumPy forward
 kinematics of reference_fk."""
 
+import pathlib
+
 import numpy as np
 import pytest
 
@@ -121,3 +123,20 @@ def test_update_recomputes_in_place(arm, arm_path):
     cfg.update(q)
     np.testing.assert_allclose(cfg.frame_pose("tool")[0], ref.position(q, "tool"), atol=1e-12)
     assert cfg.model.name == "arm7"
+
+
+def test_mimic_limits_narrow_the_leader_unless_turned_off():
+    repo = pathlib.Path(__file__).resolve().parents[2]
+    text = (repo / "tests" / "fixtures" / "mimic_gripper.urdf").read_text()
+    lower, upper, speed = ts.Model.from_urdf_string(text).joint_limits
+    assert (lower[6], upper[6], speed[6]) == (0.0, 0.035, 0.1)
+    # The right finger given its leader's range: with multiplier -1 it
+    # would leave the leader the single value 0.
+    right = '<limit lower="-0.035" upper="0.0" effort="20" velocity="0.1"/>'
+    assert right in text
+    bad = text.replace(right, '<limit lower="0.0" upper="0.04" effort="20" velocity="0.1"/>')
+    with pytest.raises(ValueError, match="finger_right_joint.*mimic_limits"):
+        ts.Model.from_urdf_string(bad)
+    own = ts.Model.from_urdf_string(bad, mimic_limits=False)
+    lower, upper, speed = own.joint_limits
+    assert (own.nq, lower[6], upper[6], speed[6]) == (7, 0.0, 0.04, 0.2)

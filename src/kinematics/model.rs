@@ -288,9 +288,11 @@ impl Model {
     /// lock joints, reorder variables or add frames.
     ///
     /// # Errors
-    /// Unreadable XML ([`Error::Urdf`]); several root links, a loop, a
-    /// `floating`, `planar` or `spherical` joint, a mimic of an unknown
-    /// joint, a zero axis, `lower > upper` or a non-finite number
+    /// Unreadable XML or a root element other than `<robot>`
+    /// ([`Error::Urdf`]); several root links, a loop, a `floating`,
+    /// `planar` or `spherical` joint, a mimic of an unknown joint or one
+    /// whose limits leave its leader a single value or none
+    /// ([`ModelBuilder::mimic_limits`]), a zero axis, `lower > upper` or a non-finite number
     /// ([`Error::InvalidUrdf`], [`Error::NonFinite`]).
     pub fn from_urdf_str(urdf: &str, base: Base) -> Result<Model> {
         ModelBuilder::from_urdf_str(urdf)?.base(base).build()
@@ -355,8 +357,11 @@ impl Model {
     }
 
     /// Limits of q's entries: the URDF's (a velocity of 0 or none is
-    /// unlimited), narrowed by those of the mimic joints that follow them;
-    /// the base's are unbounded.
+    /// unlimited; a revolute or prismatic joint whose `<limit>` is missing
+    /// or all zeros, as CAD exporters write limits not set, has no position
+    /// limits either), narrowed by those of the mimic joints that follow
+    /// them ([`ModelBuilder::mimic_limits`]); the base's are unbounded.
+    /// `<safety_controller>` soft limits are not read.
     pub fn joint_limits(&self) -> Vec<JointLimit> {
         self.inner.variables.iter().map(|v| v.limit).collect()
     }
@@ -490,7 +495,10 @@ impl Model {
         Ok((node.mass, node.com))
     }
 
-    /// The robot's total mass `[kg]`.
+    /// The robot's total mass `[kg]`: every link's, the root link's
+    /// included, also on a fixed base where it does not move (there
+    /// Pinocchio's `centerOfMass` leaves the root link out: on UR3 and PR2
+    /// the two centres of mass differ by its share).
     pub fn total_mass(&self) -> f64 {
         self.inner.total_mass
     }
@@ -680,6 +688,7 @@ pub struct ModelBuilder {
     locked: Vec<(String, f64)>,
     order: Option<Vec<String>>,
     frames: Vec<(String, String, Pose)>,
+    mimic_limits: bool,
 }
 
 impl ModelBuilder {
@@ -692,6 +701,7 @@ impl ModelBuilder {
             locked: Vec::new(),
             order: None,
             frames: Vec::new(),
+            mimic_limits: true,
         })
     }
 
@@ -738,11 +748,22 @@ impl ModelBuilder {
         self
     }
 
+    /// Whether a mimic joint's own URDF limits also bound its leader
+    /// (`true`, the default): `lo_m ≤ m·q + o ≤ hi_m` narrows the leader's
+    /// range and `|m|·q̇ ≤ V_m` its speed. With `false` the leader keeps
+    /// its own limits and the mimics' are not read — for a URDF whose
+    /// mimic limits contradict their leader's (building with `true` then
+    /// fails rather than leave the leader a single value).
+    pub fn mimic_limits(mut self, apply: bool) -> Self {
+        self.mimic_limits = apply;
+        self
+    }
+
     /// Builds the model.
     ///
     /// # Errors
     /// As [`Model::from_urdf_str`]; also an unknown or duplicate locked
-    /// joint, an order that is not a permutation of the joint variables, an
+    /// joint or one locked outside its limits, an order that is not a permutation of the joint variables, an
     /// added frame with a taken name or an unknown parent, a non-finite
     /// base pose or height.
     pub fn build(self) -> Result<Model> {
@@ -754,6 +775,7 @@ impl ModelBuilder {
             &self.locked,
             self.order.as_deref(),
             &self.frames,
+            self.mimic_limits,
         )?;
         Ok(Model {
             inner: Arc::new(inner),

@@ -434,6 +434,11 @@ pub(crate) fn read_robot(urdf: &str) -> Result<urdf_rs::Robot> {
     if urdf.trim().is_empty() {
         return Err(Error::Urdf("the text is empty".into()));
     }
+    if let Some(root) = root_element(urdf).filter(|r| *r != "robot") {
+        return Err(Error::Urdf(format!(
+            "the root element is `<{root}>`, not `<robot>`: not a URDF"
+        )));
+    }
     let text = without_textures(urdf);
     urdf_rs::read_from_string(&text).map_err(|e| {
         let mut message = one_line(&e.to_string());
@@ -452,6 +457,30 @@ pub(crate) fn read_robot(urdf: &str) -> Result<urdf_rs::Robot> {
         }
         Error::Urdf(message)
     })
+}
+
+/// The name of the document's first element, after any XML declaration,
+/// comments and doctype; `None` if there is none.
+fn root_element(text: &str) -> Option<&str> {
+    let mut rest = text.trim_start_matches('\u{feff}');
+    loop {
+        rest = rest.trim_start();
+        let skip = if rest.starts_with("<?") {
+            rest.find("?>").map(|k| k + 2)
+        } else if rest.starts_with("<!--") {
+            rest.find("-->").map(|k| k + 3)
+        } else if rest.starts_with("<!") {
+            rest.find('>').map(|k| k + 1)
+        } else {
+            break;
+        };
+        rest = &rest[skip?..];
+    }
+    let name = rest.strip_prefix('<')?;
+    let end = name
+        .find(|c: char| c.is_whitespace() || c == '>' || c == '/')
+        .unwrap_or(name.len());
+    Some(&name[..end]).filter(|n| !n.is_empty())
 }
 
 /// The attributes of a URDF whose values are numbers (or lists of them).

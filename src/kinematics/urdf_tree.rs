@@ -59,8 +59,10 @@ fn joint_kind(j: &urdf_rs::Joint) -> Option<JointKind> {
 }
 
 /// The URDF limit of a movable joint: a velocity of 0 or none is
-/// unlimited; a revolute or prismatic joint without a `<limit>` element
-/// (read by the parser as all zeros) has no position limits either.
+/// unlimited; a revolute or prismatic joint whose `<limit>` element is
+/// missing or all zeros (the parser reads a missing one as all zeros; CAD
+/// exporters write all zeros for limits not set) has no position limits
+/// either.
 pub(crate) fn urdf_limit(j: &urdf_rs::Joint) -> Result<JointLimit> {
     let l = &j.limit;
     let absent = l.lower == 0.0 && l.upper == 0.0 && l.effort == 0.0 && l.velocity == 0.0;
@@ -145,6 +147,7 @@ pub(crate) fn build(
     locked: &[(String, f64)],
     order: Option<&[String]>,
     extra_frames: &[(String, String, Pose)],
+    mimic_limits: bool,
 ) -> Result<Inner> {
     match base {
         Base::Fixed(p) if !p.is_finite() => {
@@ -242,6 +245,16 @@ pub(crate) fn build(
         if !value.is_finite() {
             return Err(Error::NonFinite {
                 what: format!("locked value of joint `{name}`"),
+            });
+        }
+        let limit = urdf_limit(&robot.joints[k])?;
+        if *value < limit.lower || *value > limit.upper {
+            return Err(Error::InvalidParameter {
+                name: "lock".into(),
+                reason: format!(
+                    "joint `{name}` locked at {value} lies outside its limits [{}, {}]",
+                    limit.lower, limit.upper
+                ),
             });
         }
         if locked_value.insert(k, *value).is_some() {
@@ -386,7 +399,7 @@ pub(crate) fn build(
                             Follow::Variable(leader, multiplier, offset) => {
                                 let variable = column_of[&leader];
                                 let mimic = leader != k;
-                                if mimic {
+                                if mimic && mimic_limits {
                                     narrow(
                                         &mut variables[variable],
                                         &urdf_limit(j)?,
@@ -584,13 +597,22 @@ fn narrow(leader: &mut Variable, mimic: &JointLimit, m: f64, o: f64, name: &str)
     let (a, b) = ((mimic.lower - o) / m, (mimic.upper - o) / m);
     let (lo, hi) = if m > 0.0 { (a, b) } else { (b, a) };
     let l = &mut leader.limit;
+    let before = (l.lower, l.upper);
     l.lower = l.lower.max(lo);
     l.upper = l.upper.min(hi);
     l.velocity = l.velocity.min(mimic.velocity / m.abs());
-    if l.lower > l.upper {
+    let point = |a: f64, b: f64| b - a <= 1e-12 * (1.0 + a.abs().max(b.abs()));
+    if l.lower > l.upper || (point(l.lower, l.upper) && !point(before.0, before.1)) {
+        let left = if l.lower > l.upper {
+            "no range".to_owned()
+        } else {
+            format!("only the value {}", l.lower)
+        };
         return Err(invalid(format!(
-            "the limits of mimic joint `{name}` leave its leader `{}` no range",
-            leader.name
+            "mimic joint `{name}` (value = {m}·leader + {o}, limits [{}, {}]) leaves its leader `{}` \
+             (limits [{}, {}]) {left}; if the mimic's limits are not meant to bound its leader, build \
+             without them (`ModelBuilder::mimic_limits(false)`; in Python `mimic_limits=False`)",
+            mimic.lower, mimic.upper, leader.name, before.0, before.1
         )));
     }
     Ok(())

@@ -8,7 +8,8 @@ use crate::stack::{Task, TaskRows};
 /// Drives the robot's centre of mass `c` (in `{w}`) toward a target: rows
 /// `J_c q̇ = ċ_d + K (c_d − c)` for the chosen axes, with
 /// `J_c = Σ mᵢ Jᵢ(cᵢ) / M` over the links' centres of mass (their masses
-/// from the URDF's inertials). Units `[m/s]`. Keep only x and y
+/// from the URDF's inertials, the root link's included:
+/// [`Model::total_mass`](crate::kinematics::Model::total_mass)). Units `[m/s]`. Keep only x and y
 /// ([`ComTask::with_axes`]) to hold a humanoid's balance over its feet.
 #[derive(Clone, Debug)]
 pub struct ComTask {
