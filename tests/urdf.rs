@@ -261,11 +261,14 @@ fn unreadable_urdf_errors_say_what_and_where() {
 #[test]
 fn a_root_element_other_than_robot_is_named() {
     let sdf = "<?xml version='1.0'?>\n<!-- a world -->\n<sdf version='1.6'><model name='m'><link name='a'/></model></sdf>";
-    let e = Model::from_urdf_str(sdf, Base::FIXED).unwrap_err();
-    assert!(
-        matches!(e, Error::Urdf(_)) && e.to_string().contains("`<sdf>`"),
-        "{e}"
-    );
+    for prefix in ["", "\u{feff}", "<!-- a > <robot> -->"] {
+        let text = format!("{prefix}{}", sdf.replacen("<?xml version='1.0'?>", "", 1));
+        let e = Model::from_urdf_str(&text, Base::FIXED).unwrap_err();
+        assert!(
+            matches!(e, Error::Urdf(_)) && e.to_string().contains("`<sdf>`"),
+            "{prefix:?}: {e}"
+        );
+    }
     let robot = "<robot name='r'><link name='a'/><link name='b'/>\
         <joint name='j' type='continuous'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/></joint></robot>";
     for prefix in [

@@ -465,10 +465,10 @@ fn root_element(text: &str) -> Option<&str> {
     let mut rest = text.trim_start_matches('\u{feff}');
     loop {
         rest = rest.trim_start();
-        let skip = if rest.starts_with("<?") {
-            rest.find("?>").map(|k| k + 2)
-        } else if rest.starts_with("<!--") {
-            rest.find("-->").map(|k| k + 3)
+        let skip = if let Some(inside) = rest.strip_prefix("<?") {
+            inside.find("?>").map(|k| k + 4)
+        } else if let Some(inside) = rest.strip_prefix("<!--") {
+            inside.find("-->").map(|k| k + 7)
         } else if rest.starts_with("<!") {
             rest.find('>').map(|k| k + 1)
         } else {
@@ -606,4 +606,31 @@ fn without_textures(urdf: &str) -> std::borrow::Cow<'_, str> {
     }
     out.push_str(&urdf[copied..]);
     std::borrow::Cow::Owned(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::root_element;
+
+    #[test]
+    fn the_root_element_is_found_after_declarations_comments_and_doctypes() {
+        for (text, root) in [
+            ("<robot name='r'/>", Some("robot")),
+            ("\u{feff}  \n<robot\nname='r'>", Some("robot")),
+            (
+                "<?xml version='1.0'?><!-- <sdf> > --><!DOCTYPE robot><sdf version='1.6'>",
+                Some("sdf"),
+            ),
+            ("<!---->\n<Robot/>", Some("Robot")),
+            ("<!-->--><robot/>", Some("robot")),
+            ("<?xml?><urdf:robot xmlns:urdf='u'>", Some("urdf:robot")),
+            ("<!-- unterminated <robot>", None),
+            ("<?xml version='1.0'", None),
+            ("no element", None),
+            ("", None),
+            ("< robot>", None),
+        ] {
+            assert_eq!(root_element(text), root, "{text:?}");
+        }
+    }
 }

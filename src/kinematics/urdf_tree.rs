@@ -252,8 +252,10 @@ pub(crate) fn build(
             return Err(Error::InvalidParameter {
                 name: "lock".into(),
                 reason: format!(
-                    "joint `{name}` locked at {value} lies outside its limits [{}, {}]",
-                    limit.lower, limit.upper
+                    "joint `{name}` locked at {} lies outside its limits [{}, {}]",
+                    num(*value),
+                    num(limit.lower),
+                    num(limit.upper)
                 ),
             });
         }
@@ -282,13 +284,14 @@ pub(crate) fn build(
     // through chains of mimics), or a lock.
     enum Follow {
         Variable(usize, f64, f64),
-        Locked(f64),
+        /// The value, and the locked joint it follows from.
+        Locked(f64, usize),
     }
     let follow = |k: usize| -> Result<Follow> {
         let (mut at, mut m, mut o) = (k, 1.0, 0.0);
         for _ in 0..=robot.joints.len() {
             if let Some(v) = locked_value.get(&at) {
-                return Ok(Follow::Locked(m * v + o));
+                return Ok(Follow::Locked(m * v + o, at));
             }
             let j = &robot.joints[at];
             let Some(mimic) = &j.mimic else {
@@ -391,11 +394,31 @@ pub(crate) fn build(
                             .try_normalize()
                             .ok_or_else(|| invalid(format!("joint `{}` has a zero axis", j.name)))?;
                         match follow(k)? {
-                            Follow::Locked(value) => (
-                                Some(parent),
-                                origin * joint_motion(kind, axis, value),
-                                Motion::Fixed,
-                            ),
+                            Follow::Locked(value, at) => {
+                                if at != k && mimic_limits {
+                                    let l = urdf_limit(j)?;
+                                    if value < l.lower || value > l.upper {
+                                        return Err(Error::InvalidParameter {
+                                            name: "lock".into(),
+                                            reason: format!(
+                                                "joint `{}` locked at {} puts its mimic `{}` at {}, outside \
+                                                 its limits [{}, {}]",
+                                                robot.joints[at].name,
+                                                num(locked_value[&at]),
+                                                j.name,
+                                                num(value),
+                                                num(l.lower),
+                                                num(l.upper)
+                                            ),
+                                        });
+                                    }
+                                }
+                                (
+                                    Some(parent),
+                                    origin * joint_motion(kind, axis, value),
+                                    Motion::Fixed,
+                                )
+                            }
                             Follow::Variable(leader, multiplier, offset) => {
                                 let variable = column_of[&leader];
                                 let mimic = leader != k;
@@ -598,22 +621,41 @@ fn narrow(leader: &mut Variable, mimic: &JointLimit, m: f64, o: f64, name: &str)
     let (lo, hi) = if m > 0.0 { (a, b) } else { (b, a) };
     let l = &mut leader.limit;
     let before = (l.lower, l.upper);
-    l.lower = l.lower.max(lo);
-    l.upper = l.upper.min(hi);
+    // (`+ 0.0` makes a −0 bound +0.)
+    l.lower = l.lower.max(lo) + 0.0;
+    l.upper = l.upper.min(hi) + 0.0;
     l.velocity = l.velocity.min(mimic.velocity / m.abs());
-    let point = |a: f64, b: f64| b - a <= 1e-12 * (1.0 + a.abs().max(b.abs()));
+    let point =
+        |a: f64, b: f64| a.is_finite() && b.is_finite() && b - a <= 1e-12 * (1.0 + a.abs().max(b.abs()));
     if l.lower > l.upper || (point(l.lower, l.upper) && !point(before.0, before.1)) {
         let left = if l.lower > l.upper {
             "no range".to_owned()
         } else {
-            format!("only the value {}", l.lower)
+            format!("only the value {}", num(l.lower))
+        };
+        let offset = match o {
+            0.0 => String::new(),
+            o if o < 0.0 => format!(" − {}", num(-o)),
+            o => format!(" + {}", num(o)),
         };
         return Err(invalid(format!(
-            "mimic joint `{name}` (value = {m}·leader + {o}, limits [{}, {}]) leaves its leader `{}` \
-             (limits [{}, {}]) {left}; if the mimic's limits are not meant to bound its leader, build \
-             without them (`ModelBuilder::mimic_limits(false)`; in Python `mimic_limits=False`)",
-            mimic.lower, mimic.upper, leader.name, before.0, before.1
+            "mimic joint `{name}` (value = {}·leader{offset}, limits [{}, {}]) leaves its leader `{}` \
+             (range [{}, {}] from its own limits and those of the mimics before) {left}; if the mimic's \
+             limits are not meant to bound its leader, build without them \
+             (`ModelBuilder::mimic_limits(false)`; in Python `mimic_limits=False`)",
+            num(m),
+            num(mimic.lower),
+            num(mimic.upper),
+            leader.name,
+            num(before.0),
+            num(before.1)
         )));
     }
     Ok(())
+}
+
+/// A number for a message: `{:?}`'s short form (`1e200`, not 201
+/// digits), with −0 as 0.
+fn num(x: f64) -> String {
+    format!("{:?}", x + 0.0)
 }
