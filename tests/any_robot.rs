@@ -485,9 +485,21 @@ fn locked_joints_are_fixed_at_their_value() {
         assert_eq!(built.is_ok(), ok, "{v}");
         if let Err(e) = built {
             let e = e.to_string();
-            assert!(e.contains("joint1") && e.contains(&format!("{hi}")), "{e}");
+            assert!(e.contains("joint1") && e.contains(&format!("{hi:?}")), "{e}");
         }
     }
+    // So is a lock that puts a mimic outside its own limits (with the
+    // mimics' limits on): the right finger, −1 × the left, stops at −0.035.
+    let gripper = |v: f64, mimic_limits: bool| {
+        ModelBuilder::from_urdf_str(MIMIC)
+            .unwrap()
+            .mimic_limits(mimic_limits)
+            .lock("finger_left_joint", v)
+            .build()
+    };
+    let e = gripper(0.04, true).unwrap_err().to_string();
+    assert!(e.contains("finger_right_joint") && e.contains("-0.04"), "{e}");
+    assert!(gripper(0.035, true).is_ok() && gripper(0.04, false).is_ok());
 }
 
 /// A mimic's limits narrow its leader's (`ModelBuilder::mimic_limits`,
@@ -532,6 +544,28 @@ fn mimic_limits_narrow_the_leader_and_a_contradiction_is_refused() {
             .unwrap();
         assert_eq!(speed_range(&own), (0.0, 0.04, 0.2));
     }
+    // An unbounded (continuous) leader is no single value to begin with: a
+    // mimic that would leave it one is refused too; a leader whose own
+    // range is one value already is not.
+    let pair = |leader: &str, mimic: &str| {
+        format!(
+            "<robot name='r'><link name='a'/><link name='b'/><link name='c'/>\
+             <joint name='lead' type='{leader}'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>\
+             <limit lower='0.2' upper='0.2' effort='1' velocity='1'/></joint>\
+             <joint name='mim' type='revolute'><parent link='b'/><child link='c'/><axis xyz='0 0 1'/>\
+             <limit {mimic} effort='1' velocity='1'/><mimic joint='lead'/></joint></robot>"
+        )
+    };
+    let e = Model::from_urdf_str(&pair("continuous", "lower='0.5' upper='0.5'"), Base::FIXED)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`mim`") && e.contains("`lead`") && e.contains("only the value 0.5"),
+        "{e}"
+    );
+    let point = Model::from_urdf_str(&pair("revolute", "lower='0' upper='1'"), Base::FIXED).unwrap();
+    let l = point.joint_limits()[0];
+    assert_eq!((l.lower, l.upper), (0.2, 0.2));
 }
 
 #[test]
