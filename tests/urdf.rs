@@ -324,6 +324,75 @@ fn visual_textures_are_passed_over_and_a_missing_attribute_is_named() {
     );
 }
 
+/// A misspelt name the model would read is refused, naming the line, the
+/// joint or link, the name and the one it is close to: read as written,
+/// the joint would silently get the range [−1, 0] (a missing `upper` is
+/// 0), or an identity origin. Unknown names far from any (extensions) pass.
+#[test]
+fn a_misspelt_name_is_refused_and_an_extension_is_not() {
+    let joint = |body: &str| {
+        format!(
+            "<robot name=\"t\">\n<link name=\"a\"/>\n<link name=\"b\"/>\n<joint name=\"elbow\" type=\"revolute\">\n\
+             <parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 1\"/>\n{body}\n</joint>\n</robot>"
+        )
+    };
+    let cases = [
+        (
+            r#"<limit lower="-1" uper="1" effort="1" velocity="1"/>"#,
+            "line 6, joint `elbow`",
+            "`uper`",
+            "`upper`",
+        ),
+        (
+            r#"<limit lower="-1" upper="1" effort="1" velocty="1"/>"#,
+            "line 6, joint `elbow`",
+            "`velocty`",
+            "`velocity`",
+        ),
+        (
+            r#"<orgin xyz="0 0 1"/>"#,
+            "line 6, joint `elbow`",
+            "`<orgin>`",
+            "`<origin>`",
+        ),
+        (
+            r#"<mimic joint="x" multipler="2"/>"#,
+            "line 6, joint `elbow`",
+            "`multipler`",
+            "`multiplier`",
+        ),
+    ];
+    for (body, place, bad, meant) in cases {
+        let text = joint(body);
+        for e in [
+            Model::from_urdf_str(&text, Base::FIXED).map(|_| ()).unwrap_err(),
+            UrdfChain::from_str(&text, None, "b").map(|_| ()).unwrap_err(),
+        ] {
+            let m = e.to_string();
+            assert!(matches!(e, Error::Urdf(_)), "{body}: {m}");
+            assert!(
+                m.contains(place) && m.contains(bad) && m.contains(meant),
+                "{body}: {m}"
+            );
+        }
+    }
+    let link = r#"<robot name="t"><link name="arm"><inertial><mass value="1"/><origin xyz="0 0 1" ryp="0 0 0"/>
+        <inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"#;
+    let m = Model::from_urdf_str(link, Base::FIXED).unwrap_err().to_string();
+    assert!(
+        m.contains("link `arm`") && m.contains("`ryp`") && m.contains("`rpy`"),
+        "{m}"
+    );
+    // Extensions (attributes other readers define) and the
+    // visuals, which the model does not read, are left alone.
+    let extended = joint(
+        r#"<limit lower="-1" upper="1" effort="1" velocity="1" current="3" gear_velocity="2" torque_constant="0.1"/>
+        <calibration rising="0.1" reference_position="0"/><dynamics damping="0.1" mu_viscous="0.2"/>"#,
+    );
+    let model = Model::from_urdf_str(&extended, Base::FIXED).expect("extensions are read past");
+    assert_eq!(model.joint_limits()[0].upper, 1.0);
+}
+
 fn one_joint(joint_type: &str, extra: &str) -> String {
     format!(
         r#"<robot name="one"><link name="a"/><link name="b"/>

@@ -97,6 +97,12 @@ def test_files_and_urdf(tmp_path, arm_path):
     two_roots = "<robot name='r'><link name='a'/><link name='b'/></robot>"
     with pytest.raises(ValueError, match="invalid URDF"):
         ts.Model.from_urdf_string(two_roots)
+    misspelt = (
+        "<robot name='r'><link name='a'/><link name='b'/><joint name='j' type='revolute'>"
+        "<parent link='a'/><child link='b'/><limit lower='-1' uper='1' velocity='1'/></joint></robot>"
+    )
+    with pytest.raises(ValueError, match="joint `j`: `uper` is not an attribute of `<limit>`: a misspelling of `upper`"):
+        ts.Model.from_urdf_string(misspelt)
 
 
 def test_configurations(arm):

@@ -23,6 +23,7 @@ pub mod inspect;
 mod jacobian;
 mod model;
 mod urdf;
+mod urdf_names;
 mod urdf_tree;
 
 pub use chain::{JointLimit, KinematicChain, LinkId};

@@ -429,7 +429,8 @@ pub(crate) fn one_line(s: &str) -> String {
 ///
 /// # Errors
 /// [`Error::Urdf`] with the reader's message on one line; a missing
-/// attribute is named as such.
+/// attribute is named as such, and so is a misspelt name the model would
+/// read (`urdf_names.rs`).
 pub(crate) fn read_robot(urdf: &str) -> Result<urdf_rs::Robot> {
     if urdf.trim().is_empty() {
         return Err(Error::Urdf("the text is empty".into()));
@@ -438,6 +439,9 @@ pub(crate) fn read_robot(urdf: &str) -> Result<urdf_rs::Robot> {
         return Err(Error::Urdf(format!(
             "the root element is `<{root}>`, not `<robot>`: not a URDF"
         )));
+    }
+    if let Some(message) = super::urdf_names::misspelt_name(urdf) {
+        return Err(Error::Urdf(message));
     }
     let text = without_textures(urdf);
     urdf_rs::read_from_string(&text).map_err(|e| {

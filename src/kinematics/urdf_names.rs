@@ -1,0 +1,309 @@
+//! Misspelt element and attribute names in the parts of a URDF the model
+//! reads. The reader ignores names it does not know, so a misspelling
+//! reads as the name left out: `<limit lower="-1" uper="1" …/>` would give
+//! the joint the range [−1, 0] (a missing `upper` is 0), `<orgin …/>` an
+//! identity origin. A name the format does not define for its element is
+//! refused when it is one letter (two, for names of five letters or more)
+//! away from a name it does define that the element lacks; other unknown
+//! names (extensions, e.g. a vendor's attribute, or a namespaced one) are
+//! left alone. Visuals and elements outside `<joint>` and the `<inertial>`
+//! and `<collision>` of a `<link>` are not read by the model and not checked.
+
+use quick_xml::events::{BytesStart, Event};
+
+/// The attributes and child elements the format defines for an element.
+struct Known {
+    attributes: &'static [&'static str],
+    children: &'static [&'static str],
+}
+
+/// What the format defines for the element at `path` (names from
+/// `<robot>` down), if the model reads it.
+fn known(path: &[Vec<u8>]) -> Option<Known> {
+    let names: Vec<&[u8]> = path.iter().map(|n| n.as_slice()).collect();
+    let k = |attributes, children| Some(Known { attributes, children });
+    const ORIGIN: &[&str] = &["xyz", "rpy"];
+    match names.as_slice() {
+        [b"robot", b"joint"] => k(
+            &["name", "type"],
+            &[
+                "origin",
+                "parent",
+                "child",
+                "axis",
+                "calibration",
+                "dynamics",
+                "limit",
+                "mimic",
+                "safety_controller",
+            ],
+        ),
+        [b"robot", b"joint", child] => k(
+            match *child {
+                b"origin" => ORIGIN,
+                b"parent" | b"child" => &["link"],
+                b"axis" => &["xyz"],
+                b"calibration" => &["rising", "falling", "reference_position"],
+                b"dynamics" => &["damping", "friction"],
+                b"limit" => &[
+                    "lower",
+                    "upper",
+                    "effort",
+                    "velocity",
+                    "acceleration",
+                    "deceleration",
+                    "jerk",
+                ],
+                b"mimic" => &["joint", "multiplier", "offset"],
+                b"safety_controller" => &["soft_lower_limit", "soft_upper_limit", "k_position", "k_velocity"],
+                _ => return None,
+            },
+            &[],
+        ),
+        [b"robot", b"link"] => k(&["name"], &[]),
+        [b"robot", b"link", b"inertial"] => k(&[], &["origin", "mass", "inertia"]),
+        [b"robot", b"link", b"inertial", child] => k(
+            match *child {
+                b"origin" => ORIGIN,
+                b"mass" => &["value"],
+                b"inertia" => &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"],
+                _ => return None,
+            },
+            &[],
+        ),
+        [b"robot", b"link", b"collision"] => k(&["name"], &["origin", "geometry"]),
+        [b"robot", b"link", b"collision", b"origin"] => k(ORIGIN, &[]),
+        [b"robot", b"link", b"collision", b"geometry"] => {
+            k(&[], &["box", "cylinder", "capsule", "sphere", "mesh"])
+        }
+        [b"robot", b"link", b"collision", b"geometry", shape] => k(
+            match *shape {
+                b"box" => &["size"],
+                b"cylinder" | b"capsule" => &["radius", "length"],
+                b"sphere" => &["radius"],
+                b"mesh" => &["filename", "scale"],
+                _ => return None,
+            },
+            &[],
+        ),
+        _ => None,
+    }
+}
+
+/// The first misspelt name in `urdf` the model would read, as a message
+/// with its line, the joint or link it is in and the name it is close to;
+/// `None` if there is none, or if the text is not well-formed XML (the
+/// reader reports that).
+pub(crate) fn misspelt_name(urdf: &str) -> Option<String> {
+    let mut reader = quick_xml::Reader::from_str(urdf);
+    // Element names from the root down, and for each open element its
+    // children so far, with their offsets.
+    let mut path: Vec<Vec<u8>> = Vec::new();
+    let mut children: Vec<Vec<(Vec<u8>, usize)>> = Vec::new();
+    // The joint or link being read: " joint `elbow`".
+    let mut owner = String::new();
+    loop {
+        let at = reader.buffer_position() as usize;
+        let (start, empty) = match reader.read_event().ok()? {
+            Event::Start(e) => (e, false),
+            Event::Empty(e) => (e, true),
+            Event::End(_) => {
+                if let (Some(seen), Some(known)) = (children.pop(), known(&path))
+                    && let Some((message, at)) = check_children(&seen, known.children)
+                {
+                    return Some(format!("{}{owner}: {message}", line_of(urdf, at)));
+                }
+                path.pop();
+                continue;
+            }
+            Event::Eof => return None,
+            _ => continue,
+        };
+        let name = start.name().as_ref().to_vec();
+        if let Some(seen) = children.last_mut() {
+            seen.push((name.clone(), at));
+        }
+        path.push(name);
+        if path.len() == 2 {
+            owner = format!(
+                " {} `{}`",
+                String::from_utf8_lossy(&path[1]),
+                attribute(&start, b"name")
+            );
+        }
+        if let Some(known) = known(&path)
+            && let Some(message) = check_attributes(&start, known.attributes)
+        {
+            return Some(format!("{}{owner}: {message}", line_of(urdf, at)));
+        }
+        if empty {
+            path.pop();
+        } else {
+            children.push(Vec::new());
+        }
+    }
+}
+
+/// "line 12," for the byte offset `at` of `urdf`.
+fn line_of(urdf: &str, at: usize) -> String {
+    let before = &urdf.as_bytes()[..at.min(urdf.len())];
+    format!("line {},", 1 + before.iter().filter(|&&c| c == b'\n').count())
+}
+
+/// The value of attribute `key` of `start`, or "" without it.
+fn attribute(start: &BytesStart<'_>, key: &[u8]) -> String {
+    start
+        .attributes()
+        .flatten()
+        .find(|a| a.key.as_ref() == key)
+        .map(|a| String::from_utf8_lossy(&a.value).into_owned())
+        .unwrap_or_default()
+}
+
+/// A message if one of `start`'s attributes is a misspelling of a name in
+/// `known` it lacks.
+fn check_attributes(start: &BytesStart<'_>, known: &[&str]) -> Option<String> {
+    let present: Vec<Vec<u8>> = start
+        .attributes()
+        .flatten()
+        .map(|a| a.key.as_ref().to_vec())
+        .collect();
+    let element = String::from_utf8_lossy(start.name().as_ref()).into_owned();
+    present.iter().find_map(|name| {
+        let close = close_to(name, known, &present)?;
+        Some(format!(
+            "`{}` is not an attribute of `<{element}>`: a misspelling of `{close}`? (read as written, \
+             `{close}` would be left out)",
+            String::from_utf8_lossy(name)
+        ))
+    })
+}
+
+/// A message, and the offset of the child it is about, if one of the
+/// child elements `seen` is a misspelling of a name in `known` that none
+/// of them has.
+fn check_children(seen: &[(Vec<u8>, usize)], known: &[&str]) -> Option<(String, usize)> {
+    let names: Vec<Vec<u8>> = seen.iter().map(|(name, _)| name.clone()).collect();
+    seen.iter().find_map(|(name, at)| {
+        let close = close_to(name, known, &names)?;
+        let message = format!(
+            "`<{}>` is not a URDF element here: a misspelling of `<{close}>`? (read as written, \
+             `<{close}>` would be left out)",
+            String::from_utf8_lossy(name)
+        );
+        Some((message, *at))
+    })
+}
+
+/// The name of `known` that `name` (not itself in `known`, without a
+/// namespace prefix) misspells, if it is missing from `present`.
+fn close_to<'k>(name: &[u8], known: &[&'k str], present: &[Vec<u8>]) -> Option<&'k str> {
+    if name.contains(&b':') || known.iter().any(|k| k.as_bytes() == name) {
+        return None;
+    }
+    known.iter().copied().find(|k| {
+        let allowed = if k.len() >= 5 { 2 } else { 1 };
+        !present.iter().any(|p| p.as_slice() == k.as_bytes())
+            && edit_distance(&name.to_ascii_lowercase(), k.as_bytes()) <= allowed
+    })
+}
+
+/// The edit distance between `a` and `b`, counting a swap of two
+/// neighbouring letters as one edit (optimal string alignment).
+fn edit_distance(a: &[u8], b: &[u8]) -> usize {
+    let (n, m) = (a.len(), b.len());
+    let mut d = vec![vec![0usize; m + 1]; n + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for j in 0..=m {
+        d[0][j] = j;
+    }
+    for i in 1..=n {
+        for j in 1..=m {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut best = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                best = best.min(d[i - 2][j - 2] + 1);
+            }
+            d[i][j] = best;
+        }
+    }
+    d[n][m]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn robot(joint_body: &str) -> String {
+        format!(
+            "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"/>\n\
+             <joint name=\"elbow\" type=\"revolute\">\n{joint_body}\n</joint>\n</robot>"
+        )
+    }
+
+    #[test]
+    fn edit_distances() {
+        assert_eq!(edit_distance(b"upper", b"upper"), 0);
+        assert_eq!(edit_distance(b"uper", b"upper"), 1);
+        assert_eq!(edit_distance(b"ryp", b"rpy"), 1);
+        assert_eq!(edit_distance(b"velocty", b"velocity"), 1);
+        assert_eq!(edit_distance(b"lwoer", b"lower"), 1);
+        assert_eq!(edit_distance(b"abc", b""), 3);
+        assert_eq!(edit_distance(b"kitten", b"sitting"), 3);
+    }
+
+    #[test]
+    fn a_misspelt_limit_attribute_is_named_with_its_line_and_joint() {
+        let urdf = robot(
+            "<parent link=\"a\"/><child link=\"b\"/>\n<limit lower=\"-1\" uper=\"1\" effort=\"1\" velocity=\"1\"/>",
+        );
+        let m = misspelt_name(&urdf).expect("found");
+        assert!(m.starts_with("line 6, joint `elbow`: "), "{m}");
+        assert!(
+            m.contains("`uper`") && m.contains("`upper`") && m.contains("<limit>"),
+            "{m}"
+        );
+    }
+
+    #[test]
+    fn a_misspelt_element_of_a_joint_is_named() {
+        let urdf = robot("<parent link=\"a\"/><child link=\"b\"/><orgin xyz=\"0 0 1\"/>");
+        let m = misspelt_name(&urdf).expect("found");
+        assert!(m.contains("`<orgin>`") && m.contains("`<origin>`"), "{m}");
+        let urdf = robot("<parent link=\"a\"/><child link=\"b\"/><limits upper=\"1\" velocity=\"1\"/>");
+        assert!(misspelt_name(&urdf).expect("found").contains("`<limit>`"));
+    }
+
+    #[test]
+    fn known_names_extensions_and_unread_parts_pass() {
+        let joint = "<origin xyz=\"0 0 1\" rpy=\"0 0 0\"/><parent link=\"a\"/><child link=\"b\"/>\
+                     <axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\" \
+                     acceleration=\"3\" vendor:stiffness=\"2\" torque_constant=\"0.1\"/>\
+                     <dynamics damping=\"0.1\"/><mimic joint=\"x\" multiplier=\"2\"/>";
+        assert_eq!(misspelt_name(&robot(joint)), None);
+        // A name close to one the element already has is not a misspelling
+        // of it; visuals and transmissions are not read.
+        let urdf = "<robot name=\"r\"><link name=\"a\"><visual><orgin xyz=\"1 0 0\"/></visual>\
+                    <collision><origin xyz=\"0 0 0\"/><geometry><box size=\"1 1 1\"/></geometry></collision>\
+                    </link><transmission name=\"t\"><joint name=\"j\"><limt/></joint></transmission></robot>";
+        assert_eq!(misspelt_name(urdf), None);
+        // Not XML: left to the reader.
+        assert_eq!(misspelt_name("<robot><link></robot>"), None);
+    }
+
+    #[test]
+    fn inertial_and_collision_names_are_checked() {
+        let inertia = "<robot name=\"r\"><link name=\"arm\"><inertial><mass vlaue=\"2\"/>\
+                       </inertial></link></robot>";
+        let m = misspelt_name(inertia).expect("found");
+        assert!(m.contains("link `arm`") && m.contains("`value`"), "{m}");
+        let shape = "<robot name=\"r\"><link name=\"arm\"><collision><geometry>\
+                     <cylinder raduis=\"0.1\" length=\"1\"/></geometry></collision></link></robot>";
+        assert!(misspelt_name(shape).expect("found").contains("`radius`"));
+        let origin = "<robot name=\"r\"><link name=\"arm\"><collision><origin xyx=\"1 0 0\"/>\
+                      <geometry><sphere radius=\"0.1\"/></geometry></collision></link></robot>";
+        assert!(misspelt_name(origin).expect("found").contains("`xyz`"));
+    }
+}
