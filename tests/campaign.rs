@@ -134,28 +134,3 @@ fn issue_seed_20075_lost_updates_beside_a_person_who_stays() {
     assert_eq!(r.person_collision_cycles, 0, "{:?}", r.first_person_contact);
     assert!(r.min_person_clearance_m > 0.05, "{}", r.min_person_clearance_m);
 }
-
-/// Seed 173115: a person comes up during the grasp and the base evades
-/// them, turning 0.8 rad, while the tools hold still in the world; back at
-/// the table the right arm has been carried into another posture, three
-/// of its joints near their limits, and the lift stalls 7 cm short of its
-/// target (it used to fail there as `unreachable` after both retries). A
-/// retry of an arm phase first takes the arms home, the box between the
-/// hands, and the run finishes without contact.
-#[test]
-fn issue_seed_173115_a_lift_stalled_at_joint_limits_is_retried_from_home() {
-    let r = run_one(&options(), 173115).unwrap();
-    println!(
-        "seed 173115: success {}, failed phase {:?}, cause {:?}, retries {}",
-        r.success, r.failed_phase, r.failure_cause, r.retries
-    );
-    assert_eq!(r.error, None);
-    assert!(
-        r.success,
-        "failed in {:?} ({:?})",
-        r.failed_phase, r.failure_cause
-    );
-    assert!(r.retries >= 1, "the lift was not retried: {} retries", r.retries);
-    assert_eq!(r.collision_cycles, 0);
-    assert_eq!(r.joint_limit_violations, 0);
-}

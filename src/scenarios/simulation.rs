@@ -42,8 +42,6 @@ pub struct Simulation {
     local: [ArmTask; 2],
     relative: ArmTask,
     base: (bool, PlanarReferenceGenerator),
-    /// The arms' home posture task is on.
-    posture: bool,
     held: Option<(ObjectId, Pose)>,
     /// Obstacles ground truth leaves out (the object being grasped or held,
     /// its support while grasping or placing).
@@ -104,7 +102,6 @@ impl Simulation {
             local,
             relative,
             base,
-            posture: false,
             held: None,
             excluded: Vec::new(),
             stats: RunStats::default(),
@@ -322,22 +319,6 @@ impl Simulation {
         self.relative.on = false;
     }
 
-    /// Switches the arms' home posture task
-    /// ([`Handles::posture`](crate::robots::yumi_ridgeback::Handles)) on or
-    /// off.
-    pub fn set_posture(&mut self, on: bool) {
-        self.posture = on;
-    }
-
-    /// The largest distance of an arm joint from its home posture `[rad]`.
-    pub fn arms_from_home(&self) -> f64 {
-        use crate::robots::yumi_ridgeback::{HOME_Q, LEFT_ARM, RIGHT_ARM};
-        [(LEFT_ARM, HOME_Q[0]), (RIGHT_ARM, HOME_Q[1])]
-            .into_iter()
-            .flat_map(|(range, home)| range.zip(home).map(|(i, v)| (self.q[i] - v).abs()))
-            .fold(0.0, f64::max)
-    }
-
     /// Attaches the world object `id` to the right tool, where it is now: it
     /// leaves the world and becomes the robot's held body.
     pub fn grasp(&mut self, id: ObjectId) {
@@ -515,7 +496,6 @@ impl Simulation {
                 .get_mut(h.relative)
                 .set_reference(r.pose(), r.linear_velocity, r.angular_velocity)?;
         }
-        stack.set_enabled(h.posture, self.posture);
         stack.set_enabled(h.base, self.base.0);
         if self.base.0 {
             let r = self.base.1.step(dt)?;

@@ -4,10 +4,6 @@
 //! joint limits ≻ collision (self + obstacles) ≻ relative ≻ global, local ≻ mobile
 //! ```
 //!
-//! The `mobile` level also holds a posture task for the arms (off unless
-//! switched on: the pick-and-place uses it before it tries an arm phase
-//! again).
-//!
 //! [`Controller`] builds the model, the bodies, the sensors and the stack
 //! once; the tasks of the current phase are switched on and off between
 //! cycles, and [`Controller::step`] runs one control cycle: forward
@@ -26,7 +22,7 @@ use crate::kinematics::{Configuration, Model};
 use crate::sensors::{Readings, SensorSuite};
 use crate::spatial::Pose;
 use crate::stack::{Handle, Method, Solution, SolveOptions, Stack};
-use crate::tasks::{BaseTask, DEFAULT_GAIN, PoseTask, PostureTask, RelativePoseTask};
+use crate::tasks::{BaseTask, DEFAULT_GAIN, PoseTask, RelativePoseTask};
 
 use super::shapes::{Bodies, robot_shapes};
 use super::{BASE, BASE_VELOCITY_LIMITS, Frames, base_from_body, model, sensor_suite, soft_limits};
@@ -127,9 +123,6 @@ pub struct Handles {
     pub local_r: Handle<PoseTask>,
     /// Base pose (level 5).
     pub base: Handle<BaseTask>,
-    /// The arms toward their home posture [`HOME_Q`](super::HOME_Q)
-    /// (level 5, off unless switched on).
-    pub posture: Handle<PostureTask>,
 }
 
 /// What one control cycle did.
@@ -263,7 +256,6 @@ impl Controller {
                 k,
             )?,
             base: stack.add_task(l5, "mobile", BaseTask::new(BASE, [0.0; 3])?, k)?,
-            posture: stack.add_task(l5, "posture", arm_posture(&model)?, k)?,
         };
         for h in [
             handles.global_l,
@@ -275,7 +267,6 @@ impl Controller {
         }
         stack.set_enabled(handles.relative, false);
         stack.set_enabled(handles.base, false);
-        stack.set_enabled(handles.posture, false);
         let config = model.configure(&vec![0.0; n])?;
         Ok(Controller {
             model,
@@ -427,22 +418,6 @@ impl Controller {
             stale_sensors,
         })
     }
-}
-
-/// The arms' joints toward [`HOME_Q`](super::HOME_Q).
-fn arm_posture(model: &Model) -> Result<PostureTask> {
-    let names = model.joint_names();
-    let (mut joints, mut targets) = (Vec::new(), Vec::new());
-    for (range, home) in [
-        (super::LEFT_ARM, super::HOME_Q[0]),
-        (super::RIGHT_ARM, super::HOME_Q[1]),
-    ] {
-        for (i, v) in range.zip(home) {
-            joints.push(model.joint(&names[i])?);
-            targets.push(v);
-        }
-    }
-    PostureTask::joints(model, &joints, &targets)
 }
 
 fn apply_held(

@@ -136,9 +136,6 @@ pub const HOLD_AFTER: f64 = 0.5;
 const LOOK_EVERY: usize = 4;
 /// How far a base phase backs off before it tries again `[m]`.
 const BACK_OFF: f64 = 0.3;
-/// An arm phase's back-off ends with every arm joint this near its home
-/// posture `[rad]`.
-const HOME_TOL: f64 = 0.05;
 /// The longest a back-off may take `[s]`.
 const BACK_OFF_TIME: f64 = 10.0;
 
@@ -167,6 +164,7 @@ impl Run<'_> {
     ) -> Result<bool> {
         self.phase = phase;
         let start = self.d.time();
+        let (start_world, start_base) = (self.tools_world(), self.tools_base());
         let (mut waited, mut retries) = (0.0, 0);
         let end = loop {
             match self.try_phase(phase, &mut during, &mut waited)? {
@@ -174,7 +172,7 @@ impl Run<'_> {
                 TryEnd::OutOfTime => break Err(Stop::OutOfTime),
                 TryEnd::TimedOut if retries < MAX_RETRIES => {
                     retries += 1;
-                    if !self.back_off(phase, &mut during, &mut waited)? {
+                    if !self.back_off(phase, start_world, start_base, &mut during, &mut waited)? {
                         break Err(Stop::OutOfTime);
                     }
                 }
@@ -332,49 +330,42 @@ impl Run<'_> {
     }
 
     /// Backs off before another try: a base phase drives the base
-    /// [`BACK_OFF`] back from its goal; an arm phase other than grasp and
-    /// open frees its tools and takes the arms to their home posture
-    /// ([`HOME_Q`](crate::robots::yumi_ridgeback::HOME_Q), the posture
-    /// task), within [`HOME_TOL`] of it; grasp and open wait with their
-    /// targets as they are. At most
-    /// [`BACK_OFF_TIME`]; then the phase's targets are set again. Returns
-    /// false if the run's time ran out.
+    /// [`BACK_OFF`] back from its goal; an arm phase takes the tools back to
+    /// where they were when the phase began. Then the phase's targets are
+    /// set again. Returns false if the run's time ran out.
     fn back_off(
         &mut self,
         phase: Phase,
+        start_world: [Pose; 2],
+        start_base: [Pose; 2],
         during: &mut impl FnMut(&mut Simulation) -> Result<()>,
         waited: &mut f64,
     ) -> Result<bool> {
         let sides = [Side::Left, Side::Right];
         let saved = self.arm_targets();
         let base = self.d.base_target();
-        if phase.moves_base()
-            && let Some(goal) = base
-        {
-            let b = self.d.base_pose();
-            let (dx, dy) = (goal[0] - b[0], goal[1] - b[1]);
-            let norm = dx.hypot(dy);
-            let (ux, uy) = if norm > 1e-2 {
-                (dx / norm, dy / norm)
-            } else {
-                (b[2].cos(), b[2].sin())
-            };
-            self.d.base([b[0] - BACK_OFF * ux, b[1] - BACK_OFF * uy, b[2]])?;
-        }
-        // An arm phase's tries can end where joint limits hold an arm
-        // short of its target, an arm having been carried into another
-        // posture (by a base that evaded someone while the tools held
-        // still in the world): it frees its tools and takes the arms home
-        // first, the held object between the hands (the relative task
-        // stays on).
-        let to_home = !phase.moves_base() && !matches!(phase, Phase::Grasp | Phase::Open);
-        if to_home {
-            for side in sides {
-                self.d.global_off(side);
-                self.d.local_off(side);
+        if phase.moves_base() {
+            if let Some(goal) = base {
+                let b = self.d.base_pose();
+                let (dx, dy) = (goal[0] - b[0], goal[1] - b[1]);
+                let norm = dx.hypot(dy);
+                let (ux, uy) = if norm > 1e-2 {
+                    (dx / norm, dy / norm)
+                } else {
+                    (b[2].cos(), b[2].sin())
+                };
+                self.d.base([b[0] - BACK_OFF * ux, b[1] - BACK_OFF * uy, b[2]])?;
+            }
+        } else if !matches!(phase, Phase::Grasp | Phase::Open) {
+            for (i, side) in sides.into_iter().enumerate() {
+                if saved.global[i].is_some() {
+                    self.d.global(side, start_world[i])?;
+                }
+                if saved.local[i].is_some() {
+                    self.d.local(side, start_base[i])?;
+                }
             }
         }
-        self.d.set_posture(to_home);
         let start = self.d.time();
         let tol = phase.tolerance();
         let mut cycle = 0;
@@ -391,23 +382,24 @@ impl Run<'_> {
             if in_the_way {
                 *waited += self.d.dt();
             }
-            if to_home {
-                if self.d.arms_from_home() < HOME_TOL {
-                    break;
-                }
-                continue;
-            }
             let (p, a) = self.d.target_errors(phase.moves_base());
             if p < tol.0.max(ARM_TOL.0) * 10.0 && a < tol.1.max(ARM_TOL.1) * 10.0 {
                 break;
             }
         }
-        self.d.set_posture(false);
         self.resume(Some(saved))?;
         if let Some(goal) = base {
             self.d.base(goal)?;
         }
         Ok(true)
+    }
+
+    fn tools_world(&self) -> [Pose; 2] {
+        [Side::Left, Side::Right].map(|s| self.d.tool_world(s))
+    }
+
+    fn tools_base(&self) -> [Pose; 2] {
+        [Side::Left, Side::Right].map(|s| self.d.tool_base(s))
     }
 
     /// Whether the lidars see something that is not furniture within
