@@ -326,8 +326,8 @@ fn visual_textures_are_passed_over_and_a_missing_attribute_is_named() {
 
 /// A misspelt name the model would read is refused, naming the line, the
 /// joint or link, the name and the one it is close to: read as written,
-/// the joint would silently get the range [−1, 0] (a missing `upper` is
-/// 0), or an identity origin. Unknown names far from any (extensions) pass.
+/// the joint would silently get the range [−1, 0] (before URDF 1.2 a
+/// missing `upper` is 0), or an identity origin. Unknown names far from any (extensions) pass.
 #[test]
 fn a_misspelt_name_is_refused_and_an_extension_is_not() {
     let joint = |body: &str| {

@@ -1,13 +1,16 @@
-//! Misspelt element and attribute names in the parts of a URDF the model
-//! reads. The reader ignores names it does not know, so a misspelling
-//! reads as the name left out: `<limit lower="-1" uper="1" …/>` would give
-//! the joint the range [−1, 0] (a missing `upper` is 0), `<orgin …/>` an
-//! identity origin. A name the format does not define for its element is
-//! refused when it is one letter (two, for names of five letters or more)
-//! away from a name it does define that the element lacks; other unknown
-//! names (extensions, e.g. a vendor's attribute, or a namespaced one) are
-//! left alone. Visuals and elements outside `<joint>` and the `<inertial>`
-//! and `<collision>` of a `<link>` are not read by the model and not checked.
+//! Misspelt element and attribute names in a URDF's joints and links. The
+//! reader ignores names it does not know, so a misspelling reads as the
+//! name left out: `<limit lower="-1" uper="1" …/>` gives the joint the
+//! range [−1, 0] (before URDF 1.2 a missing `upper` is 0), `<orgin …/>` an
+//! identity origin, `<inertal>` a massless link. A name the format does not
+//! define for its element is refused when it is one letter (two, for names
+//! of five letters or more) away from a name it does define that the
+//! element lacks; other unknown names (extensions, e.g. a vendor's
+//! attribute, or a namespaced one) are left alone. Checked: `<joint>` and
+//! its elements (also those the model does not read: calibration,
+//! dynamics, the safety controller), a `<link>`'s elements, and its
+//! `<inertial>` and `<collision>`; not the visuals, `<transmission>`,
+//! `<gazebo>` and the like.
 
 use quick_xml::events::{BytesStart, Event};
 
@@ -22,7 +25,7 @@ struct Known {
 fn known(path: &[Vec<u8>]) -> Option<Known> {
     let names: Vec<&[u8]> = path.iter().map(|n| n.as_slice()).collect();
     let k = |attributes, children| Some(Known { attributes, children });
-    const ORIGIN: &[&str] = &["xyz", "rpy"];
+    const ORIGIN: &[&str] = &["xyz", "rpy", "quat_xyzw"];
     match names.as_slice() {
         [b"robot", b"joint"] => k(
             &["name", "type"],
@@ -60,7 +63,7 @@ fn known(path: &[Vec<u8>]) -> Option<Known> {
             },
             &[],
         ),
-        [b"robot", b"link"] => k(&["name"], &[]),
+        [b"robot", b"link"] => k(&["name"], &["inertial", "visual", "collision"]),
         [b"robot", b"link", b"inertial"] => k(&[], &["origin", "mass", "inertia"]),
         [b"robot", b"link", b"inertial", child] => k(
             match *child {
@@ -90,10 +93,11 @@ fn known(path: &[Vec<u8>]) -> Option<Known> {
     }
 }
 
-/// The first misspelt name in `urdf` the model would read, as a message
-/// with its line, the joint or link it is in and the name it is close to;
-/// `None` if there is none, or if the text is not well-formed XML (the
-/// reader reports that).
+/// A misspelt name in `urdf` (a misspelt attribute as its element opens, a
+/// misspelt child element as its parent closes), as a message with the
+/// line of the element, the joint or link it is in and the name it is
+/// close to; `None` if there is none, or if the text is not well-formed
+/// XML (the reader reports that).
 pub(crate) fn misspelt_name(urdf: &str) -> Option<String> {
     let mut reader = quick_xml::Reader::from_str(urdf);
     // Element names from the root down, and for each open element its
@@ -102,6 +106,8 @@ pub(crate) fn misspelt_name(urdf: &str) -> Option<String> {
     let mut children: Vec<Vec<(Vec<u8>, usize)>> = Vec::new();
     // The joint or link being read: " joint `elbow`".
     let mut owner = String::new();
+    let located =
+        |at: usize, owner: &str, message: String| format!("{}{owner}: {message}", line_of(urdf, at));
     loop {
         let at = reader.buffer_position() as usize;
         let (start, empty) = match reader.read_event().ok()? {
@@ -111,7 +117,7 @@ pub(crate) fn misspelt_name(urdf: &str) -> Option<String> {
                 if let (Some(seen), Some(known)) = (children.pop(), known(&path))
                     && let Some((message, at)) = check_children(&seen, known.children)
                 {
-                    return Some(format!("{}{owner}: {message}", line_of(urdf, at)));
+                    return Some(located(at, &owner, message));
                 }
                 path.pop();
                 continue;
@@ -134,7 +140,7 @@ pub(crate) fn misspelt_name(urdf: &str) -> Option<String> {
         if let Some(known) = known(&path)
             && let Some(message) = check_attributes(&start, known.attributes)
         {
-            return Some(format!("{}{owner}: {message}", line_of(urdf, at)));
+            return Some(located(at, &owner, message));
         }
         if empty {
             path.pop();
@@ -305,5 +311,17 @@ mod tests {
         let origin = "<robot name=\"r\"><link name=\"arm\"><collision><origin xyx=\"1 0 0\"/>\
                       <geometry><sphere radius=\"0.1\"/></geometry></collision></link></robot>";
         assert!(misspelt_name(origin).expect("found").contains("`xyz`"));
+        // A misspelt section of a link: the link would lose its mass.
+        let section = "<robot name=\"r\">\n<link name=\"arm\">\n<inertal><mass value=\"2\"/></inertal>\n</link></robot>";
+        let m = misspelt_name(section).expect("found");
+        assert!(
+            m.starts_with("line 3, link `arm`: `<inertal>`") && m.contains("`<inertial>`"),
+            "{m}"
+        );
+        // Other elements of a link (PR2's, Gazebo's) and URDF 1.1's quaternion pass.
+        let other = "<robot name=\"r\"><link name=\"arm\"><contact/><self_collision_checking/>\
+                     <collision><origin quat_xyzw=\"0 0 0 1\"/><geometry><sphere radius=\"0.1\"/></geometry>\
+                     </collision></link></robot>";
+        assert_eq!(misspelt_name(other), None);
     }
 }
