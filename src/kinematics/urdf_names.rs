@@ -273,6 +273,18 @@ mod tests {
         );
     }
 
+    /// Two edits are a misspelling of a name of five letters or more,
+    /// one edit of a shorter one.
+    #[test]
+    fn the_edits_allowed_grow_with_the_name() {
+        let limit = robot("<parent link=\"a\"/><child link=\"b\"/><limit upper=\"1\" velcty=\"1\"/>");
+        assert!(misspelt_name(&limit).expect("found").contains("`velocity`"));
+        let axis = robot("<parent link=\"a\"/><child link=\"b\"/><axis zz=\"0 0 1\"/>");
+        assert_eq!(misspelt_name(&axis), None);
+        let axis = robot("<parent link=\"a\"/><child link=\"b\"/><axis xz=\"0 0 1\"/>");
+        assert!(misspelt_name(&axis).expect("found").contains("`xyz`"));
+    }
+
     #[test]
     fn a_misspelt_element_of_a_joint_is_named() {
         let urdf = robot("<parent link=\"a\"/><child link=\"b\"/><orgin xyz=\"0 0 1\"/>");
