@@ -99,10 +99,13 @@ pub(crate) fn ensure_finite(values: &[f64], what: impl FnOnce() -> String) -> Re
 /// Lists `available` with the names most similar to `name` first, for
 /// [`Error::UnknownFrame`] messages.
 pub(crate) fn suggest<'a>(name: &str, available: impl IntoIterator<Item = &'a str>) -> String {
-    let lower = name.to_ascii_lowercase();
+    let lower: Vec<char> = name.to_ascii_lowercase().chars().collect();
     let mut scored: Vec<(usize, &str)> = available
         .into_iter()
-        .map(|a| (edit_distance(&lower, &a.to_ascii_lowercase()), a))
+        .map(|a| {
+            let other: Vec<char> = a.to_ascii_lowercase().chars().collect();
+            (edit_distance(&lower, &other), a)
+        })
         .collect();
     scored.sort();
     let shown: Vec<&str> = scored.iter().take(12).map(|(_, a)| *a).collect();
@@ -116,18 +119,28 @@ pub(crate) fn suggest<'a>(name: &str, available: impl IntoIterator<Item = &'a st
     out
 }
 
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, &cb) in b.iter().enumerate() {
-            let cost = usize::from(ca != cb);
-            cur[j + 1] = (prev[j] + cost).min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        prev = cur;
+/// The edit distance between `a` and `b`, counting a swap of two
+/// neighbouring letters as one edit (optimal string alignment).
+pub(crate) fn edit_distance<T: PartialEq>(a: &[T], b: &[T]) -> usize {
+    let (n, m) = (a.len(), b.len());
+    let mut d = vec![vec![0usize; m + 1]; n + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
     }
-    prev[b.len()]
+    for j in 0..=m {
+        d[0][j] = j;
+    }
+    for i in 1..=n {
+        for j in 1..=m {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut best = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                best = best.min(d[i - 2][j - 2] + 1);
+            }
+            d[i][j] = best;
+        }
+    }
+    d[n][m]
 }
 
 #[cfg(test)]

@@ -14,6 +14,8 @@
 
 use quick_xml::events::{BytesStart, Event};
 
+use crate::error::edit_distance;
+
 /// The attributes and child elements the format defines for an element.
 struct Known {
     attributes: &'static [&'static str],
@@ -207,35 +209,12 @@ fn close_to<'k>(name: &[u8], known: &[&'k str], present: &[Vec<u8>]) -> Option<&
     if name.contains(&b':') || known.iter().any(|k| k.as_bytes() == name) {
         return None;
     }
+    let lower = name.to_ascii_lowercase();
     known.iter().copied().find(|k| {
         let allowed = if k.len() >= 5 { 2 } else { 1 };
         !present.iter().any(|p| p.as_slice() == k.as_bytes())
-            && edit_distance(&name.to_ascii_lowercase(), k.as_bytes()) <= allowed
+            && edit_distance(&lower, k.as_bytes()) <= allowed
     })
-}
-
-/// The edit distance between `a` and `b`, counting a swap of two
-/// neighbouring letters as one edit (optimal string alignment).
-fn edit_distance(a: &[u8], b: &[u8]) -> usize {
-    let (n, m) = (a.len(), b.len());
-    let mut d = vec![vec![0usize; m + 1]; n + 1];
-    for (i, row) in d.iter_mut().enumerate() {
-        row[0] = i;
-    }
-    for j in 0..=m {
-        d[0][j] = j;
-    }
-    for i in 1..=n {
-        for j in 1..=m {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut best = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
-            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                best = best.min(d[i - 2][j - 2] + 1);
-            }
-            d[i][j] = best;
-        }
-    }
-    d[n][m]
 }
 
 #[cfg(test)]
@@ -257,6 +236,7 @@ mod tests {
         assert_eq!(edit_distance(b"velocty", b"velocity"), 1);
         assert_eq!(edit_distance(b"lwoer", b"lower"), 1);
         assert_eq!(edit_distance(b"abc", b""), 3);
+        assert_eq!(edit_distance(&['é', 'a'], &['a', 'é']), 1);
         assert_eq!(edit_distance(b"kitten", b"sitting"), 3);
     }
 
