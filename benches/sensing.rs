@@ -7,7 +7,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use taskstack::geometry::Cuboid;
 use taskstack::robots::yumi_ridgeback::{model as yumi_model, robot_shapes, sensor_suite};
-use taskstack::sim::{Person, SensorNoise, SensorSim, Walk, World, ground_truth};
+use taskstack::sim::{Exclusions, Person, SensorNoise, SensorSim, Walk, World, ground_truth};
 use taskstack::spatial::{Pose, Vec3};
 
 fn aabb(min: [f64; 3], max: [f64; 3]) -> Cuboid {
@@ -58,7 +58,9 @@ fn bench(c: &mut Criterion) {
         })
     });
     c.bench_function("ground_truth", |b| {
-        b.iter(|| black_box(ground_truth(&config, &robot, &world, &["object"]).nearest))
+        b.iter(|| {
+            black_box(ground_truth(&config, &robot, &world, &Exclusions::obstacles(&["object"])).nearest)
+        })
     });
 }
 

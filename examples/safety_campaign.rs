@@ -24,7 +24,8 @@
 //!   there (instead of lingering 2–10 s and walking on).
 //! - writes `DIR/summary.json` and `DIR/runs.json` (every run's figures and
 //!   people) into `DIR` (default `target/safety_campaign/`); with
-//!   `--runs 1`, also the run's `replay.html` and `map.svg`.
+//!   `--runs 1`, also the run's `replay.html`, `map.svg` and `log.csv`
+//!   (the example's per-cycle columns).
 //! - `--sweep` instead runs the head-on limit (`docs/DESIGN.md#head-on`): a person walking
 //!   straight at the standing robot's base (from the front) and at its right
 //!   arm (from the side), 0.1, 0.2, … 1.5 m/s until ground-truth contact,
@@ -35,7 +36,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use taskstack::scenarios::{CampaignOptions, SweepTarget, run_campaign, run_sweep, summarise};
+use taskstack::scenarios::{CampaignOptions, SweepTarget, run_campaign, run_sweep, summarise, write_csv};
 
 fn bar(done: usize, total: usize) {
     let width = 30;
@@ -130,9 +131,21 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
         options.noise.dropout
     );
     let start = std::time::Instant::now();
-    // One run (`--runs 1`) is recorded as a replay.
+    // One run (`--runs 1`) is recorded as a replay and a log.
     options.replay = options.runs == 1;
+    options.log = options.runs == 1;
     let outcomes = run_campaign(&options, bar)?;
+    if let Some((log, names)) = outcomes.first().and_then(|o| o.log.as_ref()) {
+        let path = out.join("log.csv");
+        write_csv(
+            &mut std::io::BufWriter::new(std::fs::File::create(&path)?),
+            log,
+            &names.joints,
+            &names.sensors,
+            &names.levels,
+        )?;
+        eprintln!("wrote {}", path.display());
+    }
     if let Some(replay) = outcomes.first().and_then(|o| o.replay.as_ref()) {
         replay.write(&out)?;
         eprintln!(

@@ -90,6 +90,20 @@ fn campaign_seed_replays_exactly() {
     assert_eq!(x.min_person_clearance_m, y.min_person_clearance_m);
     assert_eq!(x.min_clearance_m, y.min_clearance_m);
     assert_eq!(x.time_inside_safety_s, y.time_inside_safety_s);
+    assert!(x.log.is_none());
+    // With its log recorded, the same run, every cycle logged.
+    let logged = run_one(&CampaignOptions { log: true, ..options }, 3).unwrap();
+    assert_eq!(logged.cycles, x.cycles);
+    assert_eq!(logged.min_clearance_m, x.min_clearance_m);
+    let (log, names) = logged.log.expect("a log was asked for");
+    assert_eq!(log.len(), x.cycles);
+    assert_eq!(names.joints.len(), log[0].q.len());
+    let nearest = log
+        .iter()
+        .min_by(|a, b| a.clearance.total_cmp(&b.clearance))
+        .unwrap();
+    assert_eq!(nearest.clearance, x.min_clearance_m);
+    assert!(!nearest.nearest.0.is_empty() && !nearest.nearest.1.is_empty());
 }
 
 /// Seed 19 with the people who stay where furniture stops them: a person

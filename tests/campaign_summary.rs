@@ -64,6 +64,7 @@ fn outcome(seed: u64, success: bool, cause: Option<&str>) -> RunOutcome {
         paths: Vec::new(),
         skipped_people: 0,
         replay: None,
+        log: None,
     }
 }
 

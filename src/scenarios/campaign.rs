@@ -93,6 +93,9 @@ pub struct CampaignOptions {
     pub nearest_body_rows: bool,
     /// Record each run's replay ([`RunOutcome::replay`]; default false).
     pub replay: bool,
+    /// Record each run's per-cycle log ([`RunOutcome::log`]; default
+    /// false).
+    pub log: bool,
     /// People whom furniture stops stay standing there (default false:
     /// they linger 2–10 s and walk on).
     pub walkers_stay: bool,
@@ -110,6 +113,7 @@ impl Default for CampaignOptions {
             tracking: true,
             nearest_body_rows: true,
             replay: false,
+            log: false,
             walkers_stay: false,
         }
     }
@@ -247,6 +251,11 @@ pub struct RunOutcome {
     /// The run's replay, if [`CampaignOptions::replay`] (not serialised).
     #[serde(skip)]
     pub replay: Option<crate::replay::Recorder>,
+    /// The run's per-cycle log and its channels' names, if
+    /// [`CampaignOptions::log`] (not serialised; for
+    /// [`write_csv`](super::write_csv)).
+    #[serde(skip)]
+    pub log: Option<(Vec<super::CycleRecord>, super::ChannelNames)>,
 }
 
 /// Runs the campaign's run with `seed`.
@@ -273,7 +282,7 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
             seed,
             ..options.noise
         },
-        log: false,
+        log: options.log,
         replay: options.replay,
         people: None,
         encounters: people.clone(),
@@ -310,10 +319,12 @@ pub fn run_one(options: &CampaignOptions, seed: u64) -> Result<RunOutcome> {
         paths: Vec::new(),
         skipped_people: 0,
         replay: None,
+        log: None,
     };
     match run_pick_place(&options.scene, &run) {
         Ok(mut r) => {
             out.replay = r.replay.take();
+            out.log = r.log.take().map(|log| (log, r.names.clone()));
             let s = &r.stats;
             out.success = r.success;
             out.failed_phase = r.phases.iter().find(|p| !p.reached).map(|p| p.name.clone());

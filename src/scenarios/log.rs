@@ -56,6 +56,9 @@ pub struct CycleRecord {
     pub reused_sensors: usize,
     /// Ground truth: the smallest robot–obstacle distance `[m]`.
     pub clearance: f64,
+    /// The robot body and the obstacle of that distance, by name (empty
+    /// without obstacles).
+    pub nearest: (String, String),
     /// The smallest `d − d_s` over the obstacle rows `[m]` (+∞ without).
     pub min_margin: f64,
     /// The fastest obstacle approach fed forward into a row `[m/s]`.
@@ -80,6 +83,7 @@ impl CycleRecord {
         readings: &Readings,
         report: &CycleReport,
         truth: &GroundTruth,
+        nearest: (String, String),
         suite: &SensorSuite,
         tools: &ToolPoses,
     ) -> Self {
@@ -111,6 +115,7 @@ impl CycleRecord {
             iterations: report.solution.levels.iter().map(|l| l.iterations).sum(),
             reused_sensors: report.proximity.reused_sensors,
             clearance: truth.nearest.map_or(f64::INFINITY, |c| c.distance),
+            nearest,
             min_margin: report.proximity.min_margin,
             max_approach: report.proximity.max_approach,
             warm_tried: report
@@ -134,8 +139,9 @@ impl CycleRecord {
 /// the minimum lidar reading, rows per level, the obstacle rows marked
 /// redundant, cycle time and its solve part, iterations, sensors reused,
 /// clearance, the
-/// smallest obstacle-row margin, the fastest approach fed forward, and the
-/// levels that tried a warm start and those whose guess held.
+/// smallest obstacle-row margin, the fastest approach fed forward, the
+/// levels that tried a warm start and those whose guess held, and the
+/// body and obstacle of the clearance.
 ///
 /// # Errors
 /// I/O errors.
@@ -175,6 +181,8 @@ pub fn write_csv(
             "max_approach",
             "warm_tried",
             "warm_held",
+            "nearest_body",
+            "nearest_obstacle",
         ]
         .map(String::from),
     );
@@ -198,6 +206,8 @@ pub fn write_csv(
         cols.push(format!("{:.3}", r.max_approach));
         cols.push(r.warm_tried.to_string());
         cols.push(r.warm_held.to_string());
+        cols.push(r.nearest.0.clone());
+        cols.push(r.nearest.1.clone());
         writeln!(out, "{}", cols.join(","))?;
     }
     Ok(())
@@ -400,8 +410,8 @@ impl WarmStartStats {
 /// Ground-truth clearance over a run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Clearance {
-    /// Smallest robot–obstacle distance `[m]` (the object and its support
-    /// while grasping or placing excluded).
+    /// Smallest robot–obstacle distance `[m]` (the object left out, and
+    /// the held object against its support while grasping or placing).
     pub min_obstacle_distance_m: f64,
     /// Cycles in which it was ≤ 0.
     pub collisions: usize,

@@ -8,7 +8,7 @@ use crate::kinematics::Configuration;
 use crate::reference::{PlanarReferenceGenerator, ReferenceGenerator, ReferenceParams};
 use crate::robots::yumi_ridgeback::{BASE, Controller, ControllerParams};
 use crate::sensors::SensorKind;
-use crate::sim::{ObjectId, SensorNoise, SensorSim, World, ground_truth};
+use crate::sim::{Exclusions, ObjectId, SensorNoise, SensorSim, World, ground_truth};
 use crate::spatial::Pose;
 
 use super::log::{CycleRecord, RunStats, ToolPoses};
@@ -43,9 +43,11 @@ pub struct Simulation {
     relative: ArmTask,
     base: (bool, PlanarReferenceGenerator),
     held: Option<(ObjectId, Pose)>,
-    /// Obstacles ground truth leaves out (the object being grasped or held,
-    /// its support while grasping or placing).
+    /// Obstacles ground truth leaves out (the object being grasped), and
+    /// those it measures against every body but the held object (its
+    /// support while grasping or placing).
     excluded: Vec<String>,
+    supports: Vec<String>,
     stats: RunStats,
     log: Option<Vec<CycleRecord>>,
     replay: Option<Replay>,
@@ -104,6 +106,7 @@ impl Simulation {
             base,
             held: None,
             excluded: Vec::new(),
+            supports: Vec::new(),
             stats: RunStats::default(),
             log: log.then(Vec::new),
             replay: None,
@@ -156,9 +159,17 @@ impl Simulation {
     }
 
     /// Sets the obstacles ground truth leaves out (by name: the object being
-    /// grasped or held, its support while grasping or placing).
+    /// grasped).
     pub fn set_excluded(&mut self, names: Vec<String>) {
         self.excluded = names;
+    }
+
+    /// Sets the obstacles ground truth measures against every robot body
+    /// but the held object (by name: the support of the object while it is
+    /// grasped, lifted off or set down; see
+    /// [`Exclusions`](crate::sim::Exclusions)).
+    pub fn set_supports(&mut self, names: Vec<String>) {
+        self.supports = names;
     }
 
     /// Records a replay of the run from now on (`None`: stops recording).
@@ -423,8 +434,14 @@ impl Simulation {
         }
         self.controller.configure(&self.q)?;
         let truth = {
-            let excluded: Vec<&str> = self.excluded.iter().map(String::as_str).collect();
-            ground_truth(self.config(), self.controller.shapes(), &self.world, &excluded)
+            let obstacles: Vec<&str> = self.excluded.iter().map(String::as_str).collect();
+            let supports: Vec<&str> = self.supports.iter().map(String::as_str).collect();
+            let exclude = Exclusions {
+                obstacles: &obstacles,
+                supports: &supports,
+                carried: &[self.controller.bodies().held_object],
+            };
+            ground_truth(self.config(), self.controller.shapes(), &self.world, &exclude)
         };
         let hard = crate::robots::yumi_ridgeback::hard_limit_violations(self.controller.model(), &self.q);
         self.stats.record(
@@ -436,6 +453,10 @@ impl Simulation {
             self.dt,
         );
         if self.log.is_some() {
+            let nearest = truth.nearest.map_or_else(Default::default, |c| {
+                let body = self.controller.shapes().body(c.body).name.clone();
+                (body, self.world.name(c.obstacle).to_string())
+            });
             let tools = ToolPoses {
                 right_tool: self.tool_world(Side::Right),
                 right_target: self.right_target(),
@@ -448,6 +469,7 @@ impl Simulation {
                 &readings,
                 &report,
                 &truth,
+                nearest,
                 self.controller.sensors(),
                 &tools,
             );

@@ -120,7 +120,12 @@ pub fn sweep_trial(target: SweepTarget, speed: f64, tracking: bool) -> Result<Sw
         displacement = displacement.max(b[0].hypot(b[1]));
         if d.stats().person_collision_cycles > 0 {
             contact_time = Some(d.time());
-            let truth = crate::sim::ground_truth(d.config(), d.controller().shapes(), d.world(), &[]);
+            let truth = crate::sim::ground_truth(
+                d.config(),
+                d.controller().shapes(),
+                d.world(),
+                &Default::default(),
+            );
             contact_body = truth.people[id.0].map(|c| d.controller().shapes().body(c.body).name.clone());
             break;
         }

@@ -2,6 +2,12 @@
 //! minimum signed distance between the robot's active bodies in `{w}`
 //! (arms, grippers, torso, pedestal, chassis, the held object) and the
 //! world's obstacles.
+//!
+//! What it leaves out is named in [`Exclusions`]: obstacles not measured
+//! at all (the object being grasped), and supports measured against every
+//! body but the carried ones (the table an object is lifted from, the
+//! container it is set down on: the object touches it by design, an arm
+//! must not).
 
 use crate::constraints::{BodyId, RobotShapes};
 use crate::geometry::{Shape, distance};
@@ -38,9 +44,31 @@ pub struct GroundTruth {
     pub people: Vec<Option<Contact>>,
 }
 
-/// The true clearances at `config`, leaving out the obstacles named in
-/// `exclude` (the object being grasped or held, its support surface while
-/// grasping or placing).
+/// What [`ground_truth`] leaves out. The default measures everything.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Exclusions<'a> {
+    /// Obstacles not measured at all, by name (the object being grasped:
+    /// the hands touch it by design).
+    pub obstacles: &'a [&'a str],
+    /// Obstacles measured against every active body but `carried`, by
+    /// name (the surface a carried object rests on while it is lifted or
+    /// set down).
+    pub supports: &'a [&'a str],
+    /// The bodies not measured against `supports` (the held object).
+    pub carried: &'a [BodyId],
+}
+
+impl<'a> Exclusions<'a> {
+    /// Leaves out the obstacles named `obstacles`, measures everything else.
+    pub fn obstacles(obstacles: &'a [&'a str]) -> Self {
+        Exclusions {
+            obstacles,
+            ..Exclusions::default()
+        }
+    }
+}
+
+/// The true clearances at `config`, leaving out what `exclude` names.
 ///
 /// # Panics
 /// If `config` and `robot` come from different models.
@@ -48,7 +76,7 @@ pub fn ground_truth(
     config: &Configuration,
     robot: &RobotShapes,
     world: &World,
-    exclude: &[&str],
+    exclude: &Exclusions<'_>,
 ) -> GroundTruth {
     let mut placed = Vec::new();
     if let Err(e) = robot.in_world(config, &mut placed) {
@@ -67,12 +95,17 @@ pub fn ground_truth(
         people: vec![None; world.people().count()],
     };
     for (obstacle, shape) in world.obstacles() {
-        if exclude.contains(&world.name(obstacle)) {
+        let name = world.name(obstacle);
+        if exclude.obstacles.contains(&name) {
             continue;
         }
+        let support = exclude.supports.contains(&name);
         let (c, r) = Target::new(&shape).bounding_sphere();
         let mut best: Option<Contact> = None;
         for (body, s, (bc, br)) in &bodies {
+            if support && exclude.carried.contains(body) {
+                continue;
+            }
             // The bounding spheres' signed distance is a lower bound.
             let bound = (c - *bc).norm() - r - br;
             if best.is_some_and(|b| bound >= b.distance) {

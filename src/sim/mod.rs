@@ -11,7 +11,9 @@
 //!   period, seeing the world and the robot's own bodies, with optional
 //!   noise, dropouts and injected faults.
 //! - [`ground_truth`]: the true minimum distance between the robot and the
-//!   obstacles, for judging a run — never fed to the controller.
+//!   obstacles, for judging a run — never fed to the controller; a support
+//!   is measured against every body but the one it carries
+//!   ([`Exclusions`]).
 //! - [`integrate`]: the robot's kinematic step `q ← q + q̇ dt`.
 //!
 //! The simulator sits above the robot model and the constraints; nothing
@@ -25,7 +27,7 @@ mod world;
 
 pub use crate::geometry::{Target, ray_capsule, ray_cuboid, ray_shape};
 pub use crate::rng::Rng;
-pub use ground_truth::{Contact, GroundTruth, ground_truth};
+pub use ground_truth::{Contact, Exclusions, GroundTruth, ground_truth};
 pub use people::{Person, SLOW_STRETCH, Walk};
 pub use sensing::{SensorNoise, SensorSim, TOF_HALF_ANGLE, TOF_RING_RAYS};
 pub use world::{BoxId, ObjectId, Obstacle, PersonId, World};

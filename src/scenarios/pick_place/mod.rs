@@ -237,13 +237,8 @@ impl Run<'_> {
             });
         }
         self.d.controller_mut().set_known_objects(known);
-        self.d.set_excluded(
-            names
-                .iter()
-                .map(|s| s.to_string())
-                .chain([OBJECT.to_string()])
-                .collect(),
-        );
+        self.d.set_excluded(vec![OBJECT.to_string()]);
+        self.d.set_supports(names.iter().map(|s| s.to_string()).collect());
     }
 }
 
