@@ -5,9 +5,9 @@
 
 use taskstack::constraints::{
     Body, BodyId, JointLimits, KnownObject, ProximityConstraint, ProximityStats, RobotShapes, SelfCollision,
-    VelocityBox, point_distance,
+    VelocityBox, WorldCollision, point_distance,
 };
-use taskstack::geometry::{Capsule, Cuboid, Shape};
+use taskstack::geometry::{Capsule, Cuboid, Shape, distance};
 use taskstack::kinematics::{Configuration, Model};
 use taskstack::rng::Rng;
 use taskstack::robots::yumi_ridgeback::{
@@ -1284,4 +1284,190 @@ fn lidars_in_a_chassis_on_a_fixed_base_make_rows_that_move_nothing() {
     let rows = fill(&mut px, &config);
     assert_eq!(rows.len(), 1);
     assert!(rows.row(0).a.iter().any(|v| *v != 0.0) && rows.n() == n);
+}
+
+// ---------------------------------------------------------------------------
+// World collision: rows against finite differences of the body–shape
+// distances, screening, ignored and inactive bodies, bad input.
+// ---------------------------------------------------------------------------
+
+/// A box in `{w}` from its corners `[m]`.
+fn world_box(min: [f64; 3], max: [f64; 3]) -> Shape {
+    Shape::Cuboid(Cuboid::from_corners(Pose::IDENTITY, Vec3::from_array(min), Vec3::from_array(max)).unwrap())
+}
+
+#[test]
+fn finite_difference_world_collision_rows_predict_body_to_shape_distances() {
+    let r = robot();
+    let n = r.model.nv();
+    // Limits no row can stay inside: every active body gets its row.
+    let base_columns = r.model.base_columns();
+    let unlimited = VelocityBox {
+        speeds: vec![1e6; n],
+        base: Some((base_columns.clone(), [1e6; 3])),
+    };
+    let (gain, safety) = (0.7, 0.02);
+    let mut wc = WorldCollision::new(r.shapes.clone(), gain, safety, unlimited).unwrap();
+    let active: Vec<usize> = (0..r.shapes.len())
+        .filter(|k| r.shapes.bodies()[*k].active)
+        .collect();
+    let mut rng = Rng::new(33);
+    let (mut checked, mut skipped, mut worst, mut base_moves) = (0usize, 0usize, 0.0f64, 0usize);
+    let mut placed = Vec::new();
+    for sample in 0..12 {
+        let q = random_q(&r.model, &mut rng);
+        let dir = unit_direction(q.len(), &mut rng);
+        let config = r.model.configure(&q).unwrap();
+        // A table-sized box and an upright post beside the base, wherever
+        // it stands.
+        let b = config.world_from_base().translation;
+        let obstacles = vec![
+            world_box([b.x + 0.6, b.y - 0.5, 0.0], [b.x + 1.2, b.y + 0.5, 0.7]),
+            world_box([b.x - 0.2, b.y + 0.9, 0.0], [b.x + 0.1, b.y + 1.2, 2.0]),
+        ];
+        wc.set_obstacles(obstacles.clone()).unwrap();
+        let rows = fill(&mut wc, &config);
+        assert_eq!(rows.len(), active.len() * obstacles.len(), "sample {sample}");
+        let distances = |q: &[f64]| -> Vec<f64> {
+            let c = r.model.configure(q).unwrap();
+            let mut placed = Vec::new();
+            r.shapes.in_world(&c, &mut placed).unwrap();
+            active
+                .iter()
+                .flat_map(|k| {
+                    obstacles
+                        .iter()
+                        .map(|o| distance(&placed[*k], o).distance)
+                        .collect::<Vec<_>>()
+                })
+                .collect()
+        };
+        let (here, minus, plus) = (
+            distances(&q),
+            distances(&step(&q, &dir, -H)),
+            distances(&step(&q, &dir, H)),
+        );
+        r.shapes.in_world(&config, &mut placed).unwrap();
+        let nearest = here.iter().copied().fold(f64::INFINITY, f64::min);
+        assert_eq!(wc.nearest().map(|(_, _, d)| d), Some(nearest));
+        for (i, d) in here.iter().copied().enumerate() {
+            let row = rows.row(i);
+            assert!((row.lo - (-gain * (d - safety))).abs() < 1e-15 && row.hi == f64::INFINITY);
+            if row.a[base_columns.clone()].iter().any(|v| *v != 0.0) {
+                base_moves += 1;
+            }
+            let (fwd, bwd) = (plus[i] - d, d - minus[i]);
+            if d <= 0.0 || (fwd - bwd).abs() > 1e-3 * H {
+                skipped += 1;
+                continue;
+            }
+            let observed = (plus[i] - minus[i]) / (2.0 * H);
+            let predicted = row.dot(&dir);
+            worst = worst.max((predicted - observed).abs() / predicted.abs().max(observed.abs()).max(1e-3));
+            let body = &r.shapes.bodies()[active[i / obstacles.len()]];
+            assert!(
+                close(predicted, observed),
+                "sample {sample}, {} – obstacle {} (d = {d:.4} m): a·δq = {predicted:.12}, finite difference {observed:.12}",
+                body.name,
+                i % obstacles.len()
+            );
+            checked += 1;
+        }
+    }
+    println!(
+        "world collision finite differences: {checked} rows checked, {skipped} skipped, worst {worst:.2e}"
+    );
+    assert!(
+        checked >= 10 * active.len() * 2,
+        "only {checked} checked, {skipped} skipped"
+    );
+    // The base's columns take part (all zero only where the normal is
+    // vertical: the base cannot lift a body).
+    assert!(base_moves >= checked / 2, "{base_moves} of {checked}");
+}
+
+#[test]
+fn world_collision_screens_ignores_and_rejects_bad_input() {
+    let r = robot();
+    let config = home(&r);
+    let b = config.world_from_base().translation;
+    let mut wc = WorldCollision::new(r.shapes.clone(), 0.5, 0.02, r.speeds()).unwrap();
+    // No obstacle, no row.
+    assert_eq!(fill(&mut wc, &config).len(), 0);
+    assert_eq!(wc.nearest(), None);
+    // Far away, no row can bind inside the velocity limits.
+    wc.set_obstacles(vec![world_box(
+        [b.x + 50.0, b.y, 0.0],
+        [b.x + 51.0, b.y + 1.0, 1.0],
+    )])
+    .unwrap();
+    assert_eq!(fill(&mut wc, &config).len(), 0);
+    assert!(wc.nearest().unwrap().2 > 48.0);
+    // A wall 1 cm behind the chassis: inside the safety distance, its row
+    // pushes the chassis away at ε (d_s − d).
+    let (rear, bottom) = {
+        let mut placed = Vec::new();
+        r.shapes.in_world(&config, &mut placed).unwrap();
+        match placed[r.bodies.chassis.0] {
+            Shape::Cuboid(c) => {
+                let p = c.frame_from_box.translation;
+                (p.x - c.half_extents.x, p.z - c.half_extents.z)
+            }
+            Shape::Capsule(_) => unreachable!("the chassis is a box"),
+        }
+    };
+    let wall = world_box([rear - 0.5, b.y - 2.0, 0.0], [rear - 0.01, b.y + 2.0, 2.0]);
+    wc.set_obstacles(vec![wall]).unwrap();
+    let rows = fill(&mut wc, &config);
+    let (body, obstacle, d) = wc.nearest().unwrap();
+    assert_eq!((body, obstacle), (r.bodies.chassis, 0));
+    assert!((d - 0.01).abs() < 1e-9, "{d}");
+    let pushed: Vec<_> = rows
+        .iter()
+        .filter(|row| (row.lo - 0.5 * (0.02 - 0.01)).abs() < 1e-12)
+        .collect();
+    assert_eq!(pushed.len(), 1);
+    // Forward along the base's x axis (yaw 0 at home).
+    let x = r.model.base_columns().start;
+    assert!((pushed[0].a[x] - 1.0).abs() < 1e-12, "{:?}", pushed[0].a);
+    // A floor slab 1 cm under the chassis: nothing moves a planar base's
+    // chassis up, so its row would have no coefficient but rounding: none
+    // is pushed.
+    let slab = world_box(
+        [b.x - 2.0, b.y - 2.0, bottom - 0.5],
+        [b.x + 2.0, b.y + 2.0, bottom - 0.01],
+    );
+    wc.set_obstacles(vec![slab]).unwrap();
+    let rows = fill(&mut wc, &config);
+    assert_eq!(wc.nearest().unwrap().0, r.bodies.chassis);
+    assert!(rows.iter().all(|row| row.a.iter().any(|v| v.abs() > 1e-6)));
+    assert!(
+        !rows
+            .iter()
+            .any(|row| (row.lo - 0.5 * (0.02 - 0.01)).abs() < 1e-12)
+    );
+    wc.set_obstacles(vec![wall]).unwrap();
+    // Ignored, the chassis gets no row; an inactive body gets none either.
+    let count = |wc: &mut WorldCollision| fill(wc, &config).len();
+    let all = count(&mut wc);
+    wc.set_ignored(&[r.bodies.chassis]).unwrap();
+    assert_eq!(count(&mut wc), all - 1);
+    assert_ne!(wc.nearest().unwrap().0, r.bodies.chassis);
+    wc.set_ignored(&[]).unwrap();
+    wc.shapes_mut().set_active(r.bodies.chassis, false);
+    assert_eq!(count(&mut wc), all - 1);
+
+    // Bad input.
+    for (gain, safety) in [(0.0, 0.02), (f64::NAN, 0.02), (0.5, -0.01), (0.5, f64::INFINITY)] {
+        assert!(WorldCollision::new(r.shapes.clone(), gain, safety, r.speeds()).is_err());
+    }
+    let mut bad = Cuboid::from_corners(Pose::IDENTITY, Vec3::ZERO, Vec3::new(1.0, 1.0, 1.0)).unwrap();
+    bad.half_extents.x = f64::NAN;
+    let err = wc.set_obstacles(vec![wall, Shape::Cuboid(bad)]).unwrap_err();
+    assert!(err.to_string().contains("obstacle 1"), "{err}");
+    assert_eq!(wc.obstacles().len(), 1, "a refused set leaves the old one");
+    let err = wc.set_ignored(&[BodyId(r.shapes.len())]).unwrap_err();
+    assert!(err.to_string().contains("no body"), "{err}");
+    let mut wrong = Rows::new(config.q().len() + 1);
+    assert!(wc.fill(&config, &mut wrong).is_err());
 }

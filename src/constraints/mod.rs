@@ -1,6 +1,7 @@
 //! Constraints: inequality rows `lo ≤ a·q̇ ≤ hi` (the paper's sections
-//! III.B–D): joint limits (eq. 9), self-collision (eq. 6) and obstacle
-//! avoidance from distance readings (eqs. 7–8).
+//! III.B–D): joint limits (eq. 9), self-collision (eq. 6), obstacle
+//! avoidance from distance readings (eqs. 7–8), and the damper of eq. (6)
+//! against shapes known in the world.
 
 mod joint_limits;
 mod proximity;
@@ -8,6 +9,7 @@ mod self_collision;
 mod shapes;
 mod tracking;
 mod velocity_box;
+mod world_collision;
 
 pub use crate::geometry::points::{nearest_point, point_distance};
 pub use joint_limits::{DEFAULT_POSITION_GAIN, JointLimits};
@@ -20,3 +22,4 @@ pub use self_collision::{
 pub use shapes::{Body, BodyId, RobotShapes};
 pub use tracking::Tracking;
 pub use velocity_box::VelocityBox;
+pub use world_collision::WorldCollision;

@@ -198,6 +198,14 @@ impl Shape {
             Shape::Cuboid(c) => Shape::Cuboid(c.transformed(a_from_b)),
         }
     }
+
+    /// True if every number of the shape is finite.
+    pub fn is_finite(&self) -> bool {
+        match self {
+            Shape::Capsule(c) => c.p0.is_finite() && c.p1.is_finite() && c.radius.is_finite(),
+            Shape::Cuboid(c) => c.frame_from_box.is_finite() && c.half_extents.is_finite(),
+        }
+    }
 }
 
 /// The distance between any two shapes: closed form for two capsules,

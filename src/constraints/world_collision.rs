@@ -1,0 +1,180 @@
+//! Collision avoidance with shapes known in the world (a table, a wall):
+//! the damper of eq. (6) between a robot body and a fixed shape.
+
+use crate::error::{Error, Result};
+use crate::geometry::{Shape, distance};
+use crate::kinematics::Configuration;
+use crate::stack::{Constraint, Rows};
+
+use super::shapes::{BodyId, RobotShapes};
+use super::velocity_box::VelocityBox;
+
+/// A row along which the velocity limits move its body no faster than
+/// this has no coefficient but rounding `[m/s]`.
+const NO_RATE: f64 = 1e-9;
+
+/// For each active robot body `i` and each shape `o` fixed in the world,
+/// with closest points `p_i` on the body and `p_o` on the shape, signed
+/// distance `d` and unit normal `n` from `p_o` to `p_i` (all in `{w}`):
+///
+/// ```text
+/// nᵀ J_i(p_i) q̇ ≥ −ε (d − d_s)
+/// ```
+///
+/// with `J_i` the world point Jacobian (the base's columns too: the base
+/// moves the body toward the shape as any joint does). Units `[m/s]`. A
+/// pair whose row cannot bind inside the velocity limits adds no row: the
+/// screening is exact; nor does a row without coefficients (nothing moves
+/// the body along the normal, up to rounding).
+///
+/// For what the robot knows of its surroundings by other means than its
+/// distance sensors: furniture in a map, the surface an object is picked
+/// from, which the sensors are told to ignore while the hands work near
+/// it. Bodies may be left out ([`WorldCollision::set_ignored`]): an object
+/// the robot carries rests on the surface it is lifted from.
+#[derive(Clone, Debug)]
+pub struct WorldCollision {
+    shapes: RobotShapes,
+    gain: f64,
+    safety_distance: f64,
+    speeds: VelocityBox,
+    obstacles: Vec<Shape>,
+    ignored: Vec<BodyId>,
+    placed: Vec<Shape>,
+    row: Vec<f64>,
+    nearest: Option<(BodyId, usize, f64)>,
+}
+
+impl WorldCollision {
+    /// Dampers between `shapes` and the obstacles of
+    /// [`WorldCollision::set_obstacles`] (none at first), gain ε `[1/s]`,
+    /// safety distance d_s `[m]`, rows screened against the velocity
+    /// limits `speeds`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a gain that is not finite and
+    /// positive or a safety distance that is not finite and ≥ 0.
+    pub fn new(shapes: RobotShapes, gain: f64, safety_distance: f64, speeds: VelocityBox) -> Result<Self> {
+        if !(gain.is_finite() && gain > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "gain".into(),
+                reason: format!("must be positive, got {gain}"),
+            });
+        }
+        if !(safety_distance.is_finite() && safety_distance >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "safety_distance".into(),
+                reason: format!("must be ≥ 0, got {safety_distance}"),
+            });
+        }
+        Ok(WorldCollision {
+            shapes,
+            gain,
+            safety_distance,
+            speeds,
+            obstacles: Vec::new(),
+            ignored: Vec::new(),
+            placed: Vec::new(),
+            row: Vec::new(),
+            nearest: None,
+        })
+    }
+
+    /// Sets the shapes fixed in the world, in `{w}`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a shape with a non-finite number.
+    pub fn set_obstacles(&mut self, obstacles: Vec<Shape>) -> Result<()> {
+        if let Some(k) = obstacles.iter().position(|s| !s.is_finite()) {
+            return Err(Error::NonFinite {
+                what: format!("world collision obstacle {k}"),
+            });
+        }
+        self.obstacles = obstacles;
+        Ok(())
+    }
+
+    /// The shapes fixed in the world.
+    pub fn obstacles(&self) -> &[Shape] {
+        &self.obstacles
+    }
+
+    /// Sets the bodies kept off no obstacle (an object the robot carries,
+    /// which rests on the surface it is lifted from or set down on).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a body that is not one of the
+    /// shapes'.
+    pub fn set_ignored(&mut self, bodies: &[BodyId]) -> Result<()> {
+        if let Some(b) = bodies.iter().find(|b| b.0 >= self.shapes.len()) {
+            return Err(Error::InvalidParameter {
+                name: "ignored bodies".into(),
+                reason: format!("no body {} ({} bodies)", b.0, self.shapes.len()),
+            });
+        }
+        self.ignored = bodies.to_vec();
+        Ok(())
+    }
+
+    /// The bodies.
+    pub fn shapes(&self) -> &RobotShapes {
+        &self.shapes
+    }
+
+    /// The bodies (to switch the held object on and off).
+    pub fn shapes_mut(&mut self) -> &mut RobotShapes {
+        &mut self.shapes
+    }
+
+    /// The closest pair at the last fill: the body, the obstacle (index
+    /// into [`WorldCollision::obstacles`]) and their signed distance `[m]`.
+    pub fn nearest(&self) -> Option<(BodyId, usize, f64)> {
+        self.nearest
+    }
+}
+
+impl Constraint<Configuration> for WorldCollision {
+    fn fill(&mut self, config: &Configuration, out: &mut Rows) -> Result<()> {
+        let n = out.n();
+        if config.nv() != n {
+            return Err(Error::DimensionMismatch {
+                what: "world collision rows".into(),
+                expected: config.nv(),
+                got: n,
+            });
+        }
+        self.nearest = None;
+        if self.obstacles.is_empty() {
+            return Ok(());
+        }
+        self.shapes.in_world(config, &mut self.placed)?;
+        let yaw_sc = self
+            .speeds
+            .base
+            .as_ref()
+            .map_or((0.0, 1.0), |(c, _)| config.q()[c.start + 2].sin_cos());
+        self.row.resize(n, 0.0);
+        for (k, body) in self.shapes.bodies().iter().enumerate() {
+            if !body.active || self.ignored.contains(&BodyId(k)) {
+                continue;
+            }
+            for (o, obstacle) in self.obstacles.iter().enumerate() {
+                let d = distance(&self.placed[k], obstacle);
+                if self.nearest.is_none_or(|(_, _, best)| d.distance < best) {
+                    self.nearest = Some((BodyId(k), o, d.distance));
+                }
+                let bound = -self.gain * (d.distance - self.safety_distance);
+                config.rate_world(body.frame, d.point_a, d.normal, &mut self.row)?;
+                // A row without coefficients but rounding (nothing moves
+                // the body along the normal: a planar base's chassis over a
+                // floor) tells the solver nothing, and one inside the
+                // safety distance would ask for a speed nothing gives.
+                let rate = self.speeds.max_rate_at(&self.row, yaw_sc);
+                if rate > NO_RATE && rate >= -bound {
+                    out.push(&self.row, bound, f64::INFINITY)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
