@@ -148,3 +148,24 @@ fn issue_seed_20075_lost_updates_beside_a_person_who_stays() {
     assert_eq!(r.person_collision_cycles, 0, "{:?}", r.first_person_contact);
     assert!(r.min_person_clearance_m > 0.05, "{}", r.min_person_clearance_m);
 }
+
+/// Seed 173115: a person comes up during the grasp; the base evades them
+/// while the tools hold still in the world, and the right arm comes back in
+/// another posture, three joints near their limits, where the lift stalls
+/// 7 cm short however often the tools are taken back and sent again. The
+/// retry with the arm posture level on brings the elbow back toward home
+/// in what the tool tasks leave free: the lift is reached on the first
+/// retry and the job done, with no contact (the pick table counted).
+#[test]
+fn issue_seed_173115_an_arm_carried_into_another_posture_is_brought_back() {
+    let r = run_one(&options(), 173115).unwrap();
+    println!(
+        "seed 173115: success {}, failed phase {:?}, retries {}, clearance {:.4} m",
+        r.success, r.failed_phase, r.retries, r.min_clearance_m
+    );
+    assert_eq!(r.error, None);
+    assert!(r.success, "{:?} {:?}", r.failed_phase, r.failure_cause);
+    assert!(r.retries >= 1, "the lift was not retried: the posture was not needed");
+    assert_eq!(r.collision_cycles, 0);
+    assert!(r.min_clearance_m > 0.0);
+}

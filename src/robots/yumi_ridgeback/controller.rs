@@ -4,6 +4,9 @@
 //! joint limits ≻ collision (self + obstacles) ≻ relative ≻ global, local ≻ mobile
 //! ```
 //!
+//! and below it an arm posture level, off unless switched on
+//! ([`Controller::set_posture`]).
+//!
 //! [`Controller`] builds the model, the bodies, the sensors and the stack
 //! once; the tasks of the current phase are switched on and off between
 //! cycles, and [`Controller::step`] runs one control cycle: forward
@@ -22,10 +25,17 @@ use crate::kinematics::{Configuration, Model};
 use crate::sensors::{Readings, SensorSuite};
 use crate::spatial::Pose;
 use crate::stack::{Handle, Method, Solution, SolveOptions, Stack};
-use crate::tasks::{BaseTask, DEFAULT_GAIN, PoseTask, RelativePoseTask};
+use crate::tasks::{BaseTask, DEFAULT_GAIN, PoseTask, PostureTask, RelativePoseTask};
 
 use super::shapes::{Bodies, robot_shapes};
-use super::{BASE, BASE_VELOCITY_LIMITS, Frames, base_from_body, model, sensor_suite, soft_limits};
+use super::{
+    BASE, BASE_VELOCITY_LIMITS, Frames, HOME_Q, LEFT_ARM, RIGHT_ARM, base_from_body, model, sensor_suite,
+    soft_limits,
+};
+
+/// Gain of the arm posture level ([`Controller::set_posture`]) `[1/s]`:
+/// slow beside the tasks' 10, a redundancy brought back over seconds.
+pub const POSTURE_GAIN: f64 = 1.0;
 
 /// Gains and distances of the controller; `Default` gives the paper's.
 #[derive(Clone, Debug, PartialEq)]
@@ -123,6 +133,9 @@ pub struct Handles {
     pub local_r: Handle<PoseTask>,
     /// Base pose (level 5).
     pub base: Handle<BaseTask>,
+    /// The arms' joints toward [`HOME_Q`] (level 6, off unless
+    /// [`Controller::set_posture`] switches it on).
+    pub posture: Handle<PostureTask>,
 }
 
 /// What one control cycle did.
@@ -225,7 +238,13 @@ impl Controller {
         let l3 = stack.add_level("relative");
         let l4 = stack.add_level("end effectors");
         let l5 = stack.add_level("mobile");
+        let l6 = stack.add_level("posture");
         let k = params.task_gain;
+        let arm_joints = LEFT_ARM
+            .chain(RIGHT_ARM)
+            .map(|i| model.joint(&model.joint_names()[i]))
+            .collect::<Result<Vec<_>>>()?;
+        let posture = PostureTask::joints(&model, &arm_joints, HOME_Q.as_flattened())?;
         let handles = Handles {
             limits: stack.add_constraint(l1, "joint limits", limits)?,
             self_collision: stack.add_constraint(l2, "self collision", self_collision)?,
@@ -256,6 +275,7 @@ impl Controller {
                 k,
             )?,
             base: stack.add_task(l5, "mobile", BaseTask::new(BASE, [0.0; 3])?, k)?,
+            posture: stack.add_task(l6, "posture", posture, POSTURE_GAIN)?,
         };
         for h in [
             handles.global_l,
@@ -267,6 +287,7 @@ impl Controller {
         }
         stack.set_enabled(handles.relative, false);
         stack.set_enabled(handles.base, false);
+        stack.set_enabled(handles.posture, false);
         let config = model.configure(&vec![0.0; n])?;
         Ok(Controller {
             model,
@@ -354,6 +375,15 @@ impl Controller {
         let (sc, px) = (self.handles.self_collision, self.handles.proximity);
         apply_held(self.stack.get_mut(sc).shapes_mut(), id, frame, shape_in_tcp_r);
         apply_held(self.stack.get_mut(px).shapes_mut(), id, frame, shape_in_tcp_r);
+    }
+
+    /// Switches the arm posture level on or off: below every other task,
+    /// it drives the arms' joints toward [`HOME_Q`] in what the tool, the
+    /// relative and the base tasks leave free (an arm's elbow), at
+    /// [`POSTURE_GAIN`]. Off by default (the paper's stack).
+    pub fn set_posture(&mut self, on: bool) {
+        let h = self.handles.posture;
+        self.stack.set_enabled(h, on);
     }
 
     /// Sets the known objects whose readings add no row.

@@ -19,7 +19,7 @@ mod controller;
 mod sensors;
 mod shapes;
 
-pub use controller::{Controller, ControllerParams, CycleReport, Handles};
+pub use controller::{Controller, ControllerParams, CycleReport, Handles, POSTURE_GAIN};
 pub use sensors::{
     FOREARM_SAFETY, LIDAR_BEAMS, LIDAR_MARGIN, LIDAR_PERIOD, LIDAR_RANGE, LIDAR_STEP, TOF_PERIOD, TOF_RANGE,
     WRIST_SAFETY, outline_distance, sensor_suite,

@@ -3,6 +3,7 @@
 //! and a new try when it times out; the run's time limit over all.
 
 use crate::error::Result;
+use crate::robots::yumi_ridgeback::{LEFT_ARM, RIGHT_ARM};
 use crate::sensors::SensorKind;
 use crate::spatial::Pose;
 
@@ -138,6 +139,9 @@ const LOOK_EVERY: usize = 4;
 const BACK_OFF: f64 = 0.3;
 /// The longest a back-off may take `[s]`.
 const BACK_OFF_TIME: f64 = 10.0;
+/// An arm backing off has settled when no arm joint moves faster than
+/// this `[rad/s]`.
+const SETTLED_SPEED: f64 = 0.02;
 
 /// The arm tasks' targets, set aside while the tools hold still.
 struct ArmTargets {
@@ -167,7 +171,8 @@ impl Run<'_> {
         let (start_world, start_base) = (self.tools_world(), self.tools_base());
         let (mut waited, mut retries) = (0.0, 0);
         let end = loop {
-            match self.try_phase(phase, &mut during, &mut waited)? {
+            let end = self.try_phase(phase, &mut during, &mut waited)?;
+            match end {
                 TryEnd::Reached { held_off } => break Ok(held_off),
                 TryEnd::OutOfTime => break Err(Stop::OutOfTime),
                 TryEnd::TimedOut if retries < MAX_RETRIES => {
@@ -179,6 +184,7 @@ impl Run<'_> {
                 TryEnd::TimedOut => break Err(Stop::Stalled),
             }
         };
+        self.d.controller_mut().set_posture(false);
         self.phases.push(PhaseResult {
             name: phase.name().into(),
             start_s: start,
@@ -331,8 +337,11 @@ impl Run<'_> {
 
     /// Backs off before another try: a base phase drives the base
     /// [`BACK_OFF`] back from its goal; an arm phase takes the tools back to
-    /// where they were when the phase began. Then the phase's targets are
-    /// set again. Returns false if the run's time ran out.
+    /// where they were when the phase began, with the arm posture level on
+    /// (the elbows toward their home angles where the tools leave them
+    /// free) until the arms settle, and keeps it on for the tries left.
+    /// Then the phase's targets are set again. Returns false if the run's
+    /// time ran out.
     fn back_off(
         &mut self,
         phase: Phase,
@@ -357,6 +366,7 @@ impl Run<'_> {
                 self.d.base([b[0] - BACK_OFF * ux, b[1] - BACK_OFF * uy, b[2]])?;
             }
         } else if !matches!(phase, Phase::Grasp | Phase::Open) {
+            self.d.controller_mut().set_posture(true);
             for (i, side) in sides.into_iter().enumerate() {
                 if saved.global[i].is_some() {
                     self.d.global(side, start_world[i])?;
@@ -370,11 +380,19 @@ impl Run<'_> {
         let tol = phase.tolerance();
         let mut cycle = 0;
         let mut in_the_way = false;
+        // Both arms' joints (the left arm's, then the right arm's).
+        let arms = LEFT_ARM.start..RIGHT_ARM.end;
         while self.d.time() - start < BACK_OFF_TIME {
             if self.d.time() >= RUN_TIME - 1e-9 {
                 return Ok(false);
             }
+            let before: Vec<f64> = self.d.q()[arms.clone()].to_vec();
             self.cycle(phase, during)?;
+            let speed = before
+                .iter()
+                .zip(&self.d.q()[arms.clone()])
+                .map(|(a, b)| (b - a).abs() / self.d.dt())
+                .fold(0.0, f64::max);
             if cycle % LOOK_EVERY == 0 {
                 in_the_way = self.person_in_the_way()?.0;
             }
@@ -383,7 +401,8 @@ impl Run<'_> {
                 *waited += self.d.dt();
             }
             let (p, a) = self.d.target_errors(phase.moves_base());
-            if p < tol.0.max(ARM_TOL.0) * 10.0 && a < tol.1.max(ARM_TOL.1) * 10.0 {
+            let settled = phase.moves_base() || speed < SETTLED_SPEED;
+            if p < tol.0.max(ARM_TOL.0) * 10.0 && a < tol.1.max(ARM_TOL.1) * 10.0 && settled {
                 break;
             }
         }
