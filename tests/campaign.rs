@@ -165,7 +165,10 @@ fn issue_seed_173115_an_arm_carried_into_another_posture_is_brought_back() {
     );
     assert_eq!(r.error, None);
     assert!(r.success, "{:?} {:?}", r.failed_phase, r.failure_cause);
-    assert!(r.retries >= 1, "the lift was not retried: the posture was not needed");
+    assert!(
+        r.retries >= 1,
+        "the lift was not retried: the posture was not needed"
+    );
     assert_eq!(r.collision_cycles, 0);
     assert!(r.min_clearance_m > 0.0);
 }

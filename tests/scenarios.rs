@@ -25,6 +25,19 @@ fn closed_loop_pick_and_place_succeeds_without_contact() {
     );
     assert_eq!(s.clearance.collisions, 0);
     assert!(s.clearance.min_obstacle_distance_m > 0.0);
+    // The arms work over the pick table and the container while the
+    // time-of-flight sensors ignore them: the support dampers keep every
+    // body (the held object aside) outside their 2 cm safety distance,
+    // which they enter only at the damper's rate.
+    let log = r.log.as_deref().unwrap();
+    for support in ["table", "container"] {
+        let nearest = log
+            .iter()
+            .filter(|c| c.nearest.1 == support && c.nearest.0 != "held_object")
+            .map(|c| c.clearance)
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest.is_finite() && nearest > 0.02, "{support}: {nearest} m");
+    }
     assert_eq!(s.joint_limit_violations, 0);
     assert_eq!(r.stats.nonfinite_commands, 0);
     let held = s.relative_pose_max_error_while_held;

@@ -16,8 +16,8 @@ use std::time::{Duration, Instant};
 
 use crate::constraints::{
     DEFAULT_COLLISION_GAIN, DEFAULT_POSITION_GAIN, DEFAULT_PROXIMITY_GAIN, DEFAULT_SELF_SAFETY_DISTANCE,
-    JointLimits, KnownObject, ProximityConstraint, ProximityStats, SelfCollision, Tracking, classify_pairs,
-    structural_threshold,
+    JointLimits, KnownObject, ProximityConstraint, ProximityStats, SelfCollision, Tracking, WorldCollision,
+    classify_pairs, structural_threshold,
 };
 use crate::error::{Error, Result};
 use crate::geometry::Shape;
@@ -54,6 +54,10 @@ pub struct ControllerParams {
     pub self_safety_distance: f64,
     /// Obstacle damping ε_r `[1/s]`. Default 2.
     pub proximity_gain: f64,
+    /// Safety distance `[m]` of the dampers that keep the robot off the
+    /// support surfaces set with [`Controller::set_supports`] (damping:
+    /// [`ControllerParams::collision_gain`]). Default 0.02.
+    pub support_safety_distance: f64,
     /// Configurations sampled to find the structural pairs. Default 600.
     pub pair_samples: usize,
     /// Control period `[s]`. Default 0.008.
@@ -99,6 +103,7 @@ impl Default for ControllerParams {
             collision_gain: DEFAULT_COLLISION_GAIN,
             self_safety_distance: DEFAULT_SELF_SAFETY_DISTANCE,
             proximity_gain: DEFAULT_PROXIMITY_GAIN,
+            support_safety_distance: 0.02,
             pair_samples: 600,
             period: 0.008,
             deadline: Some(0.008),
@@ -121,6 +126,8 @@ pub struct Handles {
     pub self_collision: Handle<SelfCollision>,
     /// Obstacle avoidance from the distance sensors (level 2).
     pub proximity: Handle<ProximityConstraint>,
+    /// The robot kept off the known support surfaces (level 2).
+    pub supports: Handle<WorldCollision>,
     /// Relative pose of the left tool in the right tool's frame (level 3).
     pub relative: Handle<RelativePoseTask>,
     /// Global pose of the left tool (level 4).
@@ -225,6 +232,13 @@ impl Controller {
             params.self_safety_distance,
         )?
         .with_screening(speeds.clone());
+        let mut supports = WorldCollision::new(
+            shapes.clone(),
+            params.collision_gain,
+            params.support_safety_distance,
+            speeds.clone(),
+        )?;
+        supports.set_ignored(&[held])?;
         let mut proximity = ProximityConstraint::new(suite, shapes, params.proximity_gain, speeds)?;
         // The lidars look out through a slot in the chassis.
         proximity.set_transparent(crate::sensors::SensorKind::Lidar, &[bodies.chassis]);
@@ -249,6 +263,7 @@ impl Controller {
             limits: stack.add_constraint(l1, "joint limits", limits)?,
             self_collision: stack.add_constraint(l2, "self collision", self_collision)?,
             proximity: stack.add_constraint(l2, "obstacles", proximity)?,
+            supports: stack.add_constraint(l2, "supports", supports)?,
             relative: stack.add_task(
                 l3,
                 "relative",
@@ -375,6 +390,8 @@ impl Controller {
         let (sc, px) = (self.handles.self_collision, self.handles.proximity);
         apply_held(self.stack.get_mut(sc).shapes_mut(), id, frame, shape_in_tcp_r);
         apply_held(self.stack.get_mut(px).shapes_mut(), id, frame, shape_in_tcp_r);
+        let h = self.handles.supports;
+        apply_held(self.stack.get_mut(h).shapes_mut(), id, frame, shape_in_tcp_r);
     }
 
     /// Switches the arm posture level on or off: below every other task,
@@ -384,6 +401,18 @@ impl Controller {
     pub fn set_posture(&mut self, on: bool) {
         let h = self.handles.posture;
         self.stack.set_enabled(h, on);
+    }
+
+    /// Sets the support surfaces (shapes in `{w}`) the robot is kept off by
+    /// a model-based damper (the held object aside, which rests on them):
+    /// the surface the hands work at while the distance sensors ignore it
+    /// ([`Controller::set_known_objects`]).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a shape with a non-finite number.
+    pub fn set_supports(&mut self, shapes: Vec<Shape>) -> Result<()> {
+        let h = self.handles.supports;
+        self.stack.get_mut(h).set_obstacles(shapes)
     }
 
     /// Sets the known objects whose readings add no row.

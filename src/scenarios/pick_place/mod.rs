@@ -198,7 +198,12 @@ impl Run<'_> {
         distance - half_width - Person::DEFAULT_RADIUS < PERSON_NEAR
     }
 
-    fn known(&mut self, names: &[&str], object: bool) {
+    /// Makes the supports `names` (the table, the container) known: the
+    /// time-of-flight sensors ignore them, the controller's support
+    /// dampers keep the robot off them, ground truth measures them against
+    /// every body but the held object; with `object`, the object is known
+    /// to the sensors too.
+    fn known(&mut self, names: &[&str], object: bool) -> Result<()> {
         let tof: Vec<usize> = self
             .d
             .controller()
@@ -209,25 +214,28 @@ impl Run<'_> {
             .filter(|(_, s)| s.kind == SensorKind::TimeOfFlight)
             .map(|(i, _)| i)
             .collect();
-        let mut known = Vec::new();
-        for name in names {
-            let c = if *name == TABLE {
-                self.scene.table
-            } else {
-                self.scene.container
-            };
-            if let Ok(shape) = corners(c) {
-                known.push(KnownObject {
-                    shape: Shape::Cuboid(shape),
-                    margin: 0.01,
-                    sensors: tof.clone(),
-                    // The wrists come within centimetres of the support
-                    // while grasping or placing, and see its edges
-                    // off-axis.
-                    whole_cone: true,
-                });
-            }
-        }
+        let supports = names
+            .iter()
+            .map(|name| {
+                let c = if *name == TABLE {
+                    self.scene.table
+                } else {
+                    self.scene.container
+                };
+                Ok(Shape::Cuboid(corners(c)?))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let mut known: Vec<KnownObject> = supports
+            .iter()
+            .map(|shape| KnownObject {
+                shape: *shape,
+                margin: 0.01,
+                sensors: tof.clone(),
+                // The wrists come within centimetres of the support while
+                // grasping or placing, and see its edges off-axis.
+                whole_cone: true,
+            })
+            .collect();
         if object {
             known.push(KnownObject {
                 shape: Shape::Cuboid(*self.d.world().object(self.object)),
@@ -237,8 +245,10 @@ impl Run<'_> {
             });
         }
         self.d.controller_mut().set_known_objects(known);
+        self.d.controller_mut().set_supports(supports)?;
         self.d.set_excluded(vec![OBJECT.to_string()]);
         self.d.set_supports(names.iter().map(|s| s.to_string()).collect());
+        Ok(())
     }
 }
 
@@ -330,7 +340,7 @@ fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bo
     let (home_l, home_r) = (base_from_body * body_l, base_from_body * body_r);
 
     // 1. Approach: base to the table; arms held in the base frame.
-    run.known(&[], false);
+    run.known(&[], false)?;
     run.d.local(Side::Left, home_l)?;
     run.d.local(Side::Right, home_r)?;
     run.d.base(scene.pick_base)?;
@@ -359,7 +369,7 @@ fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bo
     }
 
     // 2. Pre-grasp: both tools 0.08 m outside the faces (global tasks).
-    run.known(&[TABLE], true);
+    run.known(&[TABLE], true)?;
     let object = *run.d.world().object(run.object);
     let (pre_l, pre_r) = grasp_poses(&object, scene.pregrasp_offset);
     run.d.all_off();
@@ -393,7 +403,7 @@ fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bo
     }
 
     // 5. Carry to the container; disturbance 2 at half way.
-    run.known(&[], false);
+    run.known(&[], false)?;
     run.d.base(scene.place_base)?;
     let start = run.d.base_pose();
     let total = (scene.place_base[0] - start[0]).hypot(scene.place_base[1] - start[1]);
@@ -423,7 +433,7 @@ fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bo
     }
 
     // 6.–7. Pre-release 0.10 m above the place pose, then the place pose.
-    run.known(&[CONTAINER], false);
+    run.known(&[CONTAINER], false)?;
     let held = run.d.held_pose().unwrap_or(Pose::IDENTITY);
     let tcp_from_object = run.d.tool_world(Side::Right).inverse() * held;
     let top = scene.container.1[2] + 0.5 * scene.object_size[2];
@@ -452,7 +462,7 @@ fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bo
     // 8. Open: release, tools back 0.08 m outside the faces.
     run.d.release();
     run.grasp_relative = None;
-    run.known(&[CONTAINER], true);
+    run.known(&[CONTAINER], true)?;
     let placed = *run.d.world().object(run.object);
     let (open_l, open_r) = grasp_poses(&placed, scene.pregrasp_offset);
     // The arms are at the edge of their reach over the container: opening
