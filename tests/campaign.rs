@@ -150,14 +150,14 @@ fn issue_seed_20075_lost_updates_beside_a_person_who_stays() {
 }
 
 /// Seed 173115: a person comes up during the grasp; the base evades them
-/// while the tools hold still in the world, and the right arm comes back in
-/// another posture, three joints near their limits, where the lift stalls
-/// 7 cm short however often the tools are taken back and sent again. The
-/// retry with the arm posture level on brings the elbow back toward home
-/// in what the tool tasks leave free: the lift is reached on the first
-/// retry and the job done, with no contact (the pick table counted).
+/// while the tools hold still in the world. Without the pick table's
+/// dampers the right arm came back in another posture, three joints near
+/// their limits, where the lift stalled 7 cm short however often it was
+/// retried (until the retries turned the posture level on, which brought
+/// it back; the level's own test is in `tests/scenarios.rs`). The job is
+/// done, and nothing touches the table or the person.
 #[test]
-fn issue_seed_173115_an_arm_carried_into_another_posture_is_brought_back() {
+fn issue_seed_173115_an_arm_carried_aside_during_the_grasp_finishes_the_job() {
     let r = run_one(&options(), 173115).unwrap();
     println!(
         "seed 173115: success {}, failed phase {:?}, retries {}, clearance {:.4} m",
@@ -165,10 +165,6 @@ fn issue_seed_173115_an_arm_carried_into_another_posture_is_brought_back() {
     );
     assert_eq!(r.error, None);
     assert!(r.success, "{:?} {:?}", r.failed_phase, r.failure_cause);
-    assert!(
-        r.retries >= 1,
-        "the lift was not retried: the posture was not needed"
-    );
     assert_eq!(r.collision_cycles, 0);
-    assert!(r.min_clearance_m > 0.0);
+    assert!(r.min_clearance_m > 0.02, "{}", r.min_clearance_m);
 }

@@ -1300,7 +1300,7 @@ fn world_box(min: [f64; 3], max: [f64; 3]) -> Shape {
 fn finite_difference_world_collision_rows_predict_body_to_shape_distances() {
     let r = robot();
     let n = r.model.nv();
-    // Limits no row can stay inside: every active body gets its row.
+    // Limits no row can stay inside: every row is kept.
     let base_columns = r.model.base_columns();
     let unlimited = VelocityBox {
         speeds: vec![1e6; n],
@@ -1311,9 +1311,48 @@ fn finite_difference_world_collision_rows_predict_body_to_shape_distances() {
     let active: Vec<usize> = (0..r.shapes.len())
         .filter(|k| r.shapes.bodies()[*k].active)
         .collect();
+    // What each row keeps off, in the constraint's order: per body and
+    // obstacle, the body's distance, then each capsule end's (its sphere's)
+    // or box corner's, but one at the closest point itself.
+    // A point fixed on the planar base kept off along the vertical has a
+    // row of zeros (nothing lifts it), which the constraint leaves out.
+    let gaps = |config: &Configuration, placed: &[Shape], obstacles: &[Shape]| -> Vec<(usize, f64)> {
+        let mut out = Vec::new();
+        for &k in &active {
+            let lifted = config.moves_on_base(r.shapes.bodies()[k].frame).unwrap();
+            let keep = |normal: Vec3| lifted || normal.x != 0.0 || normal.y != 0.0;
+            for o in obstacles {
+                let d = distance(&placed[k], o);
+                if keep(d.normal) {
+                    out.push((k, d.distance));
+                }
+                let ends: Vec<(Vec3, f64)> = match placed[k] {
+                    Shape::Capsule(c) => vec![(c.p0, c.radius), (c.p1, c.radius)],
+                    Shape::Cuboid(b) => (0..8)
+                        .map(|i| {
+                            let s = |bit: usize| if i & (1 << bit) == 0 { -1.0 } else { 1.0 };
+                            let h = b.half_extents;
+                            let corner = Vec3::new(s(0) * h.x, s(1) * h.y, s(2) * h.z);
+                            (b.frame_from_box.transform_point(corner), 0.0)
+                        })
+                        .collect(),
+                };
+                for (centre, radius) in ends {
+                    let (on, gap) = taskstack::constraints::nearest_point(centre, o);
+                    let way = if gap < 0.0 { on - centre } else { centre - on };
+                    let normal = way * (1.0 / way.norm());
+                    let point = centre - normal * radius;
+                    if (point - d.point_a).norm() >= 1e-9 && keep(normal) {
+                        out.push((k, gap - radius));
+                    }
+                }
+            }
+        }
+        out
+    };
     let mut rng = Rng::new(33);
     let (mut checked, mut skipped, mut worst, mut base_moves) = (0usize, 0usize, 0.0f64, 0usize);
-    let mut placed = Vec::new();
+    let mut ends_checked = 0usize;
     for sample in 0..12 {
         let q = random_q(&r.model, &mut rng);
         let dir = unit_direction(q.len(), &mut rng);
@@ -1327,60 +1366,60 @@ fn finite_difference_world_collision_rows_predict_body_to_shape_distances() {
         ];
         wc.set_obstacles(obstacles.clone()).unwrap();
         let rows = fill(&mut wc, &config);
-        assert_eq!(rows.len(), active.len() * obstacles.len(), "sample {sample}");
-        let distances = |q: &[f64]| -> Vec<f64> {
+        let at = |q: &[f64]| -> Vec<(usize, f64)> {
             let c = r.model.configure(q).unwrap();
             let mut placed = Vec::new();
             r.shapes.in_world(&c, &mut placed).unwrap();
-            active
-                .iter()
-                .flat_map(|k| {
-                    obstacles
-                        .iter()
-                        .map(|o| distance(&placed[*k], o).distance)
-                        .collect::<Vec<_>>()
-                })
-                .collect()
+            gaps(&c, &placed, &obstacles)
         };
-        let (here, minus, plus) = (
-            distances(&q),
-            distances(&step(&q, &dir, -H)),
-            distances(&step(&q, &dir, H)),
+        let (here, minus, plus) = (at(&q), at(&step(&q, &dir, -H)), at(&step(&q, &dir, H)));
+        assert_eq!(rows.len(), here.len(), "sample {sample}");
+        assert!(rows.len() > active.len() * obstacles.len(), "the ends add rows");
+        let nearest = here.iter().map(|g| g.1).fold(f64::INFINITY, f64::min);
+        let reported = wc.nearest().unwrap().2;
+        assert!(
+            reported >= nearest - 1e-12 && reported <= nearest + 1e-9,
+            "{reported} vs {nearest}"
         );
-        r.shapes.in_world(&config, &mut placed).unwrap();
-        let nearest = here.iter().copied().fold(f64::INFINITY, f64::min);
-        assert_eq!(wc.nearest().map(|(_, _, d)| d), Some(nearest));
-        for (i, d) in here.iter().copied().enumerate() {
+        let mut previous_body = usize::MAX;
+        for (i, &(k, d)) in here.iter().enumerate() {
             let row = rows.row(i);
-            assert!((row.lo - (-gain * (d - safety))).abs() < 1e-15 && row.hi == f64::INFINITY);
+            assert!((row.lo - (-gain * (d - safety))).abs() < 1e-12 && row.hi == f64::INFINITY);
             if row.a[base_columns.clone()].iter().any(|v| *v != 0.0) {
                 base_moves += 1;
             }
-            let (fwd, bwd) = (plus[i] - d, d - minus[i]);
+            let first_of_pair = previous_body != k || i == 0;
+            previous_body = k;
+            // Same rows at ±h (no end came within 1e-9 of the witness).
+            if minus.len() != here.len() || plus.len() != here.len() {
+                skipped += 1;
+                continue;
+            }
+            let (fwd, bwd) = (plus[i].1 - d, d - minus[i].1);
             if d <= 0.0 || (fwd - bwd).abs() > 1e-3 * H {
                 skipped += 1;
                 continue;
             }
-            let observed = (plus[i] - minus[i]) / (2.0 * H);
+            let observed = (plus[i].1 - minus[i].1) / (2.0 * H);
             let predicted = row.dot(&dir);
             worst = worst.max((predicted - observed).abs() / predicted.abs().max(observed.abs()).max(1e-3));
-            let body = &r.shapes.bodies()[active[i / obstacles.len()]];
             assert!(
                 close(predicted, observed),
-                "sample {sample}, {} – obstacle {} (d = {d:.4} m): a·δq = {predicted:.12}, finite difference {observed:.12}",
-                body.name,
-                i % obstacles.len()
+                "sample {sample}, {} row {i} (d = {d:.4} m): a·δq = {predicted:.12}, finite difference {observed:.12}",
+                r.shapes.bodies()[k].name,
             );
             checked += 1;
+            ends_checked += usize::from(!first_of_pair);
         }
     }
     println!(
-        "world collision finite differences: {checked} rows checked, {skipped} skipped, worst {worst:.2e}"
+        "world collision finite differences: {checked} rows checked ({ends_checked} ends), {skipped} skipped, worst {worst:.2e}"
     );
     assert!(
-        checked >= 10 * active.len() * 2,
+        checked >= 10 * active.len() * 2 * 3,
         "only {checked} checked, {skipped} skipped"
     );
+    assert!(ends_checked >= checked / 2);
     // The base's columns take part (all zero only where the normal is
     // vertical: the base cannot lift a body).
     assert!(base_moves >= checked / 2, "{base_moves} of {checked}");
@@ -1426,10 +1465,21 @@ fn world_collision_screens_ignores_and_rejects_bad_input() {
         .iter()
         .filter(|row| (row.lo - 0.5 * (0.02 - 0.01)).abs() < 1e-12)
         .collect();
-    assert_eq!(pushed.len(), 1);
-    // Forward along the base's x axis (yaw 0 at home).
-    let x = r.model.base_columns().start;
-    assert!((pushed[0].a[x] - 1.0).abs() < 1e-12, "{:?}", pushed[0].a);
+    // The closest point's row and the rear corners' (the face is parallel
+    // to the wall, its closest points not unique: the four corners and the
+    // witness, one of them maybe the same point), all pushing forward
+    // along the base's x axis (yaw 0 at home), the corners' turning the
+    // base too.
+    assert!((4..=5).contains(&pushed.len()), "{}", pushed.len());
+    let (x, yaw) = (r.model.base_columns().start, r.model.base_columns().start + 2);
+    for row in &pushed {
+        assert!(
+            (row.a[x] - 1.0).abs() < 1e-12 && row.a[x + 1].abs() < 1e-12,
+            "{:?}",
+            row.a
+        );
+    }
+    assert!(pushed.iter().any(|row| row.a[yaw] > 0.0) && pushed.iter().any(|row| row.a[yaw] < 0.0));
     // A floor slab 1 cm under the chassis: nothing moves a planar base's
     // chassis up, so its row would have no coefficient but rounding: none
     // is pushed.
@@ -1451,11 +1501,12 @@ fn world_collision_screens_ignores_and_rejects_bad_input() {
     let count = |wc: &mut WorldCollision| fill(wc, &config).len();
     let all = count(&mut wc);
     wc.set_ignored(&[r.bodies.chassis]).unwrap();
-    assert_eq!(count(&mut wc), all - 1);
+    let without = count(&mut wc);
+    assert!(without < all, "{without} of {all}");
     assert_ne!(wc.nearest().unwrap().0, r.bodies.chassis);
     wc.set_ignored(&[]).unwrap();
     wc.shapes_mut().set_active(r.bodies.chassis, false);
-    assert_eq!(count(&mut wc), all - 1);
+    assert_eq!(count(&mut wc), without);
 
     // Bad input.
     for (gain, safety) in [(0.0, 0.02), (f64::NAN, 0.02), (0.5, -0.01), (0.5, f64::INFINITY)] {

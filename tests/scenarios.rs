@@ -63,3 +63,75 @@ fn closed_loop_pick_and_place_succeeds_without_contact() {
     assert!(w.held > 0 && w.adjusted > 0 && w.rejected > 0, "{w:?}");
     assert_eq!(w.hit_rate, w.held as f64 / w.tried as f64);
 }
+
+/// The YuMi controller's posture level turns an arm back toward its home
+/// angles in what the tool tasks leave free: with the tools held in the
+/// base frame and an arm moved along its redundancy, nothing brings it
+/// back until the level is switched on; then its joints come nearer home
+/// while the tools stay put.
+#[test]
+fn the_posture_level_brings_an_arm_home_in_what_the_tools_leave_free() {
+    use taskstack::robots::yumi_ridgeback::{ControllerParams, HOME_Q, RIGHT_ARM, home_q, model};
+    use taskstack::scenarios::{Side, Simulation};
+    use taskstack::sim::{SensorNoise, World};
+
+    let m = model().unwrap();
+    let mut q0 = home_q(&m, [0.0; 3]);
+    let params = ControllerParams {
+        deadline: None,
+        ..Default::default()
+    };
+    // Hold the tools where they are at home, then move the right arm along
+    // its self-motion: the tools' tasks bring the tools back, the elbow
+    // stays where the motion left it.
+    let mut d = Simulation::new(
+        params.clone(),
+        World::new(),
+        q0.clone(),
+        SensorNoise::default(),
+        false,
+    )
+    .unwrap();
+    let tools = [d.tool_base(Side::Left), d.tool_base(Side::Right)];
+    q0[RIGHT_ARM.start + 2] += 0.3;
+    let mut d = Simulation::new(params, World::new(), q0, SensorNoise::default(), false).unwrap();
+    d.local(Side::Left, tools[0]).unwrap();
+    d.local(Side::Right, tools[1]).unwrap();
+    d.base([0.0; 3]).unwrap();
+    let from_home = |d: &Simulation| -> f64 {
+        d.q()[RIGHT_ARM]
+            .iter()
+            .zip(HOME_Q[1])
+            .map(|(q, h)| (q - h) * (q - h))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let tool_error = |d: &Simulation| (d.tool_base(Side::Right).translation - tools[1].translation).norm();
+    for _ in 0..1000 {
+        d.step(0).unwrap();
+    }
+    let (settled, error) = (from_home(&d), tool_error(&d));
+    assert!(error < 1e-4, "the tool is not back: {error} m");
+    assert!(
+        settled > 0.05,
+        "the arm came home without the posture level: {settled} rad"
+    );
+    for _ in 0..500 {
+        d.step(0).unwrap();
+    }
+    assert!(
+        (from_home(&d) - settled).abs() < 1e-4,
+        "{} → {}",
+        settled,
+        from_home(&d)
+    );
+
+    d.controller_mut().set_posture(true);
+    for _ in 0..1250 {
+        d.step(0).unwrap();
+        assert!(tool_error(&d) < 1e-4, "the tool moved: {} m", tool_error(&d));
+    }
+    let home = from_home(&d);
+    println!("right arm from home: {settled:.4} rad → {home:.4} rad with the posture level");
+    assert!(home < 0.5 * settled, "{settled} → {home}");
+}

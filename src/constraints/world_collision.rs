@@ -2,13 +2,17 @@
 //! the damper of eq. (6) between a robot body and a fixed shape.
 
 use crate::error::{Error, Result};
-use crate::geometry::{Shape, distance};
+use crate::geometry::{Cuboid, Shape, distance, nearest_point};
 use crate::kinematics::Configuration;
+use crate::spatial::Vec3;
 use crate::stack::{Constraint, Rows};
 
 use super::shapes::{BodyId, RobotShapes};
 use super::velocity_box::VelocityBox;
 
+/// A capsule's end or a box's corner this near the closest point adds no
+/// row of its own `[m]`.
+const SAME_POINT: f64 = 1e-9;
 /// A row along which the velocity limits move its body no faster than
 /// this has no coefficient but rounding `[m/s]`.
 const NO_RATE: f64 = 1e-9;
@@ -22,7 +26,11 @@ const NO_RATE: f64 = 1e-9;
 /// ```
 ///
 /// with `J_i` the world point Jacobian (the base's columns too: the base
-/// moves the body toward the shape as any joint does). Units `[m/s]`. A
+/// moves the body toward the shape as any joint does), and the same
+/// damper on each end of a capsule body (its sphere) and each corner of a
+/// box body: where the closest points are not unique (a forearm level
+/// over a table), the one witness's rate does not bound the others', and
+/// a body turning about it would bring its other end in. Units `[m/s]`. A
 /// pair whose row cannot bind inside the velocity limits adds no row: the
 /// screening is exact; nor does a row without coefficients (nothing moves
 /// the body along the normal, up to rounding).
@@ -154,27 +162,84 @@ impl Constraint<Configuration> for WorldCollision {
             .as_ref()
             .map_or((0.0, 1.0), |(c, _)| config.q()[c.start + 2].sin_cos());
         self.row.resize(n, 0.0);
-        for (k, body) in self.shapes.bodies().iter().enumerate() {
+        for k in 0..self.shapes.len() {
+            let body = self.shapes.body(BodyId(k));
             if !body.active || self.ignored.contains(&BodyId(k)) {
                 continue;
             }
-            for (o, obstacle) in self.obstacles.iter().enumerate() {
-                let d = distance(&self.placed[k], obstacle);
+            let (frame, placed) = (body.frame, self.placed[k]);
+            for o in 0..self.obstacles.len() {
+                let obstacle = &self.obstacles[o].clone();
+                let d = distance(&placed, obstacle);
                 if self.nearest.is_none_or(|(_, _, best)| d.distance < best) {
                     self.nearest = Some((BodyId(k), o, d.distance));
                 }
-                let bound = -self.gain * (d.distance - self.safety_distance);
-                config.rate_world(body.frame, d.point_a, d.normal, &mut self.row)?;
-                // A row without coefficients but rounding (nothing moves
-                // the body along the normal: a planar base's chassis over a
-                // floor) tells the solver nothing, and one inside the
-                // safety distance would ask for a speed nothing gives.
-                let rate = self.speeds.max_rate_at(&self.row, yaw_sc);
-                if rate > NO_RATE && rate >= -bound {
-                    out.push(&self.row, bound, f64::INFINITY)?;
+                self.push_row(config, frame, d.point_a, d.normal, d.distance, yaw_sc, out)?;
+                // The ends of a capsule, the corners of a box: where the
+                // closest points are not unique (a capsule or a box edge
+                // parallel to a face), the rate at the one witness says
+                // nothing of the others, and a body turning about it
+                // brings its other end in. The distance's rate is the
+                // smallest over the closest set, found at its ends.
+                let ends = match placed {
+                    Shape::Capsule(c) => [c.p0, c.p1].map(|p| (p, c.radius)).to_vec(),
+                    Shape::Cuboid(b) => box_corners(&b).map(|p| (p, 0.0)).to_vec(),
+                };
+                for (centre, radius) in ends {
+                    let (on_obstacle, gap) = nearest_point(centre, obstacle);
+                    let away = match gap < 0.0 {
+                        true => on_obstacle - centre,
+                        false => centre - on_obstacle,
+                    };
+                    let Some(normal) = away.try_normalize() else {
+                        continue;
+                    };
+                    let point = centre - normal * radius;
+                    if (point - d.point_a).norm_squared() < SAME_POINT * SAME_POINT {
+                        continue;
+                    }
+                    self.push_row(config, frame, point, normal, gap - radius, yaw_sc, out)?;
                 }
             }
         }
         Ok(())
     }
+}
+
+impl WorldCollision {
+    /// The damper on the body point `point` (on `frame`, in `{w}`) at
+    /// `gap` from an obstacle along `normal`, unless it cannot bind.
+    #[allow(clippy::too_many_arguments)]
+    fn push_row(
+        &mut self,
+        config: &Configuration,
+        frame: crate::kinematics::FrameId,
+        point: Vec3,
+        normal: Vec3,
+        gap: f64,
+        yaw_sc: (f64, f64),
+        out: &mut Rows,
+    ) -> Result<()> {
+        let bound = -self.gain * (gap - self.safety_distance);
+        config.rate_world(frame, point, normal, &mut self.row)?;
+        // A row without coefficients but rounding (nothing moves the body
+        // along the normal: a planar base's chassis over a floor) tells the
+        // solver nothing, and one inside the safety distance would ask for
+        // a speed nothing gives.
+        let rate = self.speeds.max_rate_at(&self.row, yaw_sc);
+        if rate > NO_RATE && rate >= -bound {
+            out.push(&self.row, bound, f64::INFINITY)?;
+        }
+        Ok(())
+    }
+}
+
+/// The eight corners of a box in its parent frame.
+fn box_corners(b: &Cuboid) -> [Vec3; 8] {
+    let h = b.half_extents;
+    std::array::from_fn(|i| {
+        let sign = |bit: usize| if i & (1 << bit) == 0 { -1.0 } else { 1.0 };
+        b.frame_from_box
+            .transform_point(Vec3::new(sign(0) * h.x, sign(1) * h.y, sign(2) * h.z))
+    })
 }
