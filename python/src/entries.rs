@@ -10,7 +10,7 @@ use taskstack::stack::{Handle, LevelId};
 use crate::convert::{IntoPy, value_error};
 use crate::stack::{Entries, Level, Stack};
 use crate::tasks::{
-    BaseTask, ComTask, FrameTask, JointLimits, PostureTask, RelativeFrameTask, SelfCollision,
+    BaseTask, ComTask, FrameTask, JointLimits, PostureTask, RelativeFrameTask, SelfCollision, WorldCollision,
 };
 
 type ModelEntries = Entries<kin::Configuration>;
@@ -239,11 +239,12 @@ pub(crate) fn add<'py>(
         PostureTask,
         ComTask,
         JointLimits,
-        SelfCollision
+        SelfCollision,
+        WorldCollision
     );
     Err(PyTypeError::new_err(format!(
         "Stack.add takes a task or constraint (FrameTask, RelativeFrameTask, BaseTask, PostureTask, \
-         ComTask, JointLimits, SelfCollision), got {}; use add_rows for plain rows",
+         ComTask, JointLimits, SelfCollision, WorldCollision), got {}; use add_rows for plain rows",
         entry.get_type()
     )))
 }

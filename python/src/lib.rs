@@ -27,6 +27,7 @@ fn _taskstack(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<tasks::ComTask>()?;
     m.add_class::<tasks::JointLimits>()?;
     m.add_class::<tasks::SelfCollision>()?;
+    m.add_class::<tasks::WorldCollision>()?;
     m.add_function(wrap_pyfunction!(stack::solve_problem, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -1,5 +1,6 @@
 //! The task and constraint classes: `FrameTask`, `RelativeFrameTask`,
-//! `BaseTask`, `PostureTask`, `ComTask`, `JointLimits`, `SelfCollision`.
+//! `BaseTask`, `PostureTask`, `ComTask`, `JointLimits`, `SelfCollision`,
+//! `WorldCollision`.
 
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -606,5 +607,118 @@ entry_methods!(constraint SelfCollision, cons::SelfCollision, {
             let d = at_config(&model, cfg, |c| sc.pair_distances(c).py())?;
             Ok(PyArray1::from_vec(py, d.iter().map(|d| d.distance).collect()))
         })
+    }
+});
+
+/// Velocity dampers between the robot's collision bodies (the URDF's
+/// primitives) and boxes fixed in the world (a table, a wall), over every
+/// column, the base's included: ``n·J(p) q̇ ≥ −gain (d − safety_distance)``
+/// for each body and box. Rows that cannot bind inside the model's speed
+/// limits (``base_speeds`` for a planar base, as ``JointLimits``) are left
+/// out.
+#[pyclass(module = "taskstack")]
+pub struct WorldCollision {
+    slot: Slot<cons::WorldCollision>,
+    names: Vec<String>,
+}
+
+/// A box from ``(centre, half_extents)`` or ``(centre, half_extents,
+/// quat_xyzw)`` `[m]`.
+fn world_box(item: &Bound<'_, PyAny>, k: usize) -> PyResult<taskstack::geometry::Shape> {
+    let what = format!("boxes[{k}]");
+    let parts: Vec<Bound<'_, PyAny>> = item
+        .try_iter()
+        .map_err(|_| value_error(format!("{what}: expected (centre, half_extents[, quat_xyzw])")))?
+        .collect::<PyResult<_>>()?;
+    if !(2..=3).contains(&parts.len()) {
+        return Err(value_error(format!(
+            "{what}: expected (centre, half_extents[, quat_xyzw]), got {} parts",
+            parts.len()
+        )));
+    }
+    let centre = vec3(&parts[0], &format!("{what} centre"))?;
+    let half = vec3(&parts[1], &format!("{what} half_extents"))?;
+    let rotation = match parts.get(2) {
+        Some(q) => taskstack::spatial::Mat3::from_quat(quat_xyzw(q, &format!("{what} quat_xyzw"))?),
+        None => taskstack::spatial::Mat3::IDENTITY,
+    };
+    let cuboid = taskstack::geometry::Cuboid::new(Pose::new(rotation, centre), half)
+        .map_err(|e| value_error(format!("{what}: {e}")))?;
+    Ok(taskstack::geometry::Shape::Cuboid(cuboid))
+}
+
+entry_methods!(constraint WorldCollision, cons::WorldCollision, {
+    #[new]
+    #[pyo3(signature = (model, gain = cons::DEFAULT_COLLISION_GAIN, safety_distance = 0.02, *, base_speeds = None))]
+    fn new(
+        model: PyRef<'_, Model>,
+        gain: f64,
+        safety_distance: f64,
+        base_speeds: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let m = &model.inner;
+            let mut limits = cons::JointLimits::from_model(m, cons::DEFAULT_POSITION_GAIN).py()?;
+            if let Some(s) = base_speeds {
+                let v = crate::convert::vector(s, "base_speeds")?;
+                if v.len() != 3 {
+                    return Err(value_error(format!("base_speeds: expected shape (3,), got ({},)", v.len())));
+                }
+                limits = limits.with_base_speeds([v[0], v[1], v[2]]).py()?;
+            }
+            let shapes = RobotShapes::from_model(m).py()?;
+            let names = shapes.bodies().iter().map(|b| b.name.clone()).collect();
+            let wc = cons::WorldCollision::new(shapes, gain, safety_distance, limits.velocity_box()).py()?;
+            Ok(WorldCollision {
+                slot: Slot::new(m, "world collision".into(), 0.0, wc),
+                names,
+            })
+        })
+    }
+
+    /// The collision bodies' names (as ``SelfCollision.bodies``).
+    #[getter]
+    fn bodies(&self) -> Vec<String> {
+        self.names.clone()
+    }
+
+    /// Sets the boxes fixed in the world: each ``(centre, half_extents)``
+    /// or ``(centre, half_extents, quat_xyzw)`` [m], in the world frame.
+    fn set_boxes(&mut self, py: Python<'_>, boxes: &Bound<'_, PyAny>) -> PyResult<()> {
+        guard(|| {
+            let shapes = boxes
+                .try_iter()
+                .map_err(|_| value_error("boxes: expected a list of boxes"))?
+                .enumerate()
+                .map(|(k, item)| world_box(&item?, k))
+                .collect::<PyResult<Vec<_>>>()?;
+            self.slot.with_mut(py, |w| w.set_obstacles(shapes).py())
+        })
+    }
+
+    /// Sets the bodies (by name, ``bodies``) kept off no box: a carried
+    /// object resting on the surface it is lifted from.
+    fn set_ignored(&mut self, py: Python<'_>, bodies: Vec<String>) -> PyResult<()> {
+        guard(|| {
+            let ids = bodies
+                .iter()
+                .map(|name| {
+                    self.names
+                        .iter()
+                        .position(|n| n == name)
+                        .map(cons::BodyId)
+                        .ok_or_else(|| value_error(format!("set_ignored: no body `{name}`")))
+                })
+                .collect::<PyResult<Vec<_>>>()?;
+            self.slot.with_mut(py, |w| w.set_ignored(&ids).py())
+        })
+    }
+
+    /// The closest body and box at the last solve: ``(body name, box
+    /// index, signed distance [m])``, or None (no box, or not solved yet).
+    #[getter]
+    fn nearest(&self, py: Python<'_>) -> PyResult<Option<(String, usize, f64)>> {
+        self.slot
+            .with(py, |w| Ok(w.nearest().map(|(b, o, d)| (self.names[b.0].clone(), o, d))))
     }
 });

@@ -21,6 +21,7 @@ from ._taskstack import (
     SelfCollision,
     Solution,
     Stack,
+    WorldCollision,
     __version__,
     solve_problem,
 )
@@ -40,6 +41,7 @@ __all__ = [
     "SelfCollision",
     "Solution",
     "Stack",
+    "WorldCollision",
     "__version__",
     "solve_problem",
 ]

@@ -161,3 +161,64 @@ def test_self_collision_classifies_pairs_at_its_safety_distance(arm):
     wide = ts.SelfCollision(arm, safety_distance=0.03, threshold=0.3)
     narrow = ts.SelfCollision(arm, safety_distance=0.03, threshold=0.02)
     assert {(a, b) for a, b, _ in narrow.excluded} <= {(a, b) for a, b, _ in wide.excluded}
+
+
+def test_world_collision_keeps_the_arm_off_a_block_its_tool_is_sent_into(arm, ref):
+    # A 10 cm block around a goal of the tool's, clear of the arm at the
+    # start (a start inside it is pushed out, not kept out).
+    goal = ref.poses(goal_q(arm, 5))["tool"][:3, 3]
+    half = np.array([0.05, 0.05, 0.05])
+
+    def inside_block(p):
+        return bool(np.all(np.abs(p - goal) < half))
+
+    def approach(with_dampers):
+        st = ts.Stack(arm)
+        st.add(st.add_level("limits"), ts.JointLimits(arm))
+        dampers = ts.WorldCollision(arm, safety_distance=0.02)
+        dampers.set_boxes([(goal, half)])
+        if with_dampers:
+            st.add(st.add_level("collision"), dampers)
+        st.add(st.add_level("tool"), ts.FrameTask(arm, "tool", position=goal, gain=5.0))
+        seen = {"inside": False, "nearest": np.inf}
+
+        def check(q):
+            seen["inside"] |= inside_block(ref.poses(q)["tool"][:3, 3])
+            if with_dampers:
+                body, box, d = dampers.nearest
+                assert box == 0 and body in dampers.bodies
+                seen["nearest"] = min(seen["nearest"], d)
+
+        run(st, arm, arm.neutral(), 500, check)
+        return seen
+
+    free = approach(False)
+    assert free["inside"], "the tool task alone does not reach into the block"
+    held = approach(True)
+    assert not held["inside"] and held["nearest"] > 0.0, held
+    # It comes to the safety distance, at the dampers' pace.
+    assert held["nearest"] < 0.03, held
+
+
+def test_world_collision_rejects_bad_boxes_and_names(arm):
+    wc = ts.WorldCollision(arm)
+    assert wc.nearest is None and "tool" in wc.bodies
+    wc.set_boxes([([0.5, 0.0, 0.2], [0.1, 0.1, 0.1]), ([0.0, 0.5, 0.2], [0.1, 0.2, 0.1], [0.0, 0.0, 0.0, 1.0])])
+    for boxes, message in [
+        ([([0.5, 0.0, np.nan], [0.1, 0.1, 0.1])], "boxes[0] centre"),
+        ([([0.5, 0.0, 0.2], [0.1, 0.1])], "boxes[0] half_extents"),
+        ([([0.5, 0.0, 0.2],)], "boxes[0]"),
+        ([([0.5, 0.0, 0.2], [0.1, 0.1, 0.1]), ([0.5, 0.0, 0.2], [0.1, 0.1, 0.1], [0, 0, 0, 0])], "boxes[1] quat_xyzw"),
+        ([([0.5, 0.0, 0.2], [-0.1, 0.1, 0.1])], "boxes[0]"),
+        (3, "boxes"),
+    ]:
+        with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("]", r"\]")):
+            wc.set_boxes(boxes)
+    with pytest.raises(ValueError, match="no body `gripper`"):
+        wc.set_ignored(["tool", "gripper"])
+    wc.set_ignored(["tool"])
+    for gain, safety in [(0.0, 0.02), (np.nan, 0.02), (0.5, -0.1)]:
+        with pytest.raises(ValueError):
+            ts.WorldCollision(arm, gain, safety)
+    with pytest.raises(ValueError, match="base_speeds"):
+        ts.WorldCollision(arm, base_speeds=[1.0, 1.0])
