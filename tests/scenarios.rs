@@ -84,7 +84,7 @@ fn the_posture_level_brings_an_arm_home_in_what_the_tools_leave_free() {
     // Hold the tools where they are at home, then move the right arm along
     // its self-motion: the tools' tasks bring the tools back, the elbow
     // stays where the motion left it.
-    let mut d = Simulation::new(
+    let d = Simulation::new(
         params.clone(),
         World::new(),
         q0.clone(),

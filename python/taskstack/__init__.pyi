@@ -22,7 +22,8 @@ BaseKind = Literal["fixed", "planar", "diff", "differential", "omni", "floating"
 MethodName = Literal["active_set", "active-set", "clarabel"]
 Status = Literal["solved", "almost_solved", "not_reached", "failed"]
 Entry = Union[
-    "FrameTask", "RelativeFrameTask", "BaseTask", "PostureTask", "ComTask", "JointLimits", "SelfCollision"
+    "FrameTask", "RelativeFrameTask", "BaseTask", "PostureTask", "ComTask", "JointLimits", "SelfCollision",
+    "WorldCollision",
 ]
 
 class Model:
@@ -313,6 +314,24 @@ class SelfCollision(_EntryBase):
     @property
     def excluded(self) -> list[tuple[str, str, float]]: ...
     def distances(self, cfg: Union[Configuration, ArrayLike]) -> Vector: ...
+
+class WorldCollision(_EntryBase):
+    """Velocity dampers between the URDF's collision bodies and boxes fixed in the world."""
+
+    def __init__(
+        self,
+        model: Model,
+        gain: float = 0.5,
+        safety_distance: float = 0.02,
+        *,
+        base_speeds: Optional[ArrayLike] = None,
+    ) -> None: ...
+    @property
+    def bodies(self) -> list[str]: ...
+    def set_boxes(self, boxes: Sequence[tuple[ArrayLike, ...]]) -> None: ...
+    def set_ignored(self, bodies: Sequence[str]) -> None: ...
+    @property
+    def nearest(self) -> Optional[tuple[str, int, float]]: ...
 
 def solve_problem(
     json_text: str,
