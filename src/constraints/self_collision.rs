@@ -50,18 +50,7 @@ impl SelfCollision {
         gain: f64,
         safety_distance: f64,
     ) -> Result<Self> {
-        if !(gain.is_finite() && gain > 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "gain".into(),
-                reason: format!("must be positive, got {gain}"),
-            });
-        }
-        if !(safety_distance.is_finite() && safety_distance >= 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "safety_distance".into(),
-                reason: format!("must be ≥ 0, got {safety_distance}"),
-            });
-        }
+        check_damper(gain, safety_distance)?;
         if let Some((a, b)) = pairs
             .iter()
             .find(|(a, b)| a == b || a.0 >= shapes.len() || b.0 >= shapes.len())
@@ -175,6 +164,28 @@ impl Constraint<Configuration> for SelfCollision {
         }
         Ok(())
     }
+}
+
+/// The checks of a damper's gain and safety distance (self-collision,
+/// world collision).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for a gain that is not finite and positive
+/// or a safety distance that is not finite and ≥ 0.
+pub(super) fn check_damper(gain: f64, safety_distance: f64) -> Result<()> {
+    if !(gain.is_finite() && gain > 0.0) {
+        return Err(Error::InvalidParameter {
+            name: "gain".into(),
+            reason: format!("must be positive, got {gain}"),
+        });
+    }
+    if !(safety_distance.is_finite() && safety_distance >= 0.0) {
+        return Err(Error::InvalidParameter {
+            name: "safety_distance".into(),
+            reason: format!("must be ≥ 0, got {safety_distance}"),
+        });
+    }
+    Ok(())
 }
 
 /// Two bodies.

@@ -7,6 +7,7 @@ use crate::kinematics::Configuration;
 use crate::spatial::Vec3;
 use crate::stack::{Constraint, Rows};
 
+use super::self_collision::check_damper;
 use super::shapes::{BodyId, RobotShapes};
 use super::velocity_box::VelocityBox;
 
@@ -63,18 +64,7 @@ impl WorldCollision {
     /// [`Error::InvalidParameter`] for a gain that is not finite and
     /// positive or a safety distance that is not finite and ≥ 0.
     pub fn new(shapes: RobotShapes, gain: f64, safety_distance: f64, speeds: VelocityBox) -> Result<Self> {
-        if !(gain.is_finite() && gain > 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "gain".into(),
-                reason: format!("must be positive, got {gain}"),
-            });
-        }
-        if !(safety_distance.is_finite() && safety_distance >= 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "safety_distance".into(),
-                reason: format!("must be ≥ 0, got {safety_distance}"),
-            });
-        }
+        check_damper(gain, safety_distance)?;
         Ok(WorldCollision {
             shapes,
             gain,
