@@ -150,12 +150,12 @@ fn issue_seed_20075_lost_updates_beside_a_person_who_stays() {
 }
 
 /// Seed 173115: a person comes up during the grasp; the base evades them
-/// while the tools hold still in the world. Without the pick table's
-/// dampers the right arm came back in another posture, three joints near
-/// their limits, where the lift stalled 7 cm short however often it was
-/// retried (until the retries turned the posture level on, which brought
-/// it back; the level's own test is in `tests/scenarios.rs`). The job is
-/// done, and nothing touches the table or the person.
+/// while the tools hold still in the world. With nothing regulating the
+/// arms' redundancy, the right arm came back in another posture, three
+/// joints near their limits, where the lift stalled 7 cm short however
+/// often it was retried. The posture level (its own test is in
+/// `tests/scenarios.rs`) keeps the elbows toward home all along: the job
+/// is done, and nothing touches the table or the person.
 #[test]
 fn issue_seed_173115_an_arm_carried_aside_during_the_grasp_finishes_the_job() {
     let r = run_one(&options(), 173115).unwrap();

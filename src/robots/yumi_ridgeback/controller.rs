@@ -5,7 +5,7 @@
 //! ```
 //!
 //! and below it an arm posture level, off unless switched on
-//! ([`Controller::set_posture`]).
+//! ([`Controller::set_posture`]; the pick-and-place switches it on).
 //!
 //! [`Controller`] builds the model, the bodies, the sensors and the stack
 //! once; the tasks of the current phase are switched on and off between

@@ -339,6 +339,11 @@ fn sequence(run: &mut Run<'_>, scripted: bool, people: &[PersonId]) -> Result<bo
     let base_from_body = run.d.controller().base_from_body();
     let (home_l, home_r) = (base_from_body * body_l, base_from_body * body_r);
 
+    // The arms' redundancy is brought toward home all along: an arm the
+    // base's evasion carries into another posture would otherwise stay in
+    // it, and stall where its joint limits or its reach end.
+    run.d.controller_mut().set_posture(true);
+
     // 1. Approach: base to the table; arms held in the base frame.
     run.known(&[], false)?;
     run.d.local(Side::Left, home_l)?;

@@ -184,7 +184,6 @@ impl Run<'_> {
                 TryEnd::TimedOut => break Err(Stop::Stalled),
             }
         };
-        self.d.controller_mut().set_posture(false);
         self.phases.push(PhaseResult {
             name: phase.name().into(),
             start_s: start,
@@ -337,9 +336,8 @@ impl Run<'_> {
 
     /// Backs off before another try: a base phase drives the base
     /// [`BACK_OFF`] back from its goal; an arm phase takes the tools back to
-    /// where they were when the phase began, with the arm posture level on
-    /// (the elbows toward their home angles where the tools leave them
-    /// free) until the arms settle, and keeps it on for the tries left.
+    /// where they were when the phase began and waits for the arms to
+    /// settle (the posture level brings the elbows toward home meanwhile).
     /// Then the phase's targets are set again. Returns false if the run's
     /// time ran out.
     fn back_off(
@@ -366,7 +364,6 @@ impl Run<'_> {
                 self.d.base([b[0] - BACK_OFF * ux, b[1] - BACK_OFF * uy, b[2]])?;
             }
         } else if !matches!(phase, Phase::Grasp | Phase::Open) {
-            self.d.controller_mut().set_posture(true);
             for (i, side) in sides.into_iter().enumerate() {
                 if saved.global[i].is_some() {
                     self.d.global(side, start_world[i])?;
