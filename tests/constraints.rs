@@ -1313,7 +1313,8 @@ fn finite_difference_world_collision_rows_predict_body_to_shape_distances() {
         .collect();
     // What each row keeps off, in the constraint's order: per body and
     // obstacle, the body's distance, then each capsule end's (its sphere's)
-    // or box corner's, but one at the closest point itself.
+    // or box corner's within 5 cm of it, but one at the closest point
+    // itself.
     // A point fixed on the planar base kept off along the vertical has a
     // row of zeros (nothing lifts it), which the constraint leaves out.
     let gaps = |config: &Configuration, placed: &[Shape], obstacles: &[Shape]| -> Vec<(usize, f64)> {
@@ -1342,7 +1343,8 @@ fn finite_difference_world_collision_rows_predict_body_to_shape_distances() {
                     let way = if gap < 0.0 { on - centre } else { centre - on };
                     let normal = way * (1.0 / way.norm());
                     let point = centre - normal * radius;
-                    if (point - d.point_a).norm() >= 1e-9 && keep(normal) {
+                    let near = gap - radius <= d.distance + 0.05;
+                    if (point - d.point_a).norm() >= 1e-9 && keep(normal) && near {
                         out.push((k, gap - radius));
                     }
                 }
@@ -1415,8 +1417,10 @@ fn finite_difference_world_collision_rows_predict_body_to_shape_distances() {
     println!(
         "world collision finite differences: {checked} rows checked ({ends_checked} ends), {skipped} skipped, worst {worst:.2e}"
     );
+    // Every body has its closest row in each sample; nearly all rows are
+    // smooth there.
     assert!(
-        checked >= 10 * active.len() * 2 * 3,
+        checked >= 12 * 2 * active.len() && skipped * 20 <= checked,
         "only {checked} checked, {skipped} skipped"
     );
     assert!(ends_checked >= checked / 2);

@@ -14,6 +14,10 @@ use super::velocity_box::VelocityBox;
 /// A capsule's end or a box's corner this near the closest point adds no
 /// row of its own `[m]`.
 const SAME_POINT: f64 = 1e-9;
+/// A capsule end or box corner farther from the obstacle than the body's
+/// closest point by more than this adds no row `[m]`: six control cycles
+/// at 1 m/s.
+const ENDS_WINDOW: f64 = 0.05;
 /// A row along which the velocity limits move its body no faster than
 /// this has no coefficient but rounding `[m/s]`.
 const NO_RATE: f64 = 1e-9;
@@ -29,9 +33,10 @@ const NO_RATE: f64 = 1e-9;
 /// with `J_i` the world point Jacobian (the base's columns too: the base
 /// moves the body toward the shape as any joint does), and the same
 /// damper on each end of a capsule body (its sphere) and each corner of a
-/// box body: where the closest points are not unique (a forearm level
-/// over a table), the one witness's rate does not bound the others', and
-/// a body turning about it would bring its other end in. Units `[m/s]`. A
+/// box body within 5 cm of the closest distance: where the closest points
+/// are not unique (a forearm level over a table), the one witness's rate
+/// does not bound the others', and a body turning about it would bring its
+/// other end in. Units `[m/s]`. A
 /// pair whose row cannot bind inside the velocity limits adds no row: the
 /// screening is exact; nor does a row without coefficients (nothing moves
 /// the body along the normal, up to rounding).
@@ -177,6 +182,12 @@ impl Constraint<Configuration> for WorldCollision {
                 };
                 for (centre, radius) in ends {
                     let (on_obstacle, gap) = nearest_point(centre, obstacle);
+                    // An end well behind the closest point needs no row
+                    // yet: it gets one while it is still `ENDS_WINDOW`
+                    // behind, centimetres before it could matter.
+                    if gap - radius > d.distance + ENDS_WINDOW {
+                        continue;
+                    }
                     let away = match gap < 0.0 {
                         true => on_obstacle - centre,
                         false => centre - on_obstacle,
