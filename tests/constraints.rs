@@ -1484,6 +1484,20 @@ fn world_collision_screens_ignores_and_rejects_bad_input() {
         );
     }
     assert!(pushed.iter().any(|row| row.a[yaw] > 0.0) && pushed.iter().any(|row| row.a[yaw] < 0.0));
+    // The wall 1 cm into the chassis (and down past the floor, so that
+    // its nearest face to the corners is the one they went in by): the
+    // rear corners inside it, every row inside the safety distance pushes
+    // the chassis out, forward.
+    let into = world_box([rear - 0.5, b.y - 2.0, -1.0], [rear + 0.01, b.y + 2.0, 2.0]);
+    wc.set_obstacles(vec![into]).unwrap();
+    let rows = fill(&mut wc, &config);
+    assert!((wc.nearest().unwrap().2 + 0.01).abs() < 1e-9);
+    let out: Vec<_> = rows.iter().filter(|row| row.lo > 0.0).collect();
+    assert!(out.len() >= 4, "{}", out.len());
+    for row in &out {
+        assert!((row.a[x] - 1.0).abs() < 1e-12, "{:?}", row.a);
+        assert!((row.lo - 0.5 * (0.02 + 0.01)).abs() < 1e-12, "{}", row.lo);
+    }
     // A floor slab 1 cm under the chassis: nothing moves a planar base's
     // chassis up, so its row would have no coefficient but rounding: none
     // is pushed.
