@@ -164,8 +164,8 @@ impl Constraint<Configuration> for WorldCollision {
             }
             let (frame, placed) = (body.frame, self.placed[k]);
             for o in 0..self.obstacles.len() {
-                let obstacle = &self.obstacles[o].clone();
-                let d = distance(&placed, obstacle);
+                let obstacle = self.obstacles[o];
+                let d = distance(&placed, &obstacle);
                 if self.nearest.is_none_or(|(_, _, best)| d.distance < best) {
                     self.nearest = Some((BodyId(k), o, d.distance));
                 }
@@ -176,12 +176,12 @@ impl Constraint<Configuration> for WorldCollision {
                 // nothing of the others, and a body turning about it
                 // brings its other end in. The distance's rate is the
                 // smallest over the closest set, found at its ends.
-                let ends = match placed {
-                    Shape::Capsule(c) => [c.p0, c.p1].map(|p| (p, c.radius)).to_vec(),
-                    Shape::Cuboid(b) => box_corners(&b).map(|p| (p, 0.0)).to_vec(),
+                let (ends, radius) = match placed {
+                    Shape::Capsule(c) => (&[c.p0, c.p1][..], c.radius),
+                    Shape::Cuboid(b) => (&box_corners(&b)[..], 0.0),
                 };
-                for (centre, radius) in ends {
-                    let (on_obstacle, gap) = nearest_point(centre, obstacle);
+                for &centre in ends {
+                    let (on_obstacle, gap) = nearest_point(centre, &obstacle);
                     // An end well behind the closest point needs no row
                     // yet: it gets one while it is still `ENDS_WINDOW`
                     // behind, centimetres before it could matter.
