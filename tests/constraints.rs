@@ -200,30 +200,60 @@ fn finite_difference_self_collision_rows_predict_pair_distances() {
     shapes.set_active(r.bodies.held_object, true);
     let mut sc = SelfCollision::new(shapes.clone(), pairs.clone(), 0.5, 0.03).unwrap();
 
+    // What each row keeps apart, in the constraint's order: per pair, the
+    // pair's distance (`None` for the end), then, for a pair within 5 cm of
+    // the safety distance, each capsule end (its sphere) or box corner of
+    // either body within 5 cm of that distance from the other body, but
+    // one at the closest point itself.
+    let gaps = |placed: &[Shape]| -> Vec<(usize, Option<usize>, f64)> {
+        let mut out = Vec::new();
+        for (k, &(a, b)) in pairs.iter().enumerate() {
+            let d = distance(&placed[a.0], &placed[b.0]);
+            out.push((k, None, d.distance));
+            if d.distance > 0.03 + 0.05 {
+                continue;
+            }
+            for (body, other, closest) in [(a, b, d.point_a), (b, a, d.point_b)] {
+                for (e, (centre, radius)) in ends_of(&placed[body.0]).into_iter().enumerate() {
+                    let (on, gap) = taskstack::constraints::nearest_point(centre, &placed[other.0]);
+                    let way = if gap < 0.0 { on - centre } else { centre - on };
+                    let point = centre - way * (radius / way.norm());
+                    if gap - radius <= d.distance + 0.05 && (point - closest).norm() >= 1e-9 {
+                        out.push((k, Some(e), gap - radius));
+                    }
+                }
+            }
+        }
+        out
+    };
+
     let mut rng = Rng::new(21);
     let (mut checked, mut skipped, mut worst) = (0usize, 0usize, 0.0f64);
-    let mut checked_box = 0usize;
+    let (mut checked_box, mut checked_ends) = (0usize, 0usize);
     let mut placed = Vec::new();
-    for sample in 0..12 {
+    let at = |q: &[f64]| -> Vec<(usize, Option<usize>, f64)> {
+        let mut placed = Vec::new();
+        shapes
+            .in_base(&r.model.configure(q).unwrap(), &mut placed)
+            .unwrap();
+        gaps(&placed)
+    };
+    for sample in 0..24 {
         let q = random_q(&r.model, &mut rng);
         let dir = unit_direction(q.len(), &mut rng);
         let config = r.model.configure(&q).unwrap();
         let rows = fill(&mut sc, &config);
-        // Screening off: one row per pair (all bodies active).
-        assert_eq!(rows.len(), pairs.len(), "sample {sample}");
-        let here = sc.pair_distances(&config).unwrap();
-        let minus = sc
-            .pair_distances(&r.model.configure(&step(&q, &dir, -H)).unwrap())
-            .unwrap();
-        let plus = sc
-            .pair_distances(&r.model.configure(&step(&q, &dir, H)).unwrap())
-            .unwrap();
+        let (here, minus, plus) = (at(&q), at(&step(&q, &dir, -H)), at(&step(&q, &dir, H)));
+        // Screening off: every row is kept (all bodies active).
+        assert_eq!(rows.len(), here.len(), "sample {sample}");
         shapes.in_base(&config, &mut placed).unwrap();
-        for (k, &(a, b)) in pairs.iter().enumerate() {
-            let row = rows.row(k);
+        for (i, &(k, end, d)) in here.iter().enumerate() {
+            let (a, b) = pairs[k];
+            let row = rows.row(i);
             // The row's bound is eq. (6)'s.
-            let d = here[k].distance;
-            assert!((sc.distances()[k] - d).abs() < 1e-15);
+            if end.is_none() {
+                assert!((sc.distances()[k] - d).abs() < 1e-15);
+            }
             assert!((row.lo - (-0.5 * (d - 0.03))).abs() < 1e-15 && row.hi == f64::INFINITY);
             // Base columns are zero: the rows are relative to the base.
             assert!(
@@ -231,41 +261,166 @@ fn finite_difference_self_collision_rows_predict_pair_distances() {
                 "pair {k}: base columns {:?}",
                 &row.a[14..]
             );
-            if d <= 0.0 || nearly_parallel(&placed[a.0], &placed[b.0]) {
+            // The same rows at ±h (no end crossed the window); a kink-free
+            // distance (closest points switching features within ±h make
+            // the one-sided differences disagree at first order).
+            if minus.len() != here.len() || plus.len() != here.len() {
                 skipped += 1;
                 continue;
             }
-            // Skip kinks: closest points switching features within ±h (the
-            // one-sided differences disagree at first order).
-            let (fwd, bwd) = (plus[k].distance - d, d - minus[k].distance);
+            if d <= 0.0 || (end.is_none() && nearly_parallel(&placed[a.0], &placed[b.0])) {
+                skipped += 1;
+                continue;
+            }
+            let (fwd, bwd) = (plus[i].2 - d, d - minus[i].2);
             if (fwd - bwd).abs() > 1e-3 * H {
                 skipped += 1;
                 continue;
             }
-            let observed = (plus[k].distance - minus[k].distance) / (2.0 * H);
+            let observed = (plus[i].2 - minus[i].2) / (2.0 * H);
             let predicted = row.dot(&dir);
             let err = (predicted - observed).abs() / predicted.abs().max(observed.abs()).max(1e-3);
             worst = worst.max(err);
             assert!(
                 close(predicted, observed),
-                "sample {sample}, pair {} – {} (d = {d:.4} m): a·δq = {predicted:.12}, finite difference {observed:.12}",
+                "sample {sample}, pair {} – {} {end:?} (d = {d:.4} m): a·δq = {predicted:.12}, finite difference {observed:.12}",
                 shapes.body(a).name,
                 shapes.body(b).name,
             );
             checked += 1;
+            checked_ends += usize::from(end.is_some());
             if matches!(placed[a.0], Shape::Cuboid(_)) || matches!(placed[b.0], Shape::Cuboid(_)) {
                 checked_box += 1;
             }
         }
     }
     println!(
-        "self-collision finite differences: {checked} rows checked ({checked_box} with a box), {skipped} skipped, worst relative error {worst:.2e}"
+        "self-collision finite differences: {checked} rows checked ({checked_box} with a box, {checked_ends} ends and corners), {skipped} skipped, worst relative error {worst:.2e}"
     );
     assert!(
-        checked >= 10 * pairs.len(),
+        checked >= 20 * pairs.len(),
         "only {checked} rows checked, {skipped} skipped"
     );
-    assert!(checked_box >= 50, "only {checked_box} box rows checked");
+    assert!(checked_box >= 100, "only {checked_box} box rows checked");
+    assert!(
+        checked_ends >= 100,
+        "only {checked_ends} ends and corners checked"
+    );
+}
+
+/// A held box turned toward the torso, both boxes: with one witness
+/// (the closest points) the box's face turned about it and a corner went
+/// 2.3 cm into the torso with the collision level met to rounding; with a
+/// row on each corner near the closest distance it stays outside the
+/// safety distance. The case is one of 590 random ones (a target at the
+/// torso's centre, turned by a random rotation) found by
+/// `examples/self_collision_probe.rs` (seed 2).
+#[test]
+fn a_held_box_turned_toward_the_torso_stays_out_of_it() {
+    use taskstack::constraints::{DEFAULT_COLLISION_GAIN, DEFAULT_SELF_SAFETY_DISTANCE, classify_pairs};
+    use taskstack::stack::{SolveOptions, Stack};
+    use taskstack::tasks::PoseTask;
+    let r = robot();
+    let mut shapes = r.shapes.clone();
+    let held = Shape::Cuboid(
+        Cuboid::from_corners(
+            Pose::IDENTITY,
+            Vec3::new(-0.12, -0.05, -0.02),
+            Vec3::new(0.12, 0.05, 0.12),
+        )
+        .unwrap(),
+    );
+    shapes.set_shape(r.bodies.held_object, r.frames.tcp_r, held);
+    shapes.set_active(r.bodies.held_object, true);
+    let (pairs, _) = classify_pairs(&r.model, &shapes, 600, 0.02, 0.5, 1).unwrap();
+    let torso_held = pairs
+        .iter()
+        .position(|p| *p == (r.bodies.torso, r.bodies.held_object))
+        .expect("the held object and the torso are a pair");
+    let safety = DEFAULT_SELF_SAFETY_DISTANCE;
+    let sc = SelfCollision::new(shapes, pairs, DEFAULT_COLLISION_GAIN, safety).unwrap();
+    let limits = JointLimits::new(soft_limits(&r.model), 0.5)
+        .unwrap()
+        .with_planar_base(r.model.base_columns(), BASE_VELOCITY_LIMITS)
+        .unwrap();
+    let speeds = limits.velocity_box();
+    let mut stack = Stack::new(r.model.nv()).unwrap();
+    let (l0, l1, l2) = (
+        stack.add_level("limits"),
+        stack.add_level("self"),
+        stack.add_level("tool"),
+    );
+    stack.add_constraint(l0, "limits", limits).unwrap();
+    stack
+        .add_constraint(l1, "self", sc.clone().with_screening(speeds))
+        .unwrap();
+    let target = Pose::new(
+        Mat3::from_rows([
+            [0.36339478634915556, 0.26485610857225955, -0.8931939716580105],
+            [-0.8366538163147551, -0.3289675000079788, -0.43793923732003726],
+            [-0.4098226700662214, 0.9064389806768353, 0.10204779963004101],
+        ]),
+        Vec3::new(0.0, 0.0, 0.626),
+    );
+    stack
+        .add_task(l2, "tool", PoseTask::global(r.frames.tcp_r, target), 1.0)
+        .unwrap();
+    let mut q = vec![
+        -2.427846761215526,
+        0.26659961569002855,
+        2.0494970865713285,
+        -1.3716730773204802,
+        -0.4570041970135481,
+        1.2208829404642307,
+        1.798232971304397,
+        -0.6573005881077392,
+        0.08634991822956017,
+        0.45422378750719883,
+        0.12013995162008317,
+        -0.37818208757197525,
+        1.6222850645686016,
+        0.6238865645769764,
+        0.0,
+        0.0,
+        0.0,
+    ];
+    let mut probe = sc;
+    let (mut nearest, mut torso_min) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..500 {
+        let config = r.model.configure(&q).unwrap();
+        let d = probe.pair_distances(&config).unwrap();
+        nearest = d.iter().map(|d| d.distance).fold(nearest, f64::min);
+        torso_min = torso_min.min(d[torso_held].distance);
+        let solution = stack.solve(&config, &SolveOptions::default()).unwrap();
+        r.model.integrate_in_place(&mut q, &solution.qdot, 0.008).unwrap();
+    }
+    // The box came up to the torso (the task pulls it into it) and stopped
+    // at the safety distance, to within a few millimetres of the damper's
+    // discretisation.
+    assert!(
+        torso_min < safety + 0.02,
+        "the box never came near the torso: {torso_min}"
+    );
+    assert!(
+        nearest > safety - 0.003,
+        "a pair came to {nearest} m (safety distance {safety} m)"
+    );
+}
+
+/// A capsule's two end centres with its radius, or a box's eight corners
+/// (radius 0), in the shape's frame.
+fn ends_of(shape: &Shape) -> Vec<(Vec3, f64)> {
+    match shape {
+        Shape::Capsule(c) => vec![(c.p0, c.radius), (c.p1, c.radius)],
+        Shape::Cuboid(b) => (0..8)
+            .map(|i| {
+                let s = |bit: usize| if i & (1 << bit) == 0 { -1.0 } else { 1.0 };
+                let h = b.half_extents;
+                let corner = Vec3::new(s(0) * h.x, s(1) * h.y, s(2) * h.z);
+                (b.frame_from_box.transform_point(corner), 0.0)
+            })
+            .collect(),
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -1327,18 +1482,7 @@ fn finite_difference_world_collision_rows_predict_body_to_shape_distances() {
                 if keep(d.normal) {
                     out.push((k, d.distance));
                 }
-                let ends: Vec<(Vec3, f64)> = match placed[k] {
-                    Shape::Capsule(c) => vec![(c.p0, c.radius), (c.p1, c.radius)],
-                    Shape::Cuboid(b) => (0..8)
-                        .map(|i| {
-                            let s = |bit: usize| if i & (1 << bit) == 0 { -1.0 } else { 1.0 };
-                            let h = b.half_extents;
-                            let corner = Vec3::new(s(0) * h.x, s(1) * h.y, s(2) * h.z);
-                            (b.frame_from_box.transform_point(corner), 0.0)
-                        })
-                        .collect(),
-                };
-                for (centre, radius) in ends {
+                for (centre, radius) in ends_of(&placed[k]) {
                     let (on, gap) = taskstack::constraints::nearest_point(centre, o);
                     let way = if gap < 0.0 { on - centre } else { centre - on };
                     let normal = way * (1.0 / way.norm());

@@ -9,6 +9,7 @@ mod self_collision;
 mod shapes;
 mod tracking;
 mod velocity_box;
+mod witnesses;
 mod world_collision;
 
 pub use crate::geometry::points::{nearest_point, point_distance};

@@ -2,12 +2,14 @@
 
 use crate::error::{Error, Result};
 use crate::geometry::{Distance, Shape, distance};
-use crate::kinematics::{Configuration, Model};
+use crate::kinematics::{Configuration, FrameId, Model};
 use crate::rng::XorShift64;
+use crate::spatial::Vec3;
 use crate::stack::{Constraint, Rows};
 
 use super::shapes::{BodyId, RobotShapes};
 use super::velocity_box::VelocityBox;
+use super::witnesses::{ENDS_WINDOW, for_each_end};
 
 /// Default self-collision damping `ε_c` `[1/s]` (the paper's value).
 pub const DEFAULT_COLLISION_GAIN: f64 = 0.5;
@@ -139,28 +141,72 @@ impl Constraint<Configuration> for SelfCollision {
             });
         }
         self.shapes.in_base(config, &mut self.placed)?;
-        // (sin, cos) of a zero yaw: rows are relative to the base, its columns are zero.
-        let yaw_sc = (0.0, 1.0);
-        for (k, &(a, b)) in self.pairs.iter().enumerate() {
+        for k in 0..self.pairs.len() {
+            let (a, b) = self.pairs[k];
             let (ba, bb) = (self.shapes.body(a), self.shapes.body(b));
             if !(ba.active && bb.active) {
                 self.distances[k] = f64::INFINITY;
                 continue;
             }
-            let d = distance(&self.placed[a.0], &self.placed[b.0]);
+            let (fa, fb) = (ba.frame, bb.frame);
+            let (pa, pb) = (self.placed[a.0], self.placed[b.0]);
+            let d = distance(&pa, &pb);
             self.distances[k] = d.distance;
-            let bound = -self.gain * (d.distance - self.safety_distance);
-            self.row.clear();
-            self.row.resize(n, 0.0);
-            config.add_rate(ba.frame, d.point_a, d.normal, 1.0, &mut self.row);
-            config.add_rate(bb.frame, d.point_b, d.normal, -1.0, &mut self.row);
-            let cannot_bind = self
-                .speeds
-                .as_ref()
-                .is_some_and(|s| s.max_rate_at(&self.row, yaw_sc) < -bound);
-            if !cannot_bind {
-                out.push(&self.row, bound, f64::INFINITY)?;
+            self.push_row(
+                config,
+                (fa, d.point_a),
+                (fb, d.point_b),
+                d.normal,
+                d.distance,
+                out,
+            )?;
+            // The ends of a capsule and the corners of a box, of either
+            // body, near the closest distance: where the closest points are
+            // not unique (a box face parallel to another), the one
+            // witness's rate does not bound the others'. Only for a pair
+            // within `ENDS_WINDOW` of its safety distance: farther out, the
+            // closest points move to the end that comes in long before it
+            // could matter (and most pairs are far apart).
+            if d.distance > self.safety_distance + ENDS_WINDOW {
+                continue;
             }
+            for_each_end(&pa, &pb, d.distance, d.point_a, |w| {
+                self.push_row(config, (fa, w.on_body), (fb, w.on_other), w.normal, w.gap, out)
+            })?;
+            for_each_end(&pb, &pa, d.distance, d.point_b, |w| {
+                self.push_row(config, (fb, w.on_body), (fa, w.on_other), w.normal, w.gap, out)
+            })?;
+        }
+        Ok(())
+    }
+}
+
+impl SelfCollision {
+    /// The damper on the points `a` and `b` (each on its frame, in `{m}`)
+    /// at `gap` along `normal` (from `b` toward `a`), unless it cannot
+    /// bind.
+    fn push_row(
+        &mut self,
+        config: &Configuration,
+        (frame_a, point_a): (FrameId, Vec3),
+        (frame_b, point_b): (FrameId, Vec3),
+        normal: Vec3,
+        gap: f64,
+        out: &mut Rows,
+    ) -> Result<()> {
+        let bound = -self.gain * (gap - self.safety_distance);
+        self.row.clear();
+        self.row.resize(out.n(), 0.0);
+        config.add_rate(frame_a, point_a, normal, 1.0, &mut self.row);
+        config.add_rate(frame_b, point_b, normal, -1.0, &mut self.row);
+        // (sin, cos) of a zero yaw: rows are relative to the base, its
+        // columns are zero.
+        let cannot_bind = self
+            .speeds
+            .as_ref()
+            .is_some_and(|s| s.max_rate_at(&self.row, (0.0, 1.0)) < -bound);
+        if !cannot_bind {
+            out.push(&self.row, bound, f64::INFINITY)?;
         }
         Ok(())
     }

@@ -2,7 +2,7 @@
 //! the damper of eq. (6) between a robot body and a fixed shape.
 
 use crate::error::{Error, Result};
-use crate::geometry::{Cuboid, Shape, distance, nearest_point};
+use crate::geometry::{Shape, distance};
 use crate::kinematics::Configuration;
 use crate::spatial::Vec3;
 use crate::stack::{Constraint, Rows};
@@ -10,14 +10,8 @@ use crate::stack::{Constraint, Rows};
 use super::self_collision::check_damper;
 use super::shapes::{BodyId, RobotShapes};
 use super::velocity_box::VelocityBox;
+use super::witnesses::for_each_end;
 
-/// A capsule's end or a box's corner this near the closest point adds no
-/// row of its own `[m]`.
-const SAME_POINT: f64 = 1e-9;
-/// A capsule end or box corner farther from the obstacle than the body's
-/// closest point by more than this adds no row `[m]`: six control cycles
-/// at 1 m/s.
-const ENDS_WINDOW: f64 = 0.05;
 /// A row along which the velocity limits move its body no faster than
 /// this has no coefficient but rounding `[m/s]`.
 const NO_RATE: f64 = 1e-9;
@@ -173,34 +167,10 @@ impl Constraint<Configuration> for WorldCollision {
                 // The ends of a capsule, the corners of a box: where the
                 // closest points are not unique (a capsule or a box edge
                 // parallel to a face), the rate at the one witness says
-                // nothing of the others, and a body turning about it
-                // brings its other end in. The distance's rate is the
-                // smallest over the closest set, found at its ends.
-                let (ends, radius) = match placed {
-                    Shape::Capsule(c) => (&[c.p0, c.p1][..], c.radius),
-                    Shape::Cuboid(b) => (&box_corners(&b)[..], 0.0),
-                };
-                for &centre in ends {
-                    let (on_obstacle, gap) = nearest_point(centre, &obstacle);
-                    // An end well behind the closest point needs no row
-                    // yet: it gets one while it is still `ENDS_WINDOW`
-                    // behind, centimetres before it could matter.
-                    if gap - radius > d.distance + ENDS_WINDOW {
-                        continue;
-                    }
-                    let away = match gap < 0.0 {
-                        true => on_obstacle - centre,
-                        false => centre - on_obstacle,
-                    };
-                    let Some(normal) = away.try_normalize() else {
-                        continue;
-                    };
-                    let point = centre - normal * radius;
-                    if (point - d.point_a).norm_squared() < SAME_POINT * SAME_POINT {
-                        continue;
-                    }
-                    self.push_row(config, frame, point, normal, gap - radius, yaw_sc, out)?;
-                }
+                // nothing of the others.
+                for_each_end(&placed, &obstacle, d.distance, d.point_a, |w| {
+                    self.push_row(config, frame, w.on_body, w.normal, w.gap, yaw_sc, out)
+                })?;
             }
         }
         Ok(())
@@ -233,14 +203,4 @@ impl WorldCollision {
         }
         Ok(())
     }
-}
-
-/// The eight corners of a box in its parent frame.
-fn box_corners(b: &Cuboid) -> [Vec3; 8] {
-    let h = b.half_extents;
-    std::array::from_fn(|i| {
-        let sign = |bit: usize| if i & (1 << bit) == 0 { -1.0 } else { 1.0 };
-        b.frame_from_box
-            .transform_point(Vec3::new(sign(0) * h.x, sign(1) * h.y, sign(2) * h.z))
-    })
 }
