@@ -1039,3 +1039,69 @@ fn a_movable_joint_without_limits_is_unbounded_not_pinned() {
     let reached = reach(&model, "c", target, Axes::POSITION, &[0.0, 0.1], 3000);
     assert!(reached.position_error < 1e-4, "{} m", reached.position_error);
 }
+
+/// A URDF gives no speed limits for a planar or differential-drive base:
+/// the limits of such a model refuse to fill, naming them, until they are
+/// set (infinite ones included); a fixed or floating base needs none. A
+/// configuration of another model is refused with both lengths.
+#[test]
+fn a_mobile_base_needs_its_speeds_set_before_its_limits_fill() {
+    for base in [
+        Base::Planar { height: 0.0 },
+        Base::DifferentialDrive { height: 0.0 },
+    ] {
+        let model = Model::from_urdf_str(fixtures::DIFF, base).unwrap();
+        let q = model.neutral();
+        let config = model.configure(&q).unwrap();
+        let solve = |limits: JointLimits| {
+            let mut stack = Stack::new(model.nv()).unwrap();
+            let level = stack.add_level("limits");
+            stack.add_constraint(level, "limits", limits).unwrap();
+            stack.solve(&config, &SolveOptions::default())
+        };
+        let e = solve(JointLimits::from_model(&model, DEFAULT_POSITION_GAIN).unwrap())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("base speeds") && e.contains("with_base_speeds"), "{e}");
+        let sideways = if matches!(base, Base::Planar { .. }) {
+            1.0
+        } else {
+            0.0
+        };
+        for speeds in [[1.0, sideways, 1.0], [f64::INFINITY, sideways, f64::INFINITY]] {
+            let limits = JointLimits::from_model(&model, DEFAULT_POSITION_GAIN)
+                .unwrap()
+                .with_base_speeds(speeds)
+                .unwrap();
+            assert!(solve(limits).is_ok(), "{base:?} {speeds:?}");
+        }
+        let by_columns = JointLimits::from_model(&model, DEFAULT_POSITION_GAIN)
+            .unwrap()
+            .with_planar_base(model.base_columns(), [1.0, sideways, 1.0])
+            .unwrap();
+        assert!(solve(by_columns).is_ok());
+    }
+    for (urdf, base) in [(ARM7, Base::FIXED), (FLOATING, Base::Floating)] {
+        let model = Model::from_urdf_str(urdf, base).unwrap();
+        let config = model.configure(&model.neutral()).unwrap();
+        let mut stack = Stack::new(model.nv()).unwrap();
+        let level = stack.add_level("limits");
+        let limits = JointLimits::from_model(&model, DEFAULT_POSITION_GAIN).unwrap();
+        stack.add_constraint(level, "limits", limits).unwrap();
+        assert!(stack.solve(&config, &SolveOptions::default()).is_ok(), "{base:?}");
+    }
+    // Limits of a 7-joint arm filled at a configuration of another model:
+    // the lengths in the message are the two models'.
+    let arm = Model::from_urdf_str(ARM7, Base::FIXED).unwrap();
+    let other = Model::from_urdf_str(fixtures::DIFF, Base::Planar { height: 0.0 }).unwrap();
+    let mut limits = JointLimits::from_model(&arm, DEFAULT_POSITION_GAIN).unwrap();
+    let mut rows = taskstack::stack::Rows::new(arm.nv());
+    let config = other.configure(&other.neutral()).unwrap();
+    let e = taskstack::stack::Constraint::fill(&mut limits, &config, &mut rows)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains(&format!("expected length {}, got {}", arm.nv(), other.nq())),
+        "{e}"
+    );
+}

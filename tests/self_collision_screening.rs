@@ -146,11 +146,19 @@ fn screened_rows_are_exactly_those_that_can_bind_and_solve_alike() {
                 break (config, plain, all);
             }
         };
-        // The rows follow the active pairs in order.
-        let active: Vec<usize> = (0..robot.pairs.len())
+        // A row per active pair, and one on each end or corner near the
+        // closest distance of a pair near its safety distance.
+        let active = (0..robot.pairs.len())
             .filter(|&k| plain.distances()[k].is_finite())
-            .collect();
-        assert_eq!(all.len(), active.len(), "case {case}");
+            .count();
+        let near = (0..robot.pairs.len())
+            .filter(|&k| plain.distances()[k] <= DEFAULT_SELF_SAFETY_DISTANCE + 0.05)
+            .count();
+        assert!(
+            all.len() >= active && (near > 0 || all.len() == active),
+            "case {case}: {} rows for {active} pairs ({near} near)",
+            all.len()
+        );
         for i in 0..all.len() {
             assert!(
                 base.clone().all(|j| all.row(i).a[j] == 0.0),
@@ -191,8 +199,7 @@ fn screened_rows_are_exactly_those_that_can_bind_and_solve_alike() {
             assert_eq!(
                 kept,
                 can_bind,
-                "case {case}, pair {:?}: max rate {rate} against the damper's {} (picked row {pick}: {})",
-                robot.pairs[active[i]],
+                "case {case}, row {i}: max rate {rate} against the damper's {} (picked row {pick}: {})",
                 -bound,
                 if above { "can bind" } else { "cannot bind" }
             );

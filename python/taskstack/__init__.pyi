@@ -287,7 +287,12 @@ class ComTask(_TaskBase):
     def error(self, cfg: Union[Configuration, ArrayLike]) -> Vector: ...
 
 class JointLimits(_EntryBase):
-    """Position and speed limits of every variable (from the URDF)."""
+    """Position and speed limits of every variable (from the URDF).
+
+    A planar or differential-drive base needs ``base_speeds`` ``[v_x, v_y,
+    v_yaw]`` (``inf`` for none; ``v_y`` 0 for a differential drive): a URDF
+    gives none, and the first solve fails naming them.
+    """
 
     def __init__(self, model: Model, gain: float = 0.5, *, base_speeds: Optional[ArrayLike] = None) -> None: ...
     def set_speed_scale(self, scale: float) -> None: ...

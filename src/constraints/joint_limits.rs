@@ -37,6 +37,9 @@ pub struct JointLimits {
     /// Entries of q̇ past the joints read no position (a floating base).
     positions: usize,
     speed_scale: f64,
+    /// A model's planar or differential-drive base whose speeds were not
+    /// set ([`JointLimits::from_model`]): the fill refuses to run.
+    base_speeds_unset: bool,
 }
 
 impl JointLimits {
@@ -76,13 +79,18 @@ impl JointLimits {
             no_slip: false,
             positions,
             speed_scale: 1.0,
+            base_speeds_unset: false,
         })
     }
 
     /// The limits of every variable of `model`: its joints' (from the URDF,
-    /// see [`Model::joint_limits`]) and its base's, unlimited until
-    /// [`JointLimits::with_base_speeds`] — but for a differential drive's
-    /// sideways speed, which is 0 (the no-slip row).
+    /// see [`Model::joint_limits`]) and a planar or differential-drive
+    /// base's, which a URDF does not give: they must be set with
+    /// [`JointLimits::with_base_speeds`] (`f64::INFINITY` for none) before
+    /// the first fill, which otherwise fails naming them — an unlimited
+    /// base follows a task's error times its gain (30 m/s for a target 3 m
+    /// away at a gain of 10). A differential drive's sideways speed is 0
+    /// either way (the no-slip row). A floating base has no limits.
     ///
     /// # Errors
     /// As [`JointLimits::new`].
@@ -103,6 +111,7 @@ impl JointLimits {
         }
         if jl.base.is_some() {
             jl.positions = model.nv();
+            jl.base_speeds_unset = true;
         }
         Ok(jl)
     }
@@ -193,6 +202,7 @@ impl JointLimits {
             }
         }
         self.base = Some((columns, speeds));
+        self.base_speeds_unset = false;
         Ok(self)
     }
 
@@ -248,11 +258,27 @@ impl Constraint<Configuration> for JointLimits {
     fn fill(&mut self, config: &Configuration, out: &mut Rows) -> Result<()> {
         let q = config.q();
         let n = self.limits.len();
-        if out.n() != n || q.len() < self.positions || (self.positions == n && q.len() != n) {
+        if out.n() != n {
             return Err(Error::DimensionMismatch {
-                what: "joint limits".into(),
+                what: "joint limits' rows".into(),
                 expected: n,
                 got: out.n(),
+            });
+        }
+        if q.len() < self.positions || (self.positions == n && q.len() != n) {
+            return Err(Error::DimensionMismatch {
+                what: "joint limits' positions q (a configuration of another model?)".into(),
+                expected: self.positions,
+                got: q.len(),
+            });
+        }
+        if self.base_speeds_unset {
+            return Err(Error::InvalidParameter {
+                name: "joint limits' base speeds".into(),
+                reason: "a URDF gives no speed limits for a planar or differential-drive base: \
+                         set them with `with_base_speeds([V_x, V_y, V_ψ])` (`f64::INFINITY` for \
+                         none, V_y = 0 for a differential drive)"
+                    .into(),
             });
         }
         let base = self.base.as_ref().map(|(c, _)| c.clone()).unwrap_or(0..0);
