@@ -96,9 +96,9 @@ fn known(path: &[Vec<u8>]) -> Option<Known> {
 }
 
 /// A misspelt name in `urdf` (a misspelt attribute as its element opens, a
-/// misspelt child element as its parent closes), as a message with the
-/// line of the element, the joint or link it is in and the name it is
-/// close to; `None` if there is none, or if the text is not well-formed
+/// misspelt child element as its parent closes) or a joint without a type
+/// the format defines, as a message with the line of the element, the
+/// joint or link it is in and the name it is close to; `None` if there is none, or if the text is not well-formed
 /// XML (the reader reports that).
 pub(crate) fn misspelt_name(urdf: &str) -> Option<String> {
     let mut reader = quick_xml::Reader::from_str(urdf);
@@ -144,6 +144,13 @@ pub(crate) fn misspelt_name(urdf: &str) -> Option<String> {
         {
             return Some(located(at, &owner, message));
         }
+        if let [robot, joint] = path.as_slice()
+            && robot.as_slice() == b"robot"
+            && joint.as_slice() == b"joint"
+            && let Some(message) = check_joint_type(&start)
+        {
+            return Some(located(at, &owner, message));
+        }
         if empty {
             path.pop();
         } else {
@@ -166,6 +173,39 @@ fn attribute(start: &BytesStart<'_>, key: &[u8]) -> String {
         .find(|a| a.key.as_ref() == key)
         .map(|a| String::from_utf8_lossy(&a.value).into_owned())
         .unwrap_or_default()
+}
+
+/// The joint types of the URDF format.
+const JOINT_TYPES: [&str; 6] = [
+    "revolute",
+    "continuous",
+    "prismatic",
+    "fixed",
+    "floating",
+    "planar",
+];
+
+/// A message if the `<joint>` `start` has no `type` or one the format does
+/// not define (naming the type it misspells, if any): the XML reader's own
+/// message names neither the joint nor the line.
+fn check_joint_type(start: &BytesStart<'_>) -> Option<String> {
+    let types = JOINT_TYPES.join(", ");
+    let Some(value) = start.attributes().flatten().find(|a| a.key.as_ref() == b"type") else {
+        return Some(format!("no `type` attribute (one of {types})"));
+    };
+    let value = String::from_utf8_lossy(&value.value).into_owned();
+    if JOINT_TYPES.contains(&value.as_str()) || value == "spherical" {
+        return None;
+    }
+    let lower = value.to_ascii_lowercase();
+    let close = JOINT_TYPES.iter().find(|t| {
+        let allowed = if t.len() >= 5 { 2 } else { 1 };
+        edit_distance(lower.as_bytes(), t.as_bytes()) <= allowed
+    });
+    Some(match close {
+        Some(t) => format!("`{value}` is not a joint type ({types}): a misspelling of `{t}`?"),
+        None => format!("`{value}` is not a joint type ({types})"),
+    })
 }
 
 /// A message if one of `start`'s attributes is a misspelling of a name in
@@ -226,6 +266,35 @@ mod tests {
             "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"/>\n\
              <joint name=\"elbow\" type=\"revolute\">\n{joint_body}\n</joint>\n</robot>"
         )
+    }
+
+    /// A joint type the format does not define, or none, is named with the
+    /// joint and its line (and the type it misspells, if one); the defined
+    /// ones pass.
+    #[test]
+    fn a_misspelt_or_missing_joint_type_is_named_with_its_line_and_joint() {
+        let with_type = |t: &str| {
+            format!(
+                "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"/>\n\
+                 <joint name=\"elbow\"{t}>\n<parent link=\"a\"/><child link=\"b\"/>\n</joint>\n</robot>"
+            )
+        };
+        let m = misspelt_name(&with_type(" type=\"revolut\"")).expect("found");
+        assert!(m.starts_with("line 4, joint `elbow`: "), "{m}");
+        assert!(
+            m.contains("`revolut` is not a joint type") && m.contains("of `revolute`?"),
+            "{m}"
+        );
+        let m = misspelt_name(&with_type(" type=\"hinge\"")).expect("found");
+        assert!(
+            m.contains("`hinge` is not a joint type (revolute,") && !m.contains("misspelling"),
+            "{m}"
+        );
+        let m = misspelt_name(&with_type("")).expect("found");
+        assert!(m.contains("joint `elbow`: no `type` attribute"), "{m}");
+        for t in JOINT_TYPES.iter().chain(&["spherical"]) {
+            assert_eq!(misspelt_name(&with_type(&format!(" type=\"{t}\""))), None, "{t}");
+        }
     }
 
     #[test]
