@@ -9,7 +9,7 @@ mod fixtures;
 
 use common::{Rng, assert_jacobians_close, rotation_vector};
 use fixtures::{ALL, ARM7, FLOATING, MIMIC, TORSO};
-use taskstack::constraints::{DEFAULT_POSITION_GAIN, JointLimits};
+use taskstack::constraints::{DEFAULT_POSITION_GAIN, JointLimits, RobotShapes};
 use taskstack::kinematics::{Base, Configuration, Jacobian, Model, ModelBuilder};
 use taskstack::spatial::{Pose, Quat, Vec3};
 use taskstack::stack::{SolveOptions, Stack};
@@ -1104,4 +1104,70 @@ fn a_mobile_base_needs_its_speeds_set_before_its_limits_fill() {
         e.contains(&format!("expected length {}, got {}", arm.nv(), other.nq())),
         "{e}"
     );
+}
+
+/// Mesh collision geometry is not read, and not silently: the model counts
+/// a link's meshes, `links_without_bodies` names the links with meshes
+/// only (which `from_model` gives no body), and `with_mesh_stand_ins`
+/// gives each a capsule to each child's origin, fixed on it, and names
+/// those it cannot (no child).
+#[test]
+fn links_given_as_meshes_are_named_and_can_be_given_stand_ins() {
+    // link3's cylinder a mesh, a second mesh on link5 beside its box, the
+    // hand's box a mesh, and a mesh on the tool (a leaf link).
+    let urdf = ARM7
+        .replacen(
+            r#"<cylinder radius="0.06" length="0.15"/>"#,
+            r#"<mesh filename="package://arm/link3.stl"/>"#,
+            1,
+        )
+        .replacen(
+            r#"<geometry><box size="0.09 0.12 0.26"/></geometry>"#,
+            r#"<geometry><box size="0.09 0.12 0.26"/></geometry></collision><collision><geometry><mesh filename="l5.dae"/></geometry>"#,
+            1,
+        )
+        .replacen(
+            r#"<box size="0.06 0.20 0.07"/>"#,
+            r#"<mesh filename="hand.stl" scale="1 1 1"/>"#,
+            1,
+        )
+        .replacen(
+            r#"<link name="tool">"#,
+            r#"<link name="tool"><collision><geometry><mesh filename="tool.stl"/></geometry></collision>"#,
+            1,
+        );
+    let model = Model::from_urdf_str(&urdf, Base::FIXED).unwrap();
+    let meshes = |name: &str| model.collision_meshes(model.frame(name).unwrap()).unwrap();
+    assert_eq!((meshes("link3"), meshes("link5"), meshes("link4")), (1, 1, 0));
+    assert_eq!(
+        RobotShapes::links_without_bodies(&model).unwrap(),
+        ["link3", "hand", "tool"]
+    );
+    let shapes = RobotShapes::from_model(&model).unwrap();
+    let link3 = model.frame("link3").unwrap();
+    let on_link3 = |s: &RobotShapes| s.bodies().iter().filter(|b| b.frame == link3).count();
+    assert_eq!(on_link3(&shapes), 0);
+    assert!(shapes.find("link5").is_ok());
+    let (with, bare) = shapes.with_mesh_stand_ins(&model, 0.04).unwrap();
+    // link3 → link4 and hand → tool; the tool has no child.
+    assert_eq!(with.len(), shapes.len() + 2);
+    assert_eq!(on_link3(&with), 1);
+    assert!(with.find("hand~tool").is_ok());
+    assert_eq!(bare, ["tool"]);
+    // The stand-in runs from link3's origin to link4's, on link3.
+    let body = with.body(with.find("link3~link4").unwrap());
+    let config = model.configure(&model.neutral()).unwrap();
+    let link4 = model.frame("link4").unwrap();
+    let to_child =
+        (config.base_from(link3).unwrap().inverse() * config.base_from(link4).unwrap()).translation;
+    match body.shape {
+        taskstack::geometry::Shape::Capsule(c) => {
+            assert!(c.p0.norm() < 1e-12 && (c.p1 - to_child).norm() < 1e-12 && c.radius == 0.04);
+        }
+        _ => panic!("not a capsule"),
+    }
+    assert!(shapes.with_mesh_stand_ins(&model, -1.0).is_err());
+    // The original model has no meshes to name.
+    let plain = Model::from_urdf_str(ARM7, Base::FIXED).unwrap();
+    assert!(RobotShapes::links_without_bodies(&plain).unwrap().is_empty());
 }

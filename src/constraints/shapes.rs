@@ -135,7 +135,10 @@ impl RobotShapes {
     /// (named after its link, with `#k` for a link's k-th one past the
     /// first): boxes as boxes, spheres and capsules as capsules, a cylinder
     /// as the capsule of its axis and radius (which holds it). Meshes are
-    /// not read.
+    /// not read: a link with meshes only gets no body
+    /// ([`RobotShapes::links_without_bodies`] names them), and no damper
+    /// protects it unless it is given one, e.g. by
+    /// [`RobotShapes::with_mesh_stand_ins`].
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a degenerate shape.
@@ -163,6 +166,62 @@ impl RobotShapes {
             }
         }
         Ok(shapes)
+    }
+
+    /// The links of `model` whose URDF collision geometry is all meshes,
+    /// which [`RobotShapes::from_model`] gives no body, in the model's
+    /// frame order.
+    ///
+    /// # Errors
+    /// None for a valid model (the frames are its own).
+    pub fn links_without_bodies(model: &Model) -> Result<Vec<String>> {
+        let mut out = Vec::new();
+        for frame in model.frames() {
+            if model.collision_meshes(frame)? > 0 && model.collision(frame)?.is_empty() {
+                out.push(model.frame_name(frame)?.to_owned());
+            }
+        }
+        Ok(out)
+    }
+
+    /// These bodies plus a stand-in for each link of `model` whose URDF
+    /// collision geometry is all meshes ([`RobotShapes::links_without_bodies`]):
+    /// a capsule of `radius` `[m]` from the link's origin to each of its
+    /// children's origins (its joints to them, at the neutral
+    /// configuration), fixed on the link and named `"<link>~<child>"`. A
+    /// link without children (a finger, a tool) gets none; the returned
+    /// names are those links, left without a body.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite radius.
+    pub fn with_mesh_stand_ins(&self, model: &Model, radius: f64) -> Result<(RobotShapes, Vec<String>)> {
+        let mut out = self.clone();
+        let mut bare = Vec::new();
+        let config = model.configure(&model.neutral())?;
+        for name in Self::links_without_bodies(model)? {
+            let link = model.frame(&name)?;
+            let mut added = false;
+            for child in model.frames() {
+                if model.parent(child)? != Some(link) {
+                    continue;
+                }
+                let end = (config.base_from(link)?.inverse() * config.base_from(child)?).translation;
+                if end.norm() < 1e-6 {
+                    continue;
+                }
+                let capsule = Capsule::new(Vec3::ZERO, end, radius)?;
+                out.add(
+                    format!("{name}~{}", model.frame_name(child)?),
+                    link,
+                    Shape::Capsule(capsule),
+                );
+                added = true;
+            }
+            if !added {
+                bare.push(name);
+            }
+        }
+        Ok((out, bare))
     }
 
     /// The smallest signed distance between `shape` (in the frame of

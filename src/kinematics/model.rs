@@ -176,6 +176,8 @@ pub(crate) struct Node {
     pub com: Vec3,
     /// The link's primitive collision shapes: `link_from_shape`, shape.
     pub collision: Vec<(Pose, Primitive)>,
+    /// The link's mesh collision geometries, which are not read.
+    pub collision_meshes: usize,
 }
 
 impl Node {
@@ -504,10 +506,19 @@ impl Model {
     }
 
     /// The primitive collision shapes of a link, as the URDF gives them:
-    /// `frame_from_shape` and the shape (meshes are not read).
+    /// `frame_from_shape` and the shape (meshes are not read: see
+    /// [`Model::collision_meshes`]).
     pub fn collision(&self, frame: FrameId) -> Result<&[(Pose, Primitive)]> {
         self.check_frame(frame)?;
         Ok(&self.inner.nodes[frame.index()].collision)
+    }
+
+    /// How many of a link's URDF collision geometries are meshes, which
+    /// are not read: a link with meshes and no primitive has no body in
+    /// [`RobotShapes::from_model`](crate::constraints::RobotShapes::from_model).
+    pub fn collision_meshes(&self, frame: FrameId) -> Result<usize> {
+        self.check_frame(frame)?;
+        Ok(self.inner.nodes[frame.index()].collision_meshes)
     }
 
     /// The mimic joints: name, the variable they follow, multiplier and

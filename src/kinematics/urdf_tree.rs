@@ -473,13 +473,14 @@ pub(crate) fn build(
                 what: format!("centre of mass of link `{}`", link.name),
             });
         }
-        let mut collision = Vec::new();
+        let (mut collision, mut collision_meshes) = (Vec::new(), 0);
         for c in &link.collision {
-            if let Some(p) = primitive(&c.geometry, &link.name)? {
-                collision.push((
+            match primitive(&c.geometry, &link.name)? {
+                Some(p) => collision.push((
                     origin_pose(&c.origin, || format!("a collision of link `{}`", link.name))?,
                     p,
-                ));
+                )),
+                None => collision_meshes += 1,
             }
         }
         nodes.push(place(
@@ -497,6 +498,7 @@ pub(crate) fn build(
                 mass,
                 com,
                 collision,
+                collision_meshes,
             },
         ));
     }
@@ -536,6 +538,7 @@ pub(crate) fn build(
                 mass: 0.0,
                 com: Vec3::ZERO,
                 collision: Vec::new(),
+                collision_meshes: 0,
             },
         ));
     }
