@@ -1043,7 +1043,8 @@ fn a_movable_joint_without_limits_is_unbounded_not_pinned() {
 /// A URDF gives no speed limits for a planar or differential-drive base:
 /// the limits of such a model refuse to fill, naming them, until they are
 /// set (infinite ones included); a fixed or floating base needs none. A
-/// configuration of another model is refused with both lengths.
+/// configuration of another model is refused, with both lengths if they
+/// differ.
 #[test]
 fn a_mobile_base_needs_its_speeds_set_before_its_limits_fill() {
     for base in [

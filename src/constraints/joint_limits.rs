@@ -4,7 +4,7 @@
 use std::ops::Range;
 
 use crate::error::{Error, Result};
-use crate::kinematics::{Base, Configuration, JointLimit, Model};
+use crate::kinematics::{Base, Configuration, JointLimit, Model, ModelId};
 use crate::stack::{Constraint, Rows};
 
 use super::velocity_box::VelocityBox;
@@ -40,6 +40,9 @@ pub struct JointLimits {
     /// A model's planar or differential-drive base whose speeds were not
     /// set ([`JointLimits::from_model`]): the fill refuses to run.
     base_speeds_unset: bool,
+    /// The model the limits were read from ([`JointLimits::from_model`]):
+    /// a configuration of another is refused.
+    model: Option<ModelId>,
 }
 
 impl JointLimits {
@@ -80,6 +83,7 @@ impl JointLimits {
             positions,
             speed_scale: 1.0,
             base_speeds_unset: false,
+            model: None,
         })
     }
 
@@ -101,6 +105,7 @@ impl JointLimits {
         limits.resize(model.nv(), JointLimit::unbounded(f64::INFINITY));
         let mut jl = Self::new(limits, gain)?;
         jl.positions = nj;
+        jl.model = Some(model.id());
         match model.base() {
             Base::Planar { .. } => jl.base = Some((model.base_columns(), [f64::INFINITY; 3])),
             Base::DifferentialDrive { .. } => {
@@ -270,6 +275,12 @@ impl Constraint<Configuration> for JointLimits {
                 what: "joint limits' positions q (a configuration of another model?)".into(),
                 expected: self.positions,
                 got: q.len(),
+            });
+        }
+        if self.model.is_some_and(|m| m != config.model().id()) {
+            return Err(Error::InvalidParameter {
+                name: "joint limits".into(),
+                reason: "read from another model than the configuration's".into(),
             });
         }
         if self.base_speeds_unset {
