@@ -537,11 +537,13 @@ pub struct SelfCollision {
     slot: Slot<cons::SelfCollision>,
     names: Vec<String>,
     excluded: Vec<(String, String, f64)>,
+    without_bodies: Vec<String>,
 }
 
 entry_methods!(constraint SelfCollision, cons::SelfCollision, {
     #[new]
-    #[pyo3(signature = (model, gain = cons::DEFAULT_COLLISION_GAIN, safety_distance = cons::DEFAULT_SELF_SAFETY_DISTANCE, *, samples = 200, threshold = None, fraction = 0.5, seed = 1))]
+    #[pyo3(signature = (model, gain = cons::DEFAULT_COLLISION_GAIN, safety_distance = cons::DEFAULT_SELF_SAFETY_DISTANCE, *, samples = 200, threshold = None, fraction = 0.5, seed = 1, stand_in_radius = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         model: PyRef<'_, Model>,
         gain: f64,
@@ -550,6 +552,7 @@ entry_methods!(constraint SelfCollision, cons::SelfCollision, {
         threshold: Option<f64>,
         fraction: f64,
         seed: u64,
+        stand_in_radius: Option<f64>,
     ) -> PyResult<Self> {
         guard(|| {
             let m = &model.inner;
@@ -559,6 +562,10 @@ entry_methods!(constraint SelfCollision, cons::SelfCollision, {
                 return Err(value_error(format!("fraction: must be in [0, 1], got {fraction}")));
             }
             let shapes = RobotShapes::from_model(m).py()?;
+            let (shapes, without_bodies) = match stand_in_radius {
+                Some(r) => shapes.with_mesh_stand_ins(m, finite_scalar(r, "stand_in_radius")?).py()?,
+                None => (shapes, RobotShapes::links_without_bodies(m).py()?),
+            };
             let (pairs, excluded) = cons::classify_pairs(m, &shapes, samples, threshold, fraction, seed).py()?;
             let names: Vec<String> = shapes.bodies().iter().map(|b| b.name.clone()).collect();
             let excluded = excluded
@@ -570,15 +577,24 @@ entry_methods!(constraint SelfCollision, cons::SelfCollision, {
                 slot: Slot::new(m, "self collision".into(), 0.0, sc),
                 names,
                 excluded,
+                without_bodies,
             })
         })
     }
 
     /// The collision bodies' names (a link's name, ``#k`` for its k-th
-    /// primitive past the first).
+    /// primitive past the first, ``link~child`` for a mesh stand-in).
     #[getter]
     fn bodies(&self) -> Vec<String> {
         self.names.clone()
+    }
+
+    /// The links the URDF gives as meshes only (which are not read) that
+    /// have no body: all of them without ``stand_in_radius``, those without
+    /// a child to reach with it.
+    #[getter]
+    fn without_bodies(&self) -> Vec<String> {
+        self.without_bodies.clone()
     }
 
     /// The pairs of bodies that get a damper.

@@ -299,7 +299,12 @@ class JointLimits(_EntryBase):
     def bounds(self, cfg: Union[Configuration, ArrayLike]) -> tuple[Vector, Vector]: ...
 
 class SelfCollision(_EntryBase):
-    """Velocity dampers between the URDF's primitive collision bodies."""
+    """Velocity dampers between the URDF's primitive collision bodies.
+
+    Meshes are not read: with ``stand_in_radius`` a link given as meshes
+    only gets a capsule of that radius to each child's origin;
+    ``without_bodies`` names the links left without a body.
+    """
 
     def __init__(
         self,
@@ -311,9 +316,12 @@ class SelfCollision(_EntryBase):
         threshold: Optional[float] = None,
         fraction: float = 0.5,
         seed: int = 1,
+        stand_in_radius: Optional[float] = None,
     ) -> None: ...
     @property
     def bodies(self) -> list[str]: ...
+    @property
+    def without_bodies(self) -> list[str]: ...
     @property
     def pairs(self) -> list[tuple[str, str]]: ...
     @property

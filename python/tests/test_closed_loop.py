@@ -222,3 +222,25 @@ def test_world_collision_rejects_bad_boxes_and_names(arm):
             ts.WorldCollision(arm, gain, safety)
     with pytest.raises(ValueError, match="base_speeds"):
         ts.WorldCollision(arm, base_speeds=[1.0, 1.0])
+
+
+def test_links_given_as_meshes_are_named_or_given_stand_ins(arm_path):
+    # link3 and link5 (no collision primitive in the fixture) given as meshes.
+    text = arm_path.read_text()
+    mesh = '<collision><geometry><mesh filename="part.stl"/></geometry></collision>'
+    for link in ("link3", "link5"):
+        assert f'<link name="{link}">' in text
+        text = text.replace(f'<link name="{link}">', f'<link name="{link}">{mesh}', 1)
+    model = ts.Model.from_urdf_string(text)
+    plain = ts.SelfCollision(model, safety_distance=0.03)
+    assert plain.without_bodies == ["link3", "link5"]
+    assert not any(b.startswith(("link3", "link5")) for b in plain.bodies)
+    # With stand-ins, each reaches its child with a capsule on it; what is
+    # left bare (no child off its origin) is named.
+    with_stand_ins = ts.SelfCollision(model, safety_distance=0.03, stand_in_radius=0.04)
+    stand_ins = [b for b in with_stand_ins.bodies if "~" in b]
+    assert stand_ins and all(b.split("~")[0] in ("link3", "link5") for b in stand_ins)
+    covered = {b.split("~")[0] for b in stand_ins}
+    assert set(with_stand_ins.without_bodies) == {"link3", "link5"} - covered
+    with pytest.raises(ValueError, match="stand_in_radius"):
+        ts.SelfCollision(model, stand_in_radius=float("nan"))
