@@ -20,6 +20,7 @@ pub use proximity::{
 pub use self_collision::{
     DEFAULT_COLLISION_GAIN, DEFAULT_SELF_SAFETY_DISTANCE, SelfCollision, classify_pairs, structural_threshold,
 };
+pub(crate) use shapes::bone;
 pub use shapes::{Body, BodyId, RobotShapes};
 pub use tracking::Tracking;
 pub use velocity_box::VelocityBox;

@@ -205,17 +205,10 @@ impl RobotShapes {
                 if model.parent(child)? != Some(link) {
                     continue;
                 }
-                let end = (config.base_from(link)?.inverse() * config.base_from(child)?).translation;
-                if end.norm() < 1e-6 {
-                    continue;
+                if let Some(capsule) = bone(&config, link, child, radius)? {
+                    out.add(format!("{name}~{}", model.frame_name(child)?), link, capsule);
+                    added = true;
                 }
-                let capsule = Capsule::new(Vec3::ZERO, end, radius)?;
-                out.add(
-                    format!("{name}~{}", model.frame_name(child)?),
-                    link,
-                    Shape::Capsule(capsule),
-                );
-                added = true;
             }
             if !added {
                 bare.push(name);
@@ -235,4 +228,23 @@ impl RobotShapes {
             .map(|(i, (_, s))| (BodyId(i), distance(s, shape)))
             .min_by(|a, b| a.1.distance.total_cmp(&b.1.distance))
     }
+}
+
+/// The capsule of `radius` `[m]` from `parent`'s origin to `child`'s at
+/// `config`, in `parent`'s frame; `None` where the two coincide.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for a negative or non-finite radius or a
+/// frame of another model.
+pub(crate) fn bone(
+    config: &Configuration,
+    parent: FrameId,
+    child: FrameId,
+    radius: f64,
+) -> Result<Option<Shape>> {
+    let end = (config.base_from(parent)?.inverse() * config.base_from(child)?).translation;
+    if end.norm() < 1e-6 {
+        return Ok(None);
+    }
+    Ok(Some(Shape::Capsule(Capsule::new(Vec3::ZERO, end, radius)?)))
 }

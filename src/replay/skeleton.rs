@@ -1,10 +1,8 @@
 //! Capsules for links that have no collision primitives.
 
-use crate::constraints::RobotShapes;
+use crate::constraints::{RobotShapes, bone};
 use crate::error::Result;
-use crate::geometry::{Capsule, Shape};
 use crate::kinematics::Model;
-use crate::spatial::Vec3;
 
 /// `shapes` plus, for every link of `model` with no collision primitive, a
 /// capsule of `radius` `[m]` from its parent's origin to its own origin
@@ -27,17 +25,9 @@ pub fn link_capsules(model: &Model, shapes: &RobotShapes, radius: f64) -> Result
         let Some(parent) = model.parent(frame)? else {
             continue;
         };
-        let parent_from_child = config.base_from(parent)?.inverse() * config.base_from(frame)?;
-        let end = parent_from_child.translation;
-        if end.norm() < 1e-6 {
-            continue;
+        if let Some(capsule) = bone(&config, parent, frame, radius)? {
+            out.add(format!("{}#link", model.frame_name(frame)?), parent, capsule);
         }
-        let capsule = Capsule::new(Vec3::ZERO, end, radius)?;
-        out.add(
-            format!("{}#link", model.frame_name(frame)?),
-            parent,
-            Shape::Capsule(capsule),
-        );
     }
     Ok(out)
 }
