@@ -1081,6 +1081,14 @@ fn a_mobile_base_needs_its_speeds_set_before_its_limits_fill() {
             .with_planar_base(model.base_columns(), [1.0, sideways, 1.0])
             .unwrap();
         assert!(solve(by_columns).is_ok());
+        // Three other columns would leave the base unlimited (and take
+        // three joints' limits): refused, naming the base's.
+        let e = JointLimits::from_model(&model, DEFAULT_POSITION_GAIN)
+            .unwrap()
+            .with_planar_base(0..3, [1.0, 0.0, 1.0])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(&format!("{:?}", model.base_columns())), "{e}");
     }
     for (urdf, base) in [(ARM7, Base::FIXED), (FLOATING, Base::Floating)] {
         let model = Model::from_urdf_str(urdf, base).unwrap();
@@ -1105,6 +1113,16 @@ fn a_mobile_base_needs_its_speeds_set_before_its_limits_fill() {
         e.contains(&format!("expected length {}, got {}", arm.nv(), other.nq())),
         "{e}"
     );
+    // Of another model of the same size (the same URDF read again): refused
+    // too, where its limits could differ unseen.
+    let again = Model::from_urdf_str(ARM7, Base::FIXED).unwrap();
+    let config = again.configure(&again.neutral()).unwrap();
+    let e = taskstack::stack::Constraint::fill(&mut limits, &config, &mut rows)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("another model"), "{e}");
+    let config = arm.configure(&arm.neutral()).unwrap();
+    assert!(taskstack::stack::Constraint::fill(&mut limits, &config, &mut rows).is_ok());
 }
 
 /// Mesh collision geometry is not read, and not silently: the model counts
@@ -1167,7 +1185,21 @@ fn links_given_as_meshes_are_named_and_can_be_given_stand_ins() {
         }
         _ => panic!("not a capsule"),
     }
-    assert!(shapes.with_mesh_stand_ins(&model, -1.0).is_err());
+    for radius in [-1.0, f64::NAN, f64::INFINITY] {
+        let e = shapes
+            .with_mesh_stand_ins(&model, radius)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("stand-in radius"), "{e}");
+        // Refused before any stand-in is made, on a model without meshes too.
+        let plain = Model::from_urdf_str(ARM7, Base::FIXED).unwrap();
+        assert!(
+            RobotShapes::from_model(&plain)
+                .unwrap()
+                .with_mesh_stand_ins(&plain, radius)
+                .is_err()
+        );
+    }
     // The original model has no meshes to name.
     let plain = Model::from_urdf_str(ARM7, Base::FIXED).unwrap();
     assert!(RobotShapes::links_without_bodies(&plain).unwrap().is_empty());

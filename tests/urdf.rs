@@ -311,7 +311,7 @@ fn visual_textures_are_passed_over_and_a_missing_attribute_is_named() {
             "{material}"
         );
     }
-    // A joint without its `type`: the attribute is named.
+    // A joint without its `type`: the attribute and the joint are named.
     let e = Model::from_urdf_str(
         r#"<robot name="t"><link name="a"/><link name="b"/><joint name="j"><parent link="a"/><child link="b"/></joint></robot>"#,
         Base::FIXED,
@@ -319,7 +319,7 @@ fn visual_textures_are_passed_over_and_a_missing_attribute_is_named() {
     .unwrap_err();
     println!("{e}");
     assert!(
-        matches!(e, Error::Urdf(_)) && e.to_string().contains("lacks its `type` attribute"),
+        matches!(e, Error::Urdf(_)) && e.to_string().contains("joint `j`: no `type` attribute"),
         "{e}"
     );
 }

@@ -469,7 +469,9 @@ entry_methods!(task ComTask, tk::ComTask, {
 /// speed limit: ``max(g (q_min − q), −V) ≤ q̇ ≤ min(g (q_max − q), V)``,
 /// one row per limited variable, ``gain`` g [1/s]. A diff base adds its
 /// no-slip row. ``base_speeds`` ``[forward, sideways, yaw]`` [m/s, m/s,
-/// rad/s] limits a planar base in its own frame.
+/// rad/s] limits a planar base in its own frame; a planar or diff base
+/// needs them (``inf`` for none; sideways 0 for a diff base): a URDF gives
+/// none, and the first solve without them fails naming them.
 #[pyclass(module = "taskstack")]
 pub struct JointLimits {
     slot: Slot<cons::JointLimits>,
@@ -523,8 +525,12 @@ entry_methods!(constraint JointLimits, cons::JointLimits, {
 });
 
 /// Self-collision dampers between the model's collision bodies (the URDF's
-/// boxes, spheres, cylinders and capsules; meshes are not read): for each
-/// kept pair, ``nᵀ (J_a − J_b) q̇ ≥ −gain (d − safety_distance)`` [m/s].
+/// boxes, spheres, cylinders and capsules; meshes are not read: with
+/// ``stand_in_radius`` a link given as meshes only gets a capsule to each
+/// child's origin, and ``without_bodies`` names the links left without a
+/// body): for each kept pair, ``nᵀ (J_a − J_b) q̇ ≥ −gain (d −
+/// safety_distance)`` [m/s] on the closest points, and for a pair near its
+/// safety distance the same on the capsule ends and box corners near them.
 ///
 /// Pairs are chosen by sampling: a pair closer than ``threshold`` [m]
 /// (default: ``safety_distance``, at least 0.02) in more than ``fraction``

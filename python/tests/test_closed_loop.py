@@ -244,3 +244,5 @@ def test_links_given_as_meshes_are_named_or_given_stand_ins(arm_path):
     assert set(with_stand_ins.without_bodies) == {"link3", "link5"} - covered
     with pytest.raises(ValueError, match="stand_in_radius"):
         ts.SelfCollision(model, stand_in_radius=float("nan"))
+    with pytest.raises(ValueError, match="stand-in radius"):
+        ts.SelfCollision(model, stand_in_radius=-0.04)

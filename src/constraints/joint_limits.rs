@@ -174,8 +174,10 @@ impl JointLimits {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] unless `columns` spans three joints inside
-    /// the limits and the speeds are ≥ 0 (`+∞` allowed), and for other
-    /// columns or a sideways speed on a differential drive.
+    /// the limits and the speeds are ≥ 0 (`+∞` allowed), for columns other
+    /// than the base's of limits read from a model with a planar or
+    /// differential-drive base, and for a sideways speed on a differential
+    /// drive.
     pub fn with_planar_base(mut self, columns: Range<usize>, speeds: [f64; 3]) -> Result<Self> {
         if columns.len() != 3 || columns.end > self.limits.len() {
             return Err(Error::InvalidParameter {
@@ -189,22 +191,23 @@ impl JointLimits {
                 reason: format!("must be ≥ 0, got {speeds:?}"),
             });
         }
-        if self.no_slip {
-            let own = self.base.as_ref().map(|(c, _)| c.clone());
-            if own.as_ref() != Some(&columns) {
-                return Err(Error::InvalidParameter {
-                    name: "columns".into(),
-                    reason: format!(
-                        "a differential drive's base is its model's columns {own:?}, got {columns:?}"
-                    ),
-                });
-            }
-            if speeds[1] != 0.0 {
-                return Err(Error::InvalidParameter {
-                    name: "base speeds".into(),
-                    reason: format!("a differential drive cannot move sideways, got {}", speeds[1]),
-                });
-            }
+        // Limits read from a model with a planar base: that base is its
+        // columns (others would leave it unlimited and take three joints'
+        // position limits away).
+        if self.model.is_some()
+            && let Some((own, _)) = &self.base
+            && *own != columns
+        {
+            return Err(Error::InvalidParameter {
+                name: "columns".into(),
+                reason: format!("the model's base is its columns {own:?}, got {columns:?}"),
+            });
+        }
+        if self.no_slip && speeds[1] != 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "base speeds".into(),
+                reason: format!("a differential drive cannot move sideways, got {}", speeds[1]),
+            });
         }
         self.base = Some((columns, speeds));
         self.base_speeds_unset = false;

@@ -1,4 +1,5 @@
-//! Self-collision avoidance, eq. (6): a velocity damper per pair of bodies.
+//! Self-collision avoidance, eq. (6): velocity dampers between pairs of
+//! bodies.
 
 use crate::error::{Error, Result};
 use crate::geometry::{Distance, Shape, distance};
@@ -9,7 +10,7 @@ use crate::stack::{Constraint, Rows};
 
 use super::shapes::{BodyId, RobotShapes};
 use super::velocity_box::VelocityBox;
-use super::witnesses::{ENDS_WINDOW, for_each_end};
+use super::witnesses::{ENDS_WINDOW, NO_RATE, for_each_end};
 
 /// Default self-collision damping `ε_c` `[1/s]` (the paper's value).
 pub const DEFAULT_COLLISION_GAIN: f64 = 0.5;
@@ -24,9 +25,14 @@ pub const DEFAULT_SELF_SAFETY_DISTANCE: f64 = 0.03;
 /// ```
 ///
 /// with `J` the point Jacobians relative to the base (the base's own motion
-/// moves both points alike and cancels). Units `[m/s]`. A pair whose row
-/// cannot bind inside the velocity limits (`max a·q̇ < ε_c (d − d_s)`) adds no
-/// row: the screening is exact.
+/// moves both points alike and cancels), and, for a pair within 5 cm of
+/// its safety distance, the same damper on each capsule end (its sphere)
+/// and box corner of either body within 5 cm of `d` from the other body:
+/// where the closest points are not unique (a box face along another),
+/// the one witness's rate does not bound the others'. Units `[m/s]`. A row
+/// that cannot bind inside the velocity limits (`max a·q̇ < ε_c (d − d_s)`)
+/// is dropped: the screening is exact; so is a row without coefficients
+/// but rounding (nothing moves the two points apart).
 #[derive(Clone, Debug)]
 pub struct SelfCollision {
     shapes: RobotShapes,
@@ -200,12 +206,16 @@ impl SelfCollision {
         config.add_rate(frame_a, point_a, normal, 1.0, &mut self.row);
         config.add_rate(frame_b, point_b, normal, -1.0, &mut self.row);
         // (sin, cos) of a zero yaw: rows are relative to the base, its
-        // columns are zero.
-        let cannot_bind = self
-            .speeds
-            .as_ref()
-            .is_some_and(|s| s.max_rate_at(&self.row, (0.0, 1.0)) < -bound);
-        if !cannot_bind {
+        // columns are zero. Without limits to screen by, a row without
+        // coefficients is one of exact zeros.
+        let (cannot_bind, moves) = match &self.speeds {
+            Some(s) => {
+                let rate = s.max_rate_at(&self.row, (0.0, 1.0));
+                (rate < -bound, rate > NO_RATE)
+            }
+            None => (false, self.row.iter().any(|v| *v != 0.0)),
+        };
+        if moves && !cannot_bind {
             out.push(&self.row, bound, f64::INFINITY)?;
         }
         Ok(())

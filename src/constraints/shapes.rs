@@ -186,15 +186,22 @@ impl RobotShapes {
 
     /// These bodies plus a stand-in for each link of `model` whose URDF
     /// collision geometry is all meshes ([`RobotShapes::links_without_bodies`]):
-    /// a capsule of `radius` `[m]` from the link's origin to each of its
-    /// children's origins (its joints to them, at the neutral
-    /// configuration), fixed on the link and named `"<link>~<child>"`. A
-    /// link without children (a finger, a tool) gets none; the returned
-    /// names are those links, left without a body.
+    /// a capsule of `radius` `[m]` from the link's origin to the origin of
+    /// each frame whose parent it is (its child links, and frames added in
+    /// code), at the neutral configuration, fixed on the link and named
+    /// `"<link>~<child>"`. The returned names are the links left without a
+    /// body: those with no child away from their origin (a finger, a tool,
+    /// a link whose next joint sits at its origin).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a negative or non-finite radius.
     pub fn with_mesh_stand_ins(&self, model: &Model, radius: f64) -> Result<(RobotShapes, Vec<String>)> {
+        if !(radius.is_finite() && radius >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "stand-in radius".into(),
+                reason: format!("must be finite and ≥ 0, got {radius}"),
+            });
+        }
         let mut out = self.clone();
         let mut bare = Vec::new();
         let config = model.configure(&model.neutral())?;

@@ -17,6 +17,9 @@ const SAME_POINT: f64 = 1e-9;
 /// It gets one while still this far behind, centimetres before it could
 /// matter.
 pub(super) const ENDS_WINDOW: f64 = 0.05;
+/// A damper's row along which the velocity limits move its points apart
+/// no faster than this has no coefficient but rounding `[m/s]`.
+pub(super) const NO_RATE: f64 = 1e-9;
 
 /// One more witness of the distance from `body` to another shape: the
 /// point on `body`'s surface, the nearest point on the other shape, the

@@ -10,11 +10,7 @@ use crate::stack::{Constraint, Rows};
 use super::self_collision::check_damper;
 use super::shapes::{BodyId, RobotShapes};
 use super::velocity_box::VelocityBox;
-use super::witnesses::for_each_end;
-
-/// A row along which the velocity limits move its body no faster than
-/// this has no coefficient but rounding `[m/s]`.
-const NO_RATE: f64 = 1e-9;
+use super::witnesses::{NO_RATE, for_each_end};
 
 /// For each active robot body `i` and each shape `o` fixed in the world,
 /// with closest points `p_i` on the body and `p_o` on the shape, signed

@@ -98,8 +98,8 @@ fn known(path: &[Vec<u8>]) -> Option<Known> {
 /// A misspelt name in `urdf` (a misspelt attribute as its element opens, a
 /// misspelt child element as its parent closes) or a joint without a type
 /// the format defines, as a message with the line of the element, the
-/// joint or link it is in and the name it is close to; `None` if there is none, or if the text is not well-formed
-/// XML (the reader reports that).
+/// joint or link it is in and the name it is close to; `None` if there is
+/// none, or if the text is not well-formed XML (the reader reports that).
 pub(crate) fn misspelt_name(urdf: &str) -> Option<String> {
     let mut reader = quick_xml::Reader::from_str(urdf);
     // Element names from the root down, and for each open element its
