@@ -407,6 +407,47 @@ fn a_held_box_turned_toward_the_torso_stays_out_of_it() {
     );
 }
 
+/// A pair of bodies fixed to each other (the right gripper and an object
+/// held on the right tool frame) has rows without coefficients: nothing
+/// moves them apart. Inside the safety distance such a row would ask for a
+/// speed nothing gives; it is left out, with screening and without. A pair
+/// that moves keeps its rows.
+#[test]
+fn a_pair_fixed_to_each_other_gets_no_row() {
+    let r = robot();
+    let mut shapes = r.shapes.clone();
+    let held = Shape::Cuboid(
+        Cuboid::new(
+            Pose::from_translation(Vec3::new(0.0, 0.0, 0.06)),
+            Vec3::new(0.03, 0.04, 0.05),
+        )
+        .unwrap(),
+    );
+    shapes.set_shape(r.bodies.held_object, r.frames.tcp_r, held);
+    shapes.set_active(r.bodies.held_object, true);
+    let config = home(&r);
+    let rigid = (r.bodies.gripper_r, r.bodies.held_object);
+    let moving = (r.bodies.torso, r.bodies.held_object);
+    // A safety distance of 1 m: every pair is inside it.
+    for screened in [false, true] {
+        let dampers = |pairs: Vec<(BodyId, BodyId)>| {
+            let sc = SelfCollision::new(shapes.clone(), pairs, 0.5, 1.0).unwrap();
+            if screened {
+                sc.with_screening(r.speeds())
+            } else {
+                sc
+            }
+        };
+        let mut sc = dampers(vec![rigid]);
+        assert_eq!(fill(&mut sc, &config).len(), 0, "screened {screened}");
+        assert!(sc.distances()[0] < 1.0);
+        let mut sc = dampers(vec![rigid, moving]);
+        let rows = fill(&mut sc, &config);
+        assert!(!rows.is_empty(), "screened {screened}");
+        assert!(rows.iter().all(|row| row.a.iter().any(|v| *v != 0.0)));
+    }
+}
+
 /// A capsule's two end centres with its radius, or a box's eight corners
 /// (radius 0), in the shape's frame.
 fn ends_of(shape: &Shape) -> Vec<(Vec3, f64)> {

@@ -16,6 +16,10 @@ use super::witnesses::{ENDS_WINDOW, NO_RATE, for_each_end};
 pub const DEFAULT_COLLISION_GAIN: f64 = 0.5;
 /// Default self-collision safety distance `d_s` `[m]`.
 pub const DEFAULT_SELF_SAFETY_DISTANCE: f64 = 0.03;
+/// A row's coefficient no larger than this is rounding `[m]` (the rate at
+/// which a unit joint speed moves two witness points apart): two bodies
+/// fixed to each other get coefficients of order 1e-17.
+const NO_COEFFICIENT: f64 = 1e-12;
 
 /// For each pair `(i, j)` of bodies, with closest points `p_i`, `p_j`,
 /// distance `d` and unit normal `n = (p_i − p_j)/d` (all in `{m}`):
@@ -207,13 +211,14 @@ impl SelfCollision {
         config.add_rate(frame_b, point_b, normal, -1.0, &mut self.row);
         // (sin, cos) of a zero yaw: rows are relative to the base, its
         // columns are zero. Without limits to screen by, a row without
-        // coefficients is one of exact zeros.
+        // coefficients but rounding is one whose entries are all below
+        // `NO_COEFFICIENT`.
         let (cannot_bind, moves) = match &self.speeds {
             Some(s) => {
                 let rate = s.max_rate_at(&self.row, (0.0, 1.0));
                 (rate < -bound, rate > NO_RATE)
             }
-            None => (false, self.row.iter().any(|v| *v != 0.0)),
+            None => (false, self.row.iter().any(|v| v.abs() > NO_COEFFICIENT)),
         };
         if moves && !cannot_bind {
             out.push(&self.row, bound, f64::INFINITY)?;

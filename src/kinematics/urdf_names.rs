@@ -285,6 +285,9 @@ mod tests {
             m.contains("`revolut` is not a joint type") && m.contains("of `revolute`?"),
             "{m}"
         );
+        // Two edits from a type of five letters or more are a misspelling.
+        let m = misspelt_name(&with_type(" type=\"rvolut\"")).expect("found");
+        assert!(m.contains("a misspelling of `revolute`?"), "{m}");
         let m = misspelt_name(&with_type(" type=\"hinge\"")).expect("found");
         assert!(
             m.contains("`hinge` is not a joint type (revolute,") && !m.contains("misspelling"),
