@@ -176,6 +176,24 @@ fn nearly_parallel(a: &Shape, b: &Shape) -> bool {
     }
 }
 
+/// The robot's bodies with `held` on the right tool frame as the held
+/// object, switched on.
+fn holding(r: &Robot, held: Cuboid) -> RobotShapes {
+    let mut shapes = r.shapes.clone();
+    shapes.set_shape(r.bodies.held_object, r.frames.tcp_r, Shape::Cuboid(held));
+    shapes.set_active(r.bodies.held_object, true);
+    shapes
+}
+
+/// A small box on the right tool frame (6 × 8 × 10 cm, 6 cm out).
+fn small_held_box() -> Cuboid {
+    Cuboid::new(
+        Pose::from_translation(Vec3::new(0.0, 0.0, 0.06)),
+        Vec3::new(0.03, 0.04, 0.05),
+    )
+    .unwrap()
+}
+
 #[test]
 fn finite_difference_self_collision_rows_predict_pair_distances() {
     let r = robot();
@@ -188,16 +206,7 @@ fn finite_difference_self_collision_rows_predict_pair_distances() {
     let h = controller.handles();
     let pairs = controller.stack().get(h.self_collision).pairs().to_vec();
     // A held object on the right tool, so its rows are checked too.
-    let mut shapes = r.shapes.clone();
-    let held = Shape::Cuboid(
-        Cuboid::new(
-            Pose::from_translation(Vec3::new(0.0, 0.0, 0.06)),
-            Vec3::new(0.03, 0.04, 0.05),
-        )
-        .unwrap(),
-    );
-    shapes.set_shape(r.bodies.held_object, r.frames.tcp_r, held);
-    shapes.set_active(r.bodies.held_object, true);
+    let shapes = holding(&r, small_held_box());
     let mut sc = SelfCollision::new(shapes.clone(), pairs.clone(), 0.5, 0.03).unwrap();
 
     // What each row keeps apart, in the constraint's order: per pair, the
@@ -321,17 +330,12 @@ fn a_held_box_turned_toward_the_torso_stays_out_of_it() {
     use taskstack::stack::{SolveOptions, Stack};
     use taskstack::tasks::PoseTask;
     let r = robot();
-    let mut shapes = r.shapes.clone();
-    let held = Shape::Cuboid(
-        Cuboid::from_corners(
-            Pose::IDENTITY,
-            Vec3::new(-0.12, -0.05, -0.02),
-            Vec3::new(0.12, 0.05, 0.12),
-        )
-        .unwrap(),
+    let held = Cuboid::from_corners(
+        Pose::IDENTITY,
+        Vec3::new(-0.12, -0.05, -0.02),
+        Vec3::new(0.12, 0.05, 0.12),
     );
-    shapes.set_shape(r.bodies.held_object, r.frames.tcp_r, held);
-    shapes.set_active(r.bodies.held_object, true);
+    let shapes = holding(&r, held.unwrap());
     let (pairs, _) = classify_pairs(&r.model, &shapes, 600, 0.02, 0.5, 1).unwrap();
     let torso_held = pairs
         .iter()
@@ -415,16 +419,7 @@ fn a_held_box_turned_toward_the_torso_stays_out_of_it() {
 #[test]
 fn a_pair_fixed_to_each_other_gets_no_row() {
     let r = robot();
-    let mut shapes = r.shapes.clone();
-    let held = Shape::Cuboid(
-        Cuboid::new(
-            Pose::from_translation(Vec3::new(0.0, 0.0, 0.06)),
-            Vec3::new(0.03, 0.04, 0.05),
-        )
-        .unwrap(),
-    );
-    shapes.set_shape(r.bodies.held_object, r.frames.tcp_r, held);
-    shapes.set_active(r.bodies.held_object, true);
+    let shapes = holding(&r, small_held_box());
     let config = home(&r);
     let rigid = (r.bodies.gripper_r, r.bodies.held_object);
     let moving = (r.bodies.torso, r.bodies.held_object);

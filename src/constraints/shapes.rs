@@ -175,13 +175,10 @@ impl RobotShapes {
     /// # Errors
     /// None for a valid model (the frames are its own).
     pub fn links_without_bodies(model: &Model) -> Result<Vec<String>> {
-        let mut out = Vec::new();
-        for frame in model.frames() {
-            if model.collision_meshes(frame)? > 0 && model.collision(frame)?.is_empty() {
-                out.push(model.frame_name(frame)?.to_owned());
-            }
-        }
-        Ok(out)
+        mesh_only(model)?
+            .into_iter()
+            .map(|frame| Ok(model.frame_name(frame)?.to_owned()))
+            .collect()
     }
 
     /// These bodies plus a stand-in for each link of `model` whose URDF
@@ -205,8 +202,8 @@ impl RobotShapes {
         let mut out = self.clone();
         let mut bare = Vec::new();
         let config = model.configure(&model.neutral())?;
-        for name in Self::links_without_bodies(model)? {
-            let link = model.frame(&name)?;
+        for link in mesh_only(model)? {
+            let name = model.frame_name(link)?;
             let mut added = false;
             for child in model.frames() {
                 if model.parent(child)? != Some(link) {
@@ -218,7 +215,7 @@ impl RobotShapes {
                 }
             }
             if !added {
-                bare.push(name);
+                bare.push(name.to_owned());
             }
         }
         Ok((out, bare))
@@ -235,6 +232,17 @@ impl RobotShapes {
             .map(|(i, (_, s))| (BodyId(i), distance(s, shape)))
             .min_by(|a, b| a.1.distance.total_cmp(&b.1.distance))
     }
+}
+
+/// The frames of `model` whose URDF collision geometry is all meshes.
+fn mesh_only(model: &Model) -> Result<Vec<FrameId>> {
+    let mut out = Vec::new();
+    for frame in model.frames() {
+        if model.collision_meshes(frame)? > 0 && model.collision(frame)?.is_empty() {
+            out.push(frame);
+        }
+    }
+    Ok(out)
 }
 
 /// The capsule of `radius` `[m]` from `parent`'s origin to `child`'s at
